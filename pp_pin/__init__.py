@@ -1,0 +1,55 @@
+"""pp_pin: model-free force/position robot control with prescribed performance, on Pinocchio.
+
+Implements Bechlioulis, Doulgeri & Rovithakis, "Model Free Force/Position Robot Control
+with Prescribed Performance" (2010).
+"""
+
+from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
+from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
+from .dynamics import GroundTruthDynamics
+from .exceptions import (
+    ContactGuaranteeError,
+    EnvelopeError,
+    FrameNotFoundError,
+    InfeasibleSpecificationError,
+    PPPinError,
+    RobotModelError,
+    ScenarioError,
+)
+from .kinematics import KinematicModel
+from .performance import Envelope
+from .plane import Plane
+from .robot import Robot, load_robot
+from .simulation import SimulationOptions, SimulationResult, Simulator
+from .task import ForcePositionTask
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ContactGuaranteeError",
+    "ContactModel",
+    "Controller",
+    "CoulombFriction",
+    "Envelope",
+    "EnvelopeError",
+    "ForcePositionTask",
+    "FrameNotFoundError",
+    "GroundTruthDynamics",
+    "HuntCrossley",
+    "InfeasibleSpecificationError",
+    "KinematicModel",
+    "PPCGains",
+    "PPPinError",
+    "PassiveController",
+    "Plane",
+    "PowerLaw",
+    "PrescribedPerformanceController",
+    "Robot",
+    "RobotModelError",
+    "ScenarioError",
+    "SimulationOptions",
+    "SimulationResult",
+    "Simulator",
+    "ViscousFriction",
+    "load_robot",
+]

@@ -1,0 +1,85 @@
+"""Checks for URDF defects that Pinocchio accepts silently.
+
+Pinocchio parses a non-numeric ``<mass value="abc"/>`` as 0 and keeps a negative mass;
+the only trace is a line on C stderr. These checks read the XML first and raise.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+
+from .exceptions import RobotModelError
+
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+
+
+def _number(text: str | None, where: str) -> float:
+    try:
+        value = float(text)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise RobotModelError(f"{where}: expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise RobotModelError(f"{where}: expected a finite number, got {text!r}")
+    return value
+
+
+def _vector(text: str | None, where: str) -> list[float]:
+    parts = (text or "").split()
+    if len(parts) != 3:
+        raise RobotModelError(f"{where}: expected 3 numbers, got {text!r}")
+    return [_number(p, where) for p in parts]
+
+
+def check_urdf(path: Path) -> None:
+    """Raise `RobotModelError` if the URDF at ``path`` has a defect Pinocchio would hide.
+
+    Checked: the file parses as XML with a ``<robot>`` root; every mass is a finite number
+    >= 0 [kg]; every inertia entry is a finite number and the inertia matrix is positive
+    semi-definite [kg m^2]; every origin and axis holds three finite numbers; joint axes
+    are non-zero.
+    """
+    try:
+        root = ElementTree.parse(path).getroot()
+    except ElementTree.ParseError as exc:
+        raise RobotModelError(f"{path}: not valid XML ({exc})") from None
+    if root.tag != "robot":
+        raise RobotModelError(f"{path}: root element is <{root.tag}>, expected <robot>")
+    for link in root.iter("link"):
+        name = link.get("name", "?")
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        mass = inertial.find("mass")
+        if mass is not None:
+            value = _number(mass.get("value"), f"{path}: link {name!r} <mass value>")
+            if value < 0:
+                raise RobotModelError(
+                    f"{path}: link {name!r} has mass {value} kg; a mass must be >= 0"
+                )
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            i = {k: _number(inertia.get(k, "0"), f"{path}: link {name!r} <inertia {k}>")
+                 for k in _INERTIA_KEYS}
+            matrix = np.array([[i["ixx"], i["ixy"], i["ixz"]],
+                               [i["ixy"], i["iyy"], i["iyz"]],
+                               [i["ixz"], i["iyz"], i["izz"]]])
+            lowest = float(np.linalg.eigvalsh(matrix)[0])
+            if lowest < -1e-12 * max(1.0, float(np.abs(matrix).max())):
+                raise RobotModelError(
+                    f"{path}: link {name!r} inertia is not positive semi-definite "
+                    f"(smallest eigenvalue {lowest:.3g} kg m^2)"
+                )
+    for element in root.iter("origin"):
+        for key in ("xyz", "rpy"):
+            if element.get(key) is not None:
+                _vector(element.get(key), f"{path}: <origin {key}>")
+    for joint in root.iter("joint"):
+        axis = joint.find("axis")
+        if axis is not None:
+            xyz = _vector(axis.get("xyz"), f"{path}: joint {joint.get('name')!r} <axis xyz>")
+            if not any(xyz):
+                raise RobotModelError(f"{path}: joint {joint.get('name')!r} has a zero axis")

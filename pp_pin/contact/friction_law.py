@@ -1,0 +1,20 @@
+"""The base class of friction laws."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class FrictionLaw(ABC):
+    """Tangential force on the tip from the normal force and the slip velocity."""
+
+    @abstractmethod
+    def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
+        """Friction force F_t [N] (world, tangent to the plane) on the robot.
+
+        Args:
+            normal_force: f ≥ 0 [N].
+            slip_velocity: Tangential velocity of the contact point [m/s] (world).
+        """

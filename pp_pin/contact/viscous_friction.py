@@ -1,0 +1,30 @@
+"""Viscous tangential friction."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import InfeasibleSpecificationError
+from .friction_law import FrictionLaw
+
+
+@dataclass(frozen=True)
+class ViscousFriction(FrictionLaw):
+    """F_t = −b v, independent of the normal force.
+
+    Attributes:
+        coefficient: b ≥ 0 [N s/m].
+    """
+
+    coefficient: float
+
+    def __post_init__(self) -> None:
+        if not self.coefficient >= 0:
+            raise InfeasibleSpecificationError(
+                f"viscous friction coefficient must be >= 0 N s/m, got {self.coefficient}")
+
+    def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
+        """See `FrictionLaw.force`."""
+        return -self.coefficient * slip_velocity

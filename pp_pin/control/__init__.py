@@ -1,0 +1,13 @@
+"""Controllers. They see the kinematics view, the task and the measurements, nothing else."""
+
+from .controller import Controller
+from .passive import PassiveController
+from .prescribed_performance import PPCGains, PPCSignals, PrescribedPerformanceController
+
+__all__ = [
+    "Controller",
+    "PPCGains",
+    "PPCSignals",
+    "PassiveController",
+    "PrescribedPerformanceController",
+]

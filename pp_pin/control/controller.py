@@ -1,0 +1,24 @@
+"""The controller interface."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+
+
+class Controller(ABC):
+    """A torque controller that reads measured joint states and the normal force.
+
+    The simulator calls `reset` once with the initial measurement (so that a controller can
+    choose and validate its envelopes before the run starts), then `torque` at every
+    evaluation of the closed loop.
+    """
+
+    def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
+        """Prepare a run that starts at t = 0 from this measurement and lasts ``horizon`` [s]."""
+
+    @abstractmethod
+    def torque(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> np.ndarray:
+        """Joint torques u [N m] at time ``t`` [s] from measured joint positions ``q`` [rad],
+        velocities ``dq`` [rad/s] and normal force ``f`` [N]."""

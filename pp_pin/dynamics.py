@@ -1,0 +1,75 @@
+"""The ground-truth plant, Eq. (9): Pinocchio ABA with gravity, joint damping and contact.
+
+Nothing in `pp_pin.control` may import this module.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .contact import ContactModel, ContactState
+from .robot import Robot
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+class GroundTruthDynamics:
+    """M(q) q̈ + C(q, q̇) q̇ + B q̇ + g(q) = u + J_cᵀ F_c.
+
+    The contact wrench acts at the contact point and enters ABA as an external force on
+    the tip frame's parent joint, expressed in that joint's local frame.
+
+    Args:
+        robot: The arm (its full Pinocchio model is the ground truth).
+        contact: The contact model, or None for free motion.
+        joint_damping: B [N m s/rad], a scalar or one entry per joint. Default: the URDF's
+            ``<dynamics damping>``.
+    """
+
+    def __init__(self, robot: Robot, contact: ContactModel | None = None,
+                 joint_damping: float | np.ndarray | None = None):
+        self.robot, self.contact = robot, contact
+        self.model = robot.model
+        self.data = self.model.createData()
+        damping = robot.joint_damping if joint_damping is None else joint_damping
+        self.joint_damping = np.broadcast_to(np.asarray(damping, float), (robot.nv,)).copy()
+        self._frame_id = robot.tip_frame_id
+        frame = self.model.frames[self._frame_id]
+        self._parent = frame.parentJoint
+        self._frame_placement = frame.placement
+        # one entry per joint, universe included: pin.aba does not check len(fext)
+        self._fext = [pin.Force.Zero() for _ in range(self.model.njoints)]
+        assert len(self._fext) == self.model.njoints
+
+    def contact_state(self, q: np.ndarray, dq: np.ndarray) -> ContactState | None:
+        """The contact at (q, q̇); also leaves the kinematics of (q, q̇) in ``self.data``."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q, dq)
+        if self.contact is None:
+            return None
+        placement = pin.updateFramePlacement(model, data, self._frame_id)
+        twist = pin.getFrameVelocity(model, data, self._frame_id, _LWA)
+        return self.contact.evaluate(placement.translation, twist.linear, twist.angular)
+
+    def external_forces(self, q: np.ndarray, state: ContactState | None) -> list:
+        """The ``fext`` list of ABA/RNEA for a contact state (kinematics of q in data)."""
+        fext = self._fext
+        fext[self._parent] = pin.Force.Zero()
+        if state is not None and state.normal_force > 0:
+            rotation = self.data.oMf[self._frame_id].rotation
+            local = pin.Force(rotation.T @ state.force, rotation.T @ state.moment)
+            fext[self._parent] = self._frame_placement.act(local)
+        return fext
+
+    def acceleration(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray,
+                     state: ContactState | None) -> np.ndarray:
+        """q̈ [rad/s²] under torque ``u`` [N m]; ``state`` from `contact_state` at (q, q̇)."""
+        fext = self.external_forces(q, state)
+        return pin.aba(self.model, self.data, q, dq, u - self.joint_damping * dq, fext)
+
+    def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """The torque u [N m] that produces ``ddq`` at (q, q̇) with the contact at (q, q̇)."""
+        state = self.contact_state(q, dq)
+        fext = self.external_forces(q, state)
+        return pin.rnea(self.model, self.data, q, dq, ddq, fext) + self.joint_damping * dq

@@ -1,0 +1,88 @@
+"""The exception hierarchy of pp_pin: every error the toolkit raises on purpose."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+class PPPinError(Exception):
+    """Base class of every pp_pin error."""
+
+
+class RobotModelError(PPPinError, ValueError):
+    """A robot description is missing, malformed, or has a physically invalid value."""
+
+
+class FrameNotFoundError(RobotModelError):
+    """A frame name that the robot model does not have.
+
+    Attributes:
+        name: The requested frame.
+        frames: The frames the model has.
+    """
+
+    def __init__(self, name: str, frames: Sequence[str]):
+        self.name = name
+        self.frames = tuple(frames)
+        super().__init__(f"frame {name!r} not found; the model has: {', '.join(self.frames)}")
+
+
+class InfeasibleSpecificationError(PPPinError, ValueError):
+    """A task, envelope or gain that cannot hold, detected before any simulation starts."""
+
+
+class EnvelopeError(InfeasibleSpecificationError):
+    """The initial error is not strictly inside its prescribed-performance bounds.
+
+    Attributes:
+        signal: Name of the error (e.g. ``"x"``, ``"f"``).
+        error: The initial error e(0).
+        lower: The lower bound at t = 0.
+        upper: The upper bound at t = 0.
+    """
+
+    def __init__(self, signal: str, error: float, lower: float, upper: float, why: str):
+        self.signal, self.error, self.lower, self.upper = signal, error, lower, upper
+        super().__init__(
+            f"envelope of {signal!r} infeasible at t = 0: {why} "
+            f"(e(0) = {error:.6g}, bounds ({lower:.6g}, {upper:.6g}))"
+        )
+
+
+class ContactGuaranteeError(InfeasibleSpecificationError):
+    """The force envelope does not keep the normal force positive (paper Sec. IV, cases A/B).
+
+    Attributes:
+        t: First time [s] where the inequality fails.
+        inequality: The inequality that fails, as text.
+        lhs: Its left-hand side at ``t`` [N].
+        rhs: Its right-hand side at ``t`` [N].
+    """
+
+    def __init__(self, t: float, inequality: str, lhs: float, rhs: float):
+        self.t, self.inequality, self.lhs, self.rhs = t, inequality, lhs, rhs
+        super().__init__(
+            f"force envelope cannot guarantee contact: {inequality} fails at t = {t:.6g} s "
+            f"({lhs:.6g} N >= {rhs:.6g} N)"
+        )
+
+
+class ScenarioError(PPPinError, ValueError):
+    """A scenario file with an unknown key, a wrong type or an out-of-range value."""
+
+
+class OutsideDomainError(PPPinError, ArithmeticError):
+    """A normalised error ξ outside the domain of its transformation T.
+
+    Raised inside the simulator's right-hand side so that the integrator rejects the trial
+    step; it never reaches a committed sample silently.
+
+    Attributes:
+        t: Time [s].
+        signal: Name of the error.
+        xi: The normalised error.
+    """
+
+    def __init__(self, t: float, signal: str, xi: float):
+        self.t, self.signal, self.xi = t, signal, xi
+        super().__init__(f"xi_{signal} = {xi:.6g} outside the domain of T at t = {t:.6g} s")

@@ -1,0 +1,55 @@
+"""The prescribed-performance specification of one scalar error."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..exceptions import InfeasibleSpecificationError
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Bounds on one error e(t) and the transformation that enforces them (Sec. II).
+
+    ρ(t) = (ρ0 − ρ∞) e^{−l t} + ρ∞. For e(0) ≥ 0 the bound is −M ρ(t) < e(t) < ρ(t),
+    for e(0) ≤ 0 it is −ρ(t) < e(t) < M ρ(t). The transformation is the paper's
+    T(ξ) = c ln((ξ + 1)/(M − ξ)) (negative side) or c ln((M + ξ)/(1 − ξ)) (positive side).
+
+    Attributes:
+        rho0: ρ(0), the initial bound [unit of the error].
+        rho_inf: ρ∞, the steady-state bound [unit of the error].
+        decay: l, the exponential rate [1/s].
+        overshoot: M ∈ [0, 1], the admitted overshoot as a fraction of ρ(t).
+        scale: c > 0, the scale of T.
+    """
+
+    rho0: float
+    rho_inf: float
+    decay: float
+    overshoot: float = 0.0
+    scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in ("rho0", "rho_inf", "decay", "overshoot", "scale"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise InfeasibleSpecificationError(f"envelope {name} must be a finite number, "
+                                                   f"got {value!r}")
+        if not self.rho0 > self.rho_inf > 0:
+            raise InfeasibleSpecificationError(
+                f"envelope needs rho0 > rho_inf > 0, got rho0 = {self.rho0}, "
+                f"rho_inf = {self.rho_inf}"
+            )
+        if not self.decay > 0:
+            raise InfeasibleSpecificationError(f"envelope decay must be > 0, got {self.decay}")
+        if not 0 <= self.overshoot <= 1:
+            raise InfeasibleSpecificationError(
+                f"envelope overshoot M must be in [0, 1], got {self.overshoot}"
+            )
+        if not self.scale > 0:
+            raise InfeasibleSpecificationError(f"envelope scale c must be > 0, got {self.scale}")
+
+    def rho(self, t: float) -> float:
+        """ρ(t) [unit of the error]."""
+        return (self.rho0 - self.rho_inf) * math.exp(-self.decay * t) + self.rho_inf

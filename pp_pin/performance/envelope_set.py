@@ -1,0 +1,79 @@
+"""Several envelopes bound to their sides, evaluated together (Remark 2 of the paper)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from ..exceptions import EnvelopeError
+from .envelope import Envelope
+
+
+class EnvelopeSet:
+    """The envelopes of an error vector e ∈ Rᵏ, each on the side given by the sign of e_i(0).
+
+    A positive side (e_i(0) > 0, or e_i(0) = 0 with M_i > 0) maps ξ ∈ (−M, 1) onto R; a
+    negative side maps ξ ∈ (−1, M). With lower and upper limits a < b of ξ, every
+    transformation is T(ξ) = c ln((ξ − a)/(b − ξ)).
+
+    Args:
+        envelopes: One `Envelope` per error component.
+        names: The name of each error (used in messages and results).
+        initial_error: e(0), which selects the sides and must lie strictly inside.
+
+    Raises:
+        EnvelopeError: If e_i(0) is not strictly inside its bounds at t = 0, or
+            e_i(0) = 0 with M_i = 0 (the start would lie on the bound).
+    """
+
+    def __init__(self, envelopes: Sequence[Envelope], names: Sequence[str],
+                 initial_error: np.ndarray):
+        e0 = np.asarray(initial_error, dtype=float)
+        if not len(envelopes) == len(names) == e0.size:
+            raise ValueError(f"{len(envelopes)} envelopes, {len(names)} names and "
+                             f"{e0.size} initial errors: they must agree")
+        self.envelopes = tuple(envelopes)
+        self.names = tuple(names)
+        self.rho0 = np.array([v.rho0 for v in envelopes])
+        self.rho_inf = np.array([v.rho_inf for v in envelopes])
+        self.decay = np.array([v.decay for v in envelopes])
+        self.scale = np.array([v.scale for v in envelopes])
+        overshoot = np.array([v.overshoot for v in envelopes])
+        for name, e, env in zip(self.names, e0, envelopes):
+            if e == 0 and env.overshoot == 0:
+                raise EnvelopeError(name, e, 0.0, 0.0, "e(0) = 0 needs an overshoot M > 0 "
+                                    "(with M = 0 the start lies on the bound)")
+        self.positive = (e0 > 0) | ((e0 == 0) & (overshoot > 0))
+        self.lower = np.where(self.positive, -overshoot, -1.0)
+        self.upper = np.where(self.positive, 1.0, overshoot)
+        xi0 = e0 / self.rho0
+        for i, name in enumerate(self.names):
+            if not self.lower[i] < xi0[i] < self.upper[i]:
+                side = "e(0) >= 0 needs -M rho0 < e(0) < rho0" if self.positive[i] \
+                    else "e(0) <= 0 needs -rho0 < e(0) < M rho0"
+                raise EnvelopeError(name, float(e0[i]), self.lower[i] * self.rho0[i],
+                                    self.upper[i] * self.rho0[i], side)
+
+    def rho(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """ρ(t), ρ̇(t), ρ̈(t), one entry per error."""
+        decaying = (self.rho0 - self.rho_inf) * np.exp(-self.decay * t)
+        return decaying + self.rho_inf, -self.decay * decaying, self.decay**2 * decaying
+
+    def bounds(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of e at time(s) ``t`` (shape ``t.shape + (k,)``)."""
+        t = np.asarray(t, dtype=float)[..., None]
+        rho = (self.rho0 - self.rho_inf) * np.exp(-self.decay * t) + self.rho_inf
+        return self.lower * rho, self.upper * rho
+
+    def inside(self, xi: np.ndarray) -> np.ndarray:
+        """Whether each normalised error ξ = e/ρ lies strictly inside the domain of its T."""
+        return (xi > self.lower) & (xi < self.upper)
+
+    def transform(self, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """T(ξ), T'(ξ), T''(ξ). ξ must lie inside the domain (see `inside`)."""
+        below = xi - self.lower
+        above = self.upper - xi
+        c = self.scale
+        return (c * np.log(below / above), c * (1.0 / below + 1.0 / above),
+                c * (1.0 / above**2 - 1.0 / below**2))

@@ -1,0 +1,73 @@
+"""The envelope monitor: ξ of every error at every accepted step and output sample."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..performance import EnvelopeSet
+from ..task import ForcePositionTask
+
+
+class Violation(NamedTuple):
+    """The first committed sample outside the envelope.
+
+    Attributes:
+        t: Time [s].
+        signal: Name of the error.
+        xi: Its normalised error ξ = e/ρ.
+        lower: Lower limit of ξ.
+        upper: Upper limit of ξ.
+    """
+
+    t: float
+    signal: str
+    xi: float
+    lower: float
+    upper: float
+
+    def describe(self) -> str:
+        """One line for humans."""
+        side = "lower" if self.xi <= self.lower else "upper"
+        return (f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
+                f"({self.lower:g}, {self.upper:g}) at t = {self.t:.6g} s")
+
+
+class EnvelopeMonitor:
+    """Tracks the envelope of a task independently of the controller.
+
+    Args:
+        task: The task whose errors are monitored.
+        envelopes: The envelopes bound to their sides (from `ForcePositionTask.bind`).
+    """
+
+    def __init__(self, task: ForcePositionTask, envelopes: EnvelopeSet):
+        self.task, self.envelopes = task, envelopes
+        self.first_violation: Violation | None = None
+        self.min_margin = np.full(len(envelopes.names), np.inf)
+        self.max_xi = np.full(len(envelopes.names), -np.inf)
+        self.min_xi = np.full(len(envelopes.names), np.inf)
+
+    def normalized_errors(self, t: float, p: np.ndarray, f: float) -> tuple[np.ndarray, ...]:
+        """e, ρ and ξ at one sample."""
+        e = self.task.errors(t, p, f)
+        rho = self.envelopes.rho(t)[0]
+        return e, rho, e / rho
+
+    def check(self, t: float, xi: np.ndarray) -> Violation | None:
+        """Record ξ at a committed sample; return the violation if it is outside."""
+        env = self.envelopes
+        margin = np.minimum(xi - env.lower, env.upper - xi)
+        np.minimum(self.min_margin, margin, out=self.min_margin)
+        np.maximum(self.max_xi, xi, out=self.max_xi)
+        np.minimum(self.min_xi, xi, out=self.min_xi)
+        outside = ~env.inside(xi) | ~np.isfinite(xi)
+        if not outside.any():
+            return None
+        i = int(np.argmax(outside))
+        violation = Violation(t, env.names[i], float(xi[i]), float(env.lower[i]),
+                              float(env.upper[i]))
+        if self.first_violation is None:
+            self.first_violation = violation
+        return violation

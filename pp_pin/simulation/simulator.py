@@ -1,0 +1,289 @@
+"""The continuous-time closed loop, integrated with an error-controlled stiff solver."""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+from scipy.integrate import BDF, Radau
+
+from ..control import Controller
+from ..dynamics import GroundTruthDynamics
+from ..exceptions import OutsideDomainError
+from ..task import ForcePositionTask
+from .monitor import EnvelopeMonitor, Violation
+from .options import SimulationOptions
+from .result import SimulationResult
+
+logger = logging.getLogger(__name__)
+
+_SOLVERS = {"Radau": Radau, "BDF": BDF}
+TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
+
+
+def _snapshot(solver) -> dict:
+    return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in vars(solver).items()}
+
+
+class Simulator:
+    """Integrates M q̈ + C q̇ + B q̇ + g = u(t, q, q̇, f) + J_cᵀ F_c from rest or any state.
+
+    A right-hand-side evaluation at which the controller's ξ leaves the domain of T returns
+    NaN, which makes the implicit solver reject the trial step and retry it smaller; an
+    accepted step that is outside (possible only through the last Newton correction) is
+    undone and retried with a quarter of its length. ξ is never clipped.
+
+    Args:
+        dynamics: The ground-truth plant.
+        controller: Any `Controller`.
+        task: The task to monitor (envelopes, contact), or None for no monitoring.
+        options: Integration settings.
+    """
+
+    def __init__(self, dynamics: GroundTruthDynamics, controller: Controller,
+                 task: ForcePositionTask | None = None,
+                 options: SimulationOptions | None = None):
+        self.dynamics, self.controller, self.task = dynamics, controller, task
+        self.options = options or SimulationOptions()
+        self.n_rhs = 0
+        self.n_outside_domain = 0
+
+    def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+        self.n_rhs += 1
+        nv = self.dynamics.robot.nv
+        q, dq = x[:nv], x[nv:]
+        state = self.dynamics.contact_state(q, dq)
+        f = state.normal_force if state is not None else 0.0
+        try:
+            u = self.controller.torque(t, q, dq, f)
+        except OutsideDomainError:
+            self.n_outside_domain += 1
+            return np.full_like(x, np.nan)
+        return np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
+
+    def _tip_position(self) -> np.ndarray:
+        dyn = self.dynamics
+        return pin.updateFramePlacement(dyn.model, dyn.data, dyn.robot.tip_frame_id).translation
+
+    def run(self, q0: np.ndarray, dq0: np.ndarray | None = None,
+            progress: Callable[[float], None] | None = None) -> SimulationResult:
+        """Simulate from (q0, q̇0) at t = 0 over the horizon.
+
+        Args:
+            q0: Initial joint positions [rad].
+            dq0: Initial joint velocities [rad/s] (default: rest).
+            progress: Called with the reached time [s] after every accepted step.
+
+        Returns:
+            The result; ``metrics["status"]`` is ``"finished"``, ``"envelope_violated"``,
+            ``"step_size_underflow"``, ``"solver_failed"`` or ``"diverged"``.
+
+        Raises:
+            InfeasibleSpecificationError: Before integrating, if the task's envelopes
+                cannot hold (see `ForcePositionTask.bind`).
+        """
+        opts, dyn = self.options, self.dynamics
+        nv = dyn.robot.nv
+        q0 = np.asarray(q0, dtype=float).copy()
+        dq0 = np.zeros(nv) if dq0 is None else np.asarray(dq0, dtype=float).copy()
+        if q0.shape != (nv,) or dq0.shape != (nv,):
+            raise ValueError(f"q0 and dq0 must have shape ({nv},), got {q0.shape}, {dq0.shape}")
+        state0 = dyn.contact_state(q0, dq0)
+        f0 = state0.normal_force if state0 is not None else 0.0
+        p0 = self._tip_position().copy()
+        monitor = None
+        if self.task is not None:
+            monitor = EnvelopeMonitor(self.task, self.task.bind(p0, f0, opts.horizon))
+        self.controller.reset(q0, dq0, f0, opts.horizon)
+
+        self.n_rhs = self.n_outside_domain = 0
+        start = time.perf_counter()
+        grid = np.arange(0.0, opts.horizon + 0.5 * opts.output_dt, opts.output_dt)
+        grid[-1] = min(grid[-1], opts.horizon)
+        recorder = _Recorder(self, monitor)
+        recorder.sample(0.0, np.concatenate([q0, dq0]))
+        recorder.step(0.0, np.concatenate([q0, dq0]))
+        solver = _SOLVERS[opts.method](self._rhs, 0.0, np.concatenate([q0, dq0]), opts.horizon,
+                                       rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step)
+        status, message, next_grid, rollbacks = "finished", "", 1, 0
+        while solver.status == "running":
+            saved = _snapshot(solver)
+            failure = solver.step()
+            if solver.status == "failed":
+                status = "step_size_underflow" if "step size" in (failure or "") \
+                    else "solver_failed"
+                message = f"{opts.method} stopped at t = {solver.t:.6g} s: {failure}"
+                break
+            t, x = solver.t, solver.y
+            if not np.all(np.isfinite(x)) or np.abs(x[nv:]).max() > opts.max_speed:
+                status = "diverged"
+                message = (f"state diverged at t = {t:.6g} s (max joint speed "
+                           f"{np.abs(x[nv:]).max():.3g} rad/s)")
+                break
+            violation = recorder.check(t, x)
+            if violation is not None and rollbacks < opts.max_rollbacks:
+                h = t - saved["t"]
+                vars(solver).update(saved)
+                solver.h_abs = h / 4
+                rollbacks += 1
+                continue
+            rollbacks = 0
+            recorder.step(t, x)
+            if violation is not None:
+                status = "envelope_violated"
+                message = violation.describe()
+                break
+            dense = solver.dense_output()
+            while next_grid < grid.size and grid[next_grid] <= t:
+                recorder.sample(grid[next_grid], dense(grid[next_grid]))
+                next_grid += 1
+            if progress is not None:
+                progress(t)
+        wall = time.perf_counter() - start
+        if status != "finished":
+            logger.warning("simulation ended early: %s", message)
+        return recorder.result(status, message, solver.t if status != "diverged" else
+                               recorder.last_step_time, wall)
+
+
+class _Recorder:
+    """Collects output samples and accepted steps and turns them into a result."""
+
+    def __init__(self, sim: Simulator, monitor: EnvelopeMonitor | None):
+        self.sim, self.monitor = sim, monitor
+        self.rows: dict[str, list] = {}
+        self.steps: dict[str, list] = {"step_t": [], "step_f": [], "step_xi": []}
+        self.min_force = math.inf
+        self.contact_lost_at: float | None = None
+        self.last_step_time = 0.0
+        self._last_check: tuple | None = None
+
+    def _measure(self, t: float, x: np.ndarray) -> tuple[float, np.ndarray, float]:
+        sim = self.sim
+        nv = sim.dynamics.robot.nv
+        state = sim.dynamics.contact_state(x[:nv], x[nv:])
+        p = sim._tip_position().copy()
+        return (state.normal_force if state else 0.0), p, \
+            (state.penetration if state else math.nan)
+
+    def check(self, t: float, x: np.ndarray) -> Violation | None:
+        """ξ at an accepted step; the violation if it is outside (not yet recorded)."""
+        f, p, _ = self._measure(t, x)
+        self._last_check = (t, f, None)
+        if self.monitor is None:
+            return None
+        e, rho, xi = self.monitor.normalized_errors(t, p, f)
+        self._last_check = (t, f, xi)
+        env = self.monitor.envelopes
+        if env.inside(xi).all():
+            return None
+        i = int(np.argmin(env.inside(xi)))
+        return Violation(t, env.names[i], float(xi[i]), float(env.lower[i]),
+                         float(env.upper[i]))
+
+    def step(self, t: float, x: np.ndarray) -> None:
+        """Record an accepted step."""
+        if self._last_check is None or self._last_check[0] != t:
+            self.check(t, x)
+        _, f, xi = self._last_check
+        self.steps["step_t"].append(t)
+        self.steps["step_f"].append(f)
+        if self.monitor is not None:
+            self.steps["step_xi"].append(xi)
+            self.monitor.check(t, xi)
+        self._contact(t, f)
+        self.last_step_time = t
+
+    def _contact(self, t: float, f: float) -> None:
+        if self.sim.dynamics.contact is None:
+            return
+        self.min_force = min(self.min_force, f)
+        if f <= 0 and self.contact_lost_at is None:
+            self.contact_lost_at = t
+
+    def sample(self, t: float, x: np.ndarray) -> None:
+        """Record an output-grid sample (full signals)."""
+        sim = self.sim
+        nv = sim.dynamics.robot.nv
+        q, dq = x[:nv], x[nv:]
+        f, p, chi = self._measure(t, x)
+        try:
+            u = sim.controller.torque(t, q, dq, f)
+        except OutsideDomainError:
+            u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
+        row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f,
+               "penetration": chi}
+        task = sim.task
+        if task is not None:
+            row["p_d"] = task.position.evaluate(t)[0]
+            row["f_d"] = task.force.evaluate(t)[0][0]
+        if self.monitor is not None:
+            e, rho, xi = self.monitor.normalized_errors(t, p, f)
+            env = self.monitor.envelopes
+            row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
+            self.monitor.check(t, xi)
+        self._contact(t, f)
+        for key, value in row.items():
+            self.rows.setdefault(key, []).append(value)
+
+    def _consistent_torque(self, arrays: dict) -> np.ndarray:
+        t, q, dq = arrays["t"], arrays["q"], arrays["dq"]
+        if t.size < 3:
+            return np.full_like(dq, np.nan)
+        ddq = np.gradient(dq, t, axis=0, edge_order=2)
+        dyn = self.sim.dynamics
+        return np.array([dyn.inverse_dynamics(q[i], dq[i], ddq[i]) for i in range(t.size)])
+
+    def result(self, status: str, message: str, t_end: float, wall: float) -> SimulationResult:
+        arrays = {k: np.asarray(v, dtype=float) for k, v in self.rows.items()}
+        arrays.update({k: np.asarray(v, dtype=float) for k, v in self.steps.items()})
+        arrays["u_consistent"] = self._consistent_torque(arrays)
+        sim, monitor = self.sim, self.monitor
+        t = arrays["t"]
+        late = t >= TORQUE_SETTLING_TIME
+
+        def peaks(u: np.ndarray) -> dict:
+            def peak(rows):
+                return np.nanmax(np.abs(rows), axis=0).tolist() if rows.size else None
+            return {"all": peak(u), f"after_{TORQUE_SETTLING_TIME:g}s": peak(u[late])}
+
+        metrics = {
+            "status": status,
+            "message": message,
+            "t_end": float(t_end),
+            "horizon": sim.options.horizon,
+            "inside_envelope": None,
+            "first_violation": None,
+            "errors": [],
+            "min_normal_force": None if sim.dynamics.contact is None else float(self.min_force),
+            "contact_lost": self.contact_lost_at is not None,
+            "contact_lost_at": self.contact_lost_at,
+            "peak_torque": peaks(arrays["u"]),
+            "peak_torque_consistent": peaks(arrays["u_consistent"]),
+            "steady_state_error": None,
+            "wall_time_s": wall,
+            "n_rhs": sim.n_rhs,
+            "n_steps": len(self.steps["step_t"]) - 1,
+            "n_rhs_outside_domain": sim.n_outside_domain,
+            "n_samples_outside_domain": int(np.isnan(arrays["u"]).any(axis=1).sum()),
+            "solver": {"method": sim.options.method, "rtol": sim.options.rtol,
+                       "atol": sim.options.atol, "output_dt": sim.options.output_dt},
+        }
+        if monitor is not None:
+            names = list(monitor.envelopes.names)
+            final = t >= t[-1] - 1.0
+            violation = monitor.first_violation
+            metrics.update(
+                errors=names,
+                inside_envelope=violation is None,
+                first_violation=None if violation is None else violation._asdict(),
+                xi_max=dict(zip(names, monitor.max_xi.tolist())),
+                xi_min=dict(zip(names, monitor.min_xi.tolist())),
+                min_margin=dict(zip(names, monitor.min_margin.tolist())),
+                steady_state_error=dict(zip(names, np.abs(arrays["e"][final]).max(0).tolist())),
+            )
+        return SimulationResult(arrays, metrics)

@@ -1,0 +1,108 @@
+"""The force/position task: what to track, along which directions, within which envelopes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import ContactGuaranteeError, InfeasibleSpecificationError
+from .performance import Envelope, EnvelopeSet
+from .plane import Plane
+from .trajectories import Trajectory
+
+_AXES = {"x": np.eye(3)[0], "y": np.eye(3)[1], "z": np.eye(3)[2]}
+
+
+def _axis_name(direction: np.ndarray, fallback: str) -> str:
+    for name, axis in _AXES.items():
+        if np.allclose(direction, axis, atol=1e-12):
+            return name
+    return fallback
+
+
+@dataclass(frozen=True)
+class ForcePositionTask:
+    """Track a path on the plane and a normal force (paper Sec. IV).
+
+    The position error is e_p = Eᵀ(p − p_d) with E = [o a] the plane's tangent basis (so
+    every component is a real degree of freedom; for the paper's table it equals
+    Q(p − p_d)); the force error is e_f = f − f_d.
+
+    Attributes:
+        plane: The contact surface.
+        position: Desired tip position p_d(t) [m] (world; its normal part is ignored).
+        force: Desired normal force f_d(t) [N] (dimension 1).
+        position_envelopes: One `Envelope` per tangent axis (o, a) [m].
+        force_envelope: The `Envelope` of the force error [N].
+    """
+
+    plane: Plane
+    position: Trajectory
+    force: Trajectory
+    position_envelopes: tuple[Envelope, Envelope]
+    force_envelope: Envelope
+
+    def __post_init__(self) -> None:
+        if self.position.dim != 3:
+            raise InfeasibleSpecificationError(
+                f"desired position must be 3-D, got dimension {self.position.dim}")
+        if self.force.dim != 1:
+            raise InfeasibleSpecificationError(
+                f"desired force must be scalar, got dimension {self.force.dim}")
+        if len(self.position_envelopes) != 2:
+            raise InfeasibleSpecificationError(
+                f"need 2 position envelopes (one per tangent axis), "
+                f"got {len(self.position_envelopes)}")
+        object.__setattr__(self, "position_envelopes", tuple(self.position_envelopes))
+
+    @property
+    def error_names(self) -> tuple[str, ...]:
+        """Names of the enveloped errors: the tangent axes (``x``/``y`` when aligned) and ``f``."""
+        basis = self.plane.basis
+        return (_axis_name(basis[:, 0], "t1"), _axis_name(basis[:, 1], "t2"), "f")
+
+    @property
+    def envelopes(self) -> tuple[Envelope, ...]:
+        """All envelopes, in the order of `error_names`."""
+        return (*self.position_envelopes, self.force_envelope)
+
+    def errors(self, t: float, p: np.ndarray, f: float) -> np.ndarray:
+        """The error vector [e_p; e_f] at time ``t`` [s], tip position ``p`` [m], force ``f`` [N]."""
+        pd = self.position.evaluate(t)[0]
+        fd = self.force.evaluate(t)[0][0]
+        return np.append(self.plane.basis.T @ (p - pd), f - fd)
+
+    def bind(self, p0: np.ndarray, f0: float, horizon: float) -> EnvelopeSet:
+        """Choose each envelope's side from e(0) and check the whole specification.
+
+        Time starts at t = 0, where ρ(0) = ρ0.
+
+        Args:
+            p0: Initial tip position [m].
+            f0: Initial normal force [N].
+            horizon: Length of the run [s], over which contact must be guaranteed.
+
+        Raises:
+            EnvelopeError: e(0) is not strictly inside its bounds.
+            ContactGuaranteeError: The force envelope lets f reach 0 (cases A/B).
+        """
+        envelopes = EnvelopeSet(self.envelopes, self.error_names, self.errors(0.0, p0, f0))
+        self.check_contact_guarantee(envelopes, horizon)
+        return envelopes
+
+    def check_contact_guarantee(self, envelopes: EnvelopeSet, horizon: float,
+                                resolution: float = 1e-3) -> None:
+        """Check the paper's case A (M_f ρ_f(t) < f_d(t)) or case B (ρ_f(t) < f_d(t)).
+
+        Checked on a grid of spacing ``resolution`` [s] over [0, horizon].
+        """
+        times = np.linspace(0.0, horizon, max(2, int(np.ceil(horizon / resolution)) + 1))
+        fd = self.force.sample(times)[:, 0]
+        lower = envelopes.bounds(times)[0][:, -1]
+        failing = np.flatnonzero(-lower >= fd)
+        if failing.size:
+            i = failing[0]
+            case = "case A: M_f rho_f(t) < f_d(t)" if envelopes.positive[-1] \
+                else "case B: rho_f(t) < f_d(t)"
+            raise ContactGuaranteeError(float(times[i]), case, float(-lower[i]), float(fd[i]))
