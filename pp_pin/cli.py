@@ -1,1 +1,102 @@
-"""Command line interface (placeholder replaced below)."""
+"""The ``pp-pin`` command line: run scenarios, list them, plot results."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+from ._progress import Progress
+from .exceptions import PPPinError
+
+EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+def _run(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario, run_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.horizon is not None:
+        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
+        scenario = dataclasses.replace(scenario, simulation=simulation)
+    progress = Progress(scenario.name, scenario.simulation.horizon)
+    try:
+        result = run_scenario(scenario, progress)
+    finally:
+        progress.close()
+    out = result.save(args.out)
+    if not args.no_figures:
+        from .plotting import plot_result
+
+        plot_result(result, out)
+    m = result.metrics
+    summary = {k: m.get(k) for k in ("status", "t_end", "inside_envelope", "first_violation",
+                                     "contact_lost", "min_normal_force", "steady_state_error",
+                                     "wall_time_s", "n_rhs")}
+    print(json.dumps(summary, indent=2))
+    print(f"wrote {out}", file=sys.stderr)
+    ok = m["status"] == "finished" and m["inside_envelope"] is not False \
+        and not m["contact_lost"]
+    if not ok:
+        print(f"pp-pin: run did not hold: {m['message'] or m['status']}", file=sys.stderr)
+    return EXIT_OK if ok else EXIT_RUN_FAILED
+
+
+def _list(args: argparse.Namespace) -> int:
+    from .scenario import list_scenarios, load_scenario
+
+    for name in list_scenarios():
+        print(f"{name:20s} {load_scenario(name).description}")
+    return EXIT_OK
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from .plotting import plot_result
+    from .simulation import SimulationResult
+
+    directory = Path(args.result)
+    if not (directory / "result.npz").is_file():
+        raise PPPinError(f"{directory} holds no result.npz (write one with `pp-pin run`)")
+    for path in plot_result(SimulationResult.load(directory), args.out or directory):
+        print(path)
+    return EXIT_OK
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pp-pin``."""
+    top = argparse.ArgumentParser(prog="pp-pin", description=__doc__)
+    commands = top.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="simulate a scenario and write its result files",
+                              description="Simulate a scenario; write DIR/result.npz, "
+                              "DIR/metrics.json and the figures. Exit code 1 if the run left "
+                              "its envelope, lost contact or stopped early.")
+    run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
+    run.add_argument("--out", required=True, type=Path, help="output directory")
+    run.add_argument("--horizon", type=float, help="override the simulated time [s]")
+    run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    run.set_defaults(handler=_run)
+    listing = commands.add_parser("list", help="list the bundled scenarios",
+                                  description="List the bundled scenarios.")
+    listing.set_defaults(handler=_list)
+    plot = commands.add_parser("plot", help="draw the figures of a result directory",
+                               description="Draw Figs 4-7 of a result written by `run`.")
+    plot.add_argument("result", help="directory holding result.npz and metrics.json")
+    plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
+    plot.set_defaults(handler=_plot)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``pp-pin``; returns the exit code."""
+    args = parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except (PPPinError, OSError) as exc:
+        print(f"pp-pin: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

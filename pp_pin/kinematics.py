@@ -69,8 +69,7 @@ class KinematicModel:
         self.joint_names = tuple(self._model.names[1:])
 
     def evaluate(self, q: np.ndarray, dq: np.ndarray) -> TipKinematics:
-        """Tip position, orientation, J, J̇ and J̇q̇ at joint positions ``q`` [rad or m] and
-        velocities ``dq`` [rad/s or m/s]."""
+        """Tip position, orientation, J, J̇ and J̇q̇ at (q [rad], q̇ [rad/s])."""
         model, data, frame = self._model, self._data, self._frame
         pin.computeJointJacobiansTimeVariation(model, data, q, dq)
         placement = pin.updateFramePlacement(model, data, frame)

@@ -51,7 +51,9 @@ def resolve_urdf(source: str | Path) -> tuple[Path, list[str]]:
         The URDF path and the package folders in which its meshes are found.
     """
     path = Path(source).expanduser()
-    if path.suffix == ".urdf" or path.exists():
+    # is_file, not exists: a directory that happens to share a robot's name (``./ur5/``)
+    # must not shadow the bundled or example-robot-data robot of that name.
+    if path.suffix == ".urdf" or path.is_file():
         if not path.is_file():
             raise RobotModelError(f"URDF file {str(path)!r} does not exist")
         return path.resolve(), [str(path.resolve().parent)]

@@ -68,7 +68,7 @@ class ForcePositionTask:
         return (*self.position_envelopes, self.force_envelope)
 
     def errors(self, t: float, p: np.ndarray, f: float) -> np.ndarray:
-        """The error vector [e_p; e_f] at time ``t`` [s], tip position ``p`` [m], force ``f`` [N]."""
+        """The error vector [e_p; e_f] at ``t`` [s], tip position ``p`` [m], force ``f`` [N]."""
         pd = self.position.evaluate(t)[0]
         fd = self.force.evaluate(t)[0][0]
         return np.append(self.plane.basis.T @ (p - pd), f - fd)

@@ -16,8 +16,21 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
-from yourdfpy import URDF, Cylinder, Dynamics, Geometry, Inertial, Joint, Limit, Link, Robot
-from yourdfpy import Color, Material, Sphere, Visual
+from yourdfpy import (
+    URDF,
+    Color,
+    Cylinder,
+    Dynamics,
+    Geometry,
+    Inertial,
+    Joint,
+    Limit,
+    Link,
+    Material,
+    Robot,
+    Sphere,
+    Visual,
+)
 
 L2, L3 = 0.8, 0.8  # link lengths [m]
 M2, M3 = 0.5, 0.5  # link masses [kg]

@@ -76,8 +76,11 @@ class ContactModel:
 
 def plane_under_tip(tip_position: np.ndarray, normal: np.ndarray, tip_radius: float,
                     law: NormalForceLaw, initial_force: float) -> Plane:
-    """The plane with ``normal`` [into the surface] on which the tip presses with
-    ``initial_force`` [N] at rest: the paper's "initially established compliant contact"."""
+    """The plane under the tip on which it presses with ``initial_force`` [N] at rest.
+
+    This is the paper's "initially established compliant contact"; ``normal`` points into
+    the surface and the tip is the sphere of radius ``tip_radius`` [m] at ``tip_position``.
+    """
     n = np.asarray(normal, dtype=float)
     n = n / np.linalg.norm(n)
     chi = law.penetration(initial_force)

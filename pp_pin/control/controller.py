@@ -20,5 +20,11 @@ class Controller(ABC):
 
     @abstractmethod
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> np.ndarray:
-        """Joint torques u [N m] at time ``t`` [s] from measured joint positions ``q`` [rad],
-        velocities ``dq`` [rad/s] and normal force ``f`` [N]."""
+        """Joint torques u [N m] from the measurements.
+
+        Args:
+            t: Time [s].
+            q: Measured joint positions [rad].
+            dq: Measured joint velocities [rad/s].
+            f: Measured normal force [N].
+        """

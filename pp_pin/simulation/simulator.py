@@ -22,6 +22,7 @@ from .result import SimulationResult
 logger = logging.getLogger(__name__)
 
 _SOLVERS = {"Radau": Radau, "BDF": BDF}
+_SQRT_EPS = np.sqrt(np.finfo(float).eps)
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
 
 
@@ -64,6 +65,27 @@ class Simulator:
             self.n_outside_domain += 1
             return np.full_like(x, np.nan)
         return np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
+
+    def _jacobian(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Forward-difference Jacobian of the right-hand side; backward where forward is NaN.
+
+        Near the edge of an envelope a forward perturbation can leave the domain of T; the
+        solver's own difference quotient would then hand NaN to its LU factorisation.
+        """
+        f0 = self._rhs(t, x)
+        jac = np.empty((x.size, x.size))
+        for j in range(x.size):
+            h = _SQRT_EPS * max(abs(x[j]), 1e-3)
+            for step in (h, -h):
+                shifted = x.copy()
+                shifted[j] += step
+                column = (self._rhs(t, shifted) - f0) / step
+                if np.all(np.isfinite(column)):
+                    break
+            jac[:, j] = column
+        if not np.all(np.isfinite(jac)):
+            raise FloatingPointError(f"closed-loop Jacobian is not finite at t = {t:.6g} s")
+        return jac
 
     def _tip_position(self) -> np.ndarray:
         dyn = self.dynamics
@@ -108,11 +130,16 @@ class Simulator:
         recorder.sample(0.0, np.concatenate([q0, dq0]))
         recorder.step(0.0, np.concatenate([q0, dq0]))
         solver = _SOLVERS[opts.method](self._rhs, 0.0, np.concatenate([q0, dq0]), opts.horizon,
-                                       rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step)
+                                       rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
+                                       jac=self._jacobian)
         status, message, next_grid, rollbacks = "finished", "", 1, 0
         while solver.status == "running":
             saved = _snapshot(solver)
-            failure = solver.step()
+            try:
+                failure = solver.step()
+            except FloatingPointError as exc:
+                status, message = "solver_failed", str(exc)
+                break
             if solver.status == "failed":
                 status = "step_size_underflow" if "step size" in (failure or "") \
                     else "solver_failed"
@@ -215,8 +242,9 @@ class _Recorder:
             u = sim.controller.torque(t, q, dq, f)
         except OutsideDomainError:
             u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
-        row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f,
-               "penetration": chi}
+        row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f}
+        if sim.dynamics.contact is not None:
+            row["penetration"] = chi
         task = sim.task
         if task is not None:
             row["p_d"] = task.position.evaluate(t)[0]
@@ -248,7 +276,8 @@ class _Recorder:
 
         def peaks(u: np.ndarray) -> dict:
             def peak(rows):
-                return np.nanmax(np.abs(rows), axis=0).tolist() if rows.size else None
+                rows = rows[np.isfinite(rows).all(axis=1)]
+                return np.abs(rows).max(axis=0).tolist() if rows.size else None
             return {"all": peak(u), f"after_{TORQUE_SETTLING_TIME:g}s": peak(u[late])}
 
         metrics = {

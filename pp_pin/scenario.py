@@ -1,0 +1,365 @@
+"""Scenario files (TOML): an experiment described in one file, loaded into immutable objects."""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ._resources import scenario_dir
+from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
+from .contact.contact_model import plane_under_tip
+from .contact.friction_law import FrictionLaw
+from .contact.normal_force_law import NormalForceLaw
+from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
+from .dynamics import GroundTruthDynamics
+from .exceptions import InfeasibleSpecificationError, ScenarioError
+from .kinematics import KinematicModel
+from .performance import Envelope
+from .plane import Plane
+from .robot import Robot, load_robot
+from .simulation import SimulationOptions, SimulationResult, Simulator
+from .task import ForcePositionTask
+from .trajectories import Circle, Constant, Sinusoid, Trajectory
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+_REQUIRED = object()
+
+
+class _Table:
+    """One TOML table, read key by key; unknown keys are an error naming the key."""
+
+    def __init__(self, data: dict, path: str):
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{path}: expected a table, got {type(data).__name__}")
+        self.data, self.path, self.used = data, path, set()
+
+    def _key(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def get(self, key: str, default=_REQUIRED):
+        self.used.add(key)
+        if key not in self.data:
+            if default is _REQUIRED:
+                raise ScenarioError(f"{self._key(key)}: missing required key")
+            return default
+        return self.data[key]
+
+    def number(self, key: str, default=_REQUIRED, minimum: float | None = None,
+               positive: bool = False) -> float:
+        if key not in self.data and default is not _REQUIRED:
+            self.used.add(key)
+            return default
+        value = self.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ScenarioError(f"{self._key(key)}: expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ScenarioError(f"{self._key(key)}: expected a finite number, got {value!r}")
+        if positive and not value > 0:
+            raise ScenarioError(f"{self._key(key)}: must be > 0, got {value!r}")
+        if minimum is not None and value < minimum:
+            raise ScenarioError(f"{self._key(key)}: must be >= {minimum}, got {value!r}")
+        return float(value)
+
+    def vector(self, key: str, size: int | None = None, default=_REQUIRED) -> np.ndarray:
+        value = self.get(key, default)
+        if value is None:
+            return None
+        if not isinstance(value, list) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            raise ScenarioError(f"{self._key(key)}: expected a list of numbers, got {value!r}")
+        if size is not None and len(value) != size:
+            raise ScenarioError(f"{self._key(key)}: expected {size} numbers, got {len(value)}")
+        return np.array(value, dtype=float)
+
+    def text(self, key: str, choices: tuple[str, ...] | None = None, default=_REQUIRED) -> str:
+        value = self.get(key, default)
+        if not isinstance(value, str):
+            raise ScenarioError(f"{self._key(key)}: expected a string, got {value!r}")
+        if choices is not None and value not in choices:
+            raise ScenarioError(
+                f"{self._key(key)}: {value!r} is not one of {', '.join(choices)}")
+        return value
+
+    def table(self, key: str, required: bool = True) -> _Table | None:
+        if not required and key not in self.data:
+            self.used.add(key)
+            return None
+        return _Table(self.get(key), self._key(key))
+
+    def close(self) -> None:
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            valid = ", ".join(sorted(self.used))
+            raise ScenarioError(f"{self._key(unknown[0])}: unknown key (valid here: {valid})")
+
+
+@dataclass(frozen=True)
+class PlaneSpec:
+    """Where the plane is: a ``point``, or placed under the tip at q0 for ``initial_force``.
+
+    Attributes:
+        normal: Unit normal into the surface.
+        point: A point of the plane [m], or None.
+        initial_force: f(0) [N] that places the plane under the tip at q0, or None.
+        tangent: First tangent axis, or None for the default.
+    """
+
+    normal: np.ndarray
+    point: np.ndarray | None = None
+    initial_force: float | None = None
+    tangent: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ContactSpec:
+    """The contact of a scenario."""
+
+    plane: PlaneSpec
+    normal_law: NormalForceLaw
+    friction: FrictionLaw | None
+    tip_radius: float
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """The references and envelopes of a scenario."""
+
+    position: Trajectory
+    force: Trajectory
+    position_envelopes: tuple[Envelope, Envelope]
+    force_envelope: Envelope
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """An experiment: robot, initial state, contact, task, controller and simulation.
+
+    Attributes:
+        name: Scenario name (file stem).
+        description: One line.
+        robot: URDF path, bundled URDF name or example-robot-data name.
+        tip_frame: Tip frame name.
+        q0: Initial joint positions [rad].
+        dq0: Initial joint velocities [rad/s].
+        joint_damping: B [N m s/rad], or None for the URDF's.
+        contact: The contact, or None for free motion.
+        task: The task, or None (then the controller must be passive).
+        controller: ``"ppc"`` or ``"passive"``.
+        gains: PPC gains (None for a passive controller).
+        simulation: Integration settings.
+    """
+
+    name: str
+    description: str
+    robot: str
+    tip_frame: str
+    q0: np.ndarray
+    dq0: np.ndarray
+    joint_damping: float | None
+    contact: ContactSpec | None
+    task: TaskSpec | None
+    controller: str
+    gains: PPCGains | None
+    simulation: SimulationOptions
+
+
+def _trajectory(table: _Table, dim: int) -> Trajectory:
+    kind = table.text("type", ("circle", "sinusoid", "constant"))
+    if kind == "circle":
+        if dim != 3:
+            raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
+        return Circle(table.vector("centre", 3), table.number("radius", positive=True),
+                      table.number("frequency"), table.number("phase", 0.0))
+    if kind == "sinusoid":
+        return Sinusoid(table.vector("offset", dim) if dim > 1 else table.number("offset"),
+                        table.vector("amplitude", dim) if dim > 1 else table.number("amplitude"),
+                        table.number("frequency"), table.number("phase", 0.0))
+    return Constant(table.vector("value", dim) if dim > 1 else table.number("value"))
+
+
+def _envelope(table: _Table) -> Envelope:
+    values = {k: table.number(k) for k in ("rho0", "rho_inf", "decay")}
+    values.update(overshoot=table.number("overshoot", 0.0), scale=table.number("scale", 1.0))
+    table.close()
+    try:
+        return Envelope(**values)
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"{table.path}: {exc}") from None
+
+
+def _contact(table: _Table) -> ContactSpec:
+    plane_t = table.table("plane")
+    normal = plane_t.vector("normal", 3)
+    point = plane_t.vector("point", 3, default=None)
+    force0 = plane_t.number("initial_force", None, positive=True)
+    if (point is None) == (force0 is None):
+        raise ScenarioError(f"{plane_t.path}: give exactly one of point or initial_force")
+    plane = PlaneSpec(normal, point, force0, plane_t.vector("tangent", 3, default=None))
+    plane_t.close()
+    law_t = table.table("normal_force")
+    law_name = law_t.text("law", ("power", "hunt_crossley"))
+    k, n = law_t.number("stiffness", positive=True), law_t.number("exponent", 1.5, minimum=1.0)
+    law = PowerLaw(k, n) if law_name == "power" else \
+        HuntCrossley(k, n, law_t.number("damping", 0.0, minimum=0.0))
+    law_t.close()
+    friction = None
+    friction_t = table.table("friction", required=False)
+    if friction_t is not None:
+        kind = friction_t.text("law", ("coulomb", "viscous", "none"))
+        if kind == "coulomb":
+            friction = CoulombFriction(friction_t.number("mu", minimum=0.0),
+                                       friction_t.number("slip_velocity", 1e-3, positive=True))
+        elif kind == "viscous":
+            friction = ViscousFriction(friction_t.number("coefficient", minimum=0.0))
+        friction_t.close()
+    contact = ContactSpec(plane, law, friction, table.number("tip_radius", 0.0, minimum=0.0))
+    table.close()
+    return contact
+
+
+def _task(table: _Table) -> TaskSpec:
+    position = _trajectory(table.table("position"), 3)
+    force = _trajectory(table.table("force"), 1)
+    envelope_t = table.table("envelope")
+    pos = envelope_t.get("position")
+    pos_tables = pos if isinstance(pos, list) else [pos, pos]
+    if len(pos_tables) != 2:
+        raise ScenarioError(f"{envelope_t.path}.position: give one table or a list of 2")
+    position_envelopes = tuple(
+        _envelope(_Table(t, f"{envelope_t.path}.position")) for t in pos_tables)
+    force_envelope = _envelope(envelope_t.table("force"))
+    envelope_t.close()
+    table.close()
+    return TaskSpec(position, force, position_envelopes, force_envelope)
+
+
+def parse_scenario(data: dict, name: str = "scenario") -> Scenario:
+    """Build a `Scenario` from the parsed TOML ``data``; every error names its key."""
+    top = _Table(data, "")
+    robot_t = top.table("robot")
+    robot = robot_t.text("urdf")
+    tip = robot_t.text("tip_frame")
+    q0 = robot_t.vector("q0")
+    dq0 = robot_t.vector("dq0", q0.size, default=[0.0] * q0.size)
+    damping = robot_t.number("joint_damping", None, minimum=0.0)
+    robot_t.close()
+    contact_t = top.table("contact", required=False)
+    contact = _contact(contact_t) if contact_t is not None else None
+    task_t = top.table("task", required=False)
+    task = _task(task_t) if task_t is not None else None
+    controller_t = top.table("controller")
+    kind = controller_t.text("type", ("ppc", "passive"))
+    gains = None
+    if kind == "ppc":
+        if task is None or contact is None:
+            raise ScenarioError("controller.type: 'ppc' needs a [task] and a [contact]")
+        values = {k: controller_t.number(k, positive=True)
+                  for k in ("alpha", "beta", "zeta_f", "zeta_r")}
+        damping_value = controller_t.get("damping")
+        if isinstance(damping_value, list):
+            damping_gain = tuple(controller_t.vector("damping", q0.size))
+        else:
+            damping_gain = controller_t.number("damping", positive=True)
+        gains = PPCGains(damping=damping_gain, **values)
+    controller_t.close()
+    sim_t = top.table("simulation", required=False) or _Table({}, "simulation")
+    defaults = SimulationOptions()
+    try:
+        simulation = SimulationOptions(
+            horizon=sim_t.number("horizon", defaults.horizon, positive=True),
+            method=sim_t.text("method", None, defaults.method),
+            rtol=sim_t.number("rtol", defaults.rtol, positive=True),
+            atol=sim_t.number("atol", defaults.atol, positive=True),
+            output_dt=sim_t.number("output_dt", defaults.output_dt, positive=True),
+            max_step=sim_t.number("max_step", defaults.max_step, positive=True),
+        )
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"simulation: {exc}") from None
+    sim_t.close()
+    description = top.text("description", default="")
+    top.close()
+    return Scenario(name, description, robot, tip, q0, dq0, damping, contact, task, kind,
+                    gains, simulation)
+
+
+def list_scenarios() -> list[str]:
+    """Names of the bundled scenarios."""
+    return sorted(p.stem for p in scenario_dir().glob("*.toml"))
+
+
+def load_scenario(source: str | Path) -> Scenario:
+    """Load a scenario from a TOML file path or a bundled scenario name (see `list_scenarios`)."""
+    path = Path(source)
+    if not path.is_file():
+        bundled = scenario_dir() / f"{source}.toml"
+        if not bundled.is_file():
+            raise ScenarioError(f"scenario {str(source)!r} is neither a file nor a bundled "
+                                f"scenario ({', '.join(list_scenarios())})")
+        path = bundled
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    return parse_scenario(data, path.stem)
+
+
+class Setup(NamedTuple):
+    """Everything a scenario builds."""
+
+    robot: Robot
+    kinematics: KinematicModel
+    plane: Plane | None
+    dynamics: GroundTruthDynamics
+    task: ForcePositionTask | None
+    controller: Controller
+    simulator: Simulator
+
+
+def build(scenario: Scenario) -> Setup:
+    """Load the robot, place the plane and assemble plant, controller and simulator."""
+    robot = load_robot(scenario.robot, scenario.tip_frame)
+    if scenario.q0.size != robot.nq:
+        raise ScenarioError(f"robot.q0: expected {robot.nq} numbers for {robot.name}, "
+                            f"got {scenario.q0.size}")
+    kinematics = KinematicModel(robot.model, scenario.tip_frame)
+    plane = contact = None
+    if scenario.contact is not None:
+        spec = scenario.contact
+        if spec.plane.point is not None:
+            plane = Plane(spec.plane.point, spec.plane.normal, spec.plane.tangent)
+        else:
+            placed = plane_under_tip(kinematics.tip_position(scenario.q0), spec.plane.normal,
+                                     spec.tip_radius, spec.normal_law, spec.plane.initial_force)
+            plane = Plane(placed.point, placed.normal, spec.plane.tangent)
+        contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
+    dynamics = GroundTruthDynamics(robot, contact, scenario.joint_damping)
+    task = None
+    if scenario.task is not None and plane is not None:
+        t = scenario.task
+        task = ForcePositionTask(plane, t.position, t.force, t.position_envelopes,
+                                 t.force_envelope)
+    if scenario.controller == "ppc":
+        controller: Controller = PrescribedPerformanceController(kinematics, task, scenario.gains)
+    else:
+        controller = PassiveController(robot.nv)
+    simulator = Simulator(dynamics, controller, task, scenario.simulation)
+    return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
+
+
+def run_scenario(scenario: Scenario,
+                 progress: Callable[[float], None] | None = None) -> SimulationResult:
+    """Build and simulate a scenario; the metrics carry its name."""
+    setup = build(scenario)
+    result = setup.simulator.run(scenario.q0, scenario.dq0, progress)
+    result.metrics = {"scenario": scenario.name, **result.metrics}
+    return result

@@ -1,0 +1,123 @@
+"""Tests of pp_pin.plotting on small synthetic results (no simulation, no files in /tmp)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.image import imread
+
+from pp_pin.plotting import (
+    figure_errors,
+    figure_torques,
+    figure_trace,
+    figure_tracking,
+    plot_result,
+)
+from pp_pin.simulation import SimulationResult
+
+NAMES = ["fig4_tracking.png", "fig5_errors.png", "fig6_trace.png", "fig7_torques.png"]
+
+
+def synthetic(task: bool = True, t_end: float = 2.0, n: int = 401) -> SimulationResult:
+    """A paper-like run: a circle on the plane, a force ramp, envelopes down to 1e-6 m."""
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, t_end, n)
+    p_d = np.column_stack([0.8 + 0.2 * np.cos(2 * np.pi * t), 0.8 + 0.2 * np.sin(2 * np.pi * t),
+                           np.zeros(n)])
+    f_d = 1.0 + 2.0 * t / t_end
+    rho = np.column_stack([(0.28 - 1e-6) * np.exp(-5 * t) + 1e-6] * 2
+                          + [(4.0 - 1e-3) * np.exp(-5 * t) + 1e-3])
+    e = rho * np.array([-0.5, -0.5, 0.5]) * (1 + 0.05 * rng.standard_normal((n, 3)))
+    p = p_d + np.column_stack([e[:, :2], np.zeros(n)])
+    u = 3 * np.sin(np.outer(t, [1.0, 2.0, 3.0])) + 0.1 * rng.standard_normal((n, 3))
+    u[:3] = 450.0
+    raw = u * np.where(t > 1, 1e4, 1.0)[:, None]  # the raw output's noise grows late in the run
+    arrays = {"t": t, "q": np.zeros((n, 3)), "dq": np.zeros((n, 3)), "p": p,
+              "f": f_d + e[:, 2], "penetration": np.full(n, 1e-3), "u": raw,
+              "u_consistent": u, "step_t": t[::4], "step_f": (f_d + e[:, 2])[::4]}
+    metrics = {"status": "finished", "t_end": t_end, "first_violation": None,
+               "inside_envelope": None, "errors": []}
+    if task:
+        arrays.update(p_d=p_d, f_d=f_d, e=e, rho=rho, xi=e / rho, step_xi=(e / rho)[::4],
+                      lower=rho * np.array([-1.0, -1.0, 0.0]), upper=rho * np.array([0, 0, 1.0]))
+        metrics.update(errors=["x", "y", "f"], inside_envelope=True)
+    else:
+        arrays["step_xi"] = np.empty(0)
+    return SimulationResult(arrays, metrics)
+
+
+def with_violation(result: SimulationResult, t: float = 0.7) -> SimulationResult:
+    metrics = dict(result.metrics, status="violated", inside_envelope=False,
+                   first_violation={"t": t, "signal": "f", "xi": 1.02, "lower": 0.0, "upper": 1.0})
+    return SimulationResult(result.arrays, metrics)
+
+
+def vertical_lines_at(fig, t: float) -> int:
+    """How many axes of ``fig`` hold a vertical line at time ``t``."""
+    return sum(any(np.allclose(line.get_xdata(), t) for line in ax.get_lines()) for ax in fig.axes)
+
+
+def assert_pngs(paths, directory) -> None:
+    assert [p.name for p in paths] == NAMES
+    for path in paths:
+        assert path.parent == directory and path.stat().st_size > 10_000
+        image = imread(path)
+        assert image.ndim == 3 and np.ptp(image[..., :3]) > 0.5, path.name
+
+
+def test_plot_result_writes_four_non_trivial_pngs(tmp_path):
+    directory = tmp_path / "nested" / "figures"
+    assert_pngs(plot_result(synthetic(), directory), directory)
+
+
+@pytest.mark.parametrize("t_end", [0.6, 2.0])
+def test_zoom_shows_the_final_envelope_band(t_end):
+    result = synthetic(t_end=t_end)
+    fig = figure_errors(result)
+    zoom_x = fig.axes[1]  # row x, steady-state column
+    lo, hi = zoom_x.get_ylim()
+    final = result["lower"][-1, 0]
+    assert lo < final < 0.0 < hi and hi - lo < 2 * abs(final)
+    assert zoom_x.get_xlim()[0] == pytest.approx(min(1.0, 0.25 * t_end), abs=t_end / 400)
+
+
+def test_nan_raw_torque_rows_are_skipped(tmp_path):
+    result = synthetic()
+    result.arrays["u"][50:60] = np.nan
+    assert_pngs(plot_result(result, tmp_path), tmp_path)
+    log = figure_torques(result).axes[1]
+    assert "10 NaN samples skipped" in log.get_title()
+    assert all(np.isfinite(line.get_xdata()).all() for line in log.get_lines())
+
+
+def test_all_nan_raw_torque_plots(tmp_path):
+    result = synthetic()
+    result.arrays["u"][:] = np.nan
+    assert_pngs(plot_result(result, tmp_path), tmp_path)
+
+
+def test_result_without_task_plots(tmp_path):
+    result = synthetic(task=False)
+    assert_pngs(plot_result(result, tmp_path), tmp_path)
+    assert "no task" in figure_errors(result).axes[0].texts[0].get_text()
+    assert len(figure_tracking(result).axes[0].get_lines()) == 1
+    assert len(figure_trace(result).axes[0].get_lines()) == 2  # actual and its start
+
+
+def test_violation_is_marked_on_figures_4_5_7():
+    result = with_violation(synthetic(), t=0.7)
+    errors = figure_errors(result)
+    assert vertical_lines_at(errors, 0.7) == len(errors.axes) == 6
+    assert vertical_lines_at(figure_tracking(result), 0.7) == 3
+    assert vertical_lines_at(figure_torques(result), 0.7) == 2
+    for fig in (errors, figure_tracking(result), figure_torques(result)):
+        assert "violated" in fig.get_suptitle() and "0.7 s" in fig.get_suptitle()
+    assert vertical_lines_at(figure_errors(synthetic()), 0.7) == 0
+
+
+def test_torque_panel_is_limited_to_the_settled_values():
+    fig = figure_torques(synthetic())
+    lo, hi = fig.axes[0].get_ylim()
+    assert -5 < lo < -2 and 2 < hi < 5  # the 450 N m start-up samples are off-axis
+    assert "peak |u| = 450 N m" in fig.axes[0].texts[0].get_text()
+    assert fig.axes[1].get_yscale() == "log"

@@ -1,0 +1,114 @@
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pp_pin import (Controller, GroundTruthDynamics, PassiveController, SimulationOptions,
+                    SimulationResult, Simulator)
+from pp_pin.exceptions import InfeasibleSpecificationError, OutsideDomainError
+from pp_pin.simulation import EnvelopeMonitor, Violation
+
+Q0 = np.array([0.3, 0.5, 0.8])
+
+
+def _energy(robot, q, dq):
+    model, data = robot.model, robot.model.createData()
+    return pin.computeKineticEnergy(model, data, q, dq) + pin.computePotentialEnergy(model, data, q)
+
+
+def test_free_fall_conserves_energy(paper_robot):
+    dyn = GroundTruthDynamics(paper_robot, None, joint_damping=0.0)
+    sim = Simulator(dyn, PassiveController(3), None,
+                    SimulationOptions(horizon=1.0, rtol=1e-9, atol=1e-11, output_dt=0.01))
+    result = sim.run(Q0, np.array([0.5, 0.0, 0.0]))
+    assert result.metrics["status"] == "finished"
+    energy = [_energy(paper_robot, q, dq) for q, dq in zip(result["q"], result["dq"])]
+    assert np.ptp(energy) < 1e-6 * max(1.0, abs(energy[0]))
+    assert np.ptp(result["q"][:, 1]) > 0.1  # it really fell
+    assert result.metrics["inside_envelope"] is None and result.metrics["min_normal_force"] is None
+
+
+def test_joint_damping_dissipates(paper_robot):
+    dyn = GroundTruthDynamics(paper_robot, None, joint_damping=0.5)
+    result = Simulator(dyn, PassiveController(3), None,
+                       SimulationOptions(horizon=1.0, output_dt=0.01)).run(Q0)
+    energy = np.array([_energy(paper_robot, q, dq) for q, dq in zip(result["q"], result["dq"])])
+    assert np.all(np.diff(energy) < 1e-9)
+    assert energy[-1] < energy[0] - 0.1
+
+
+class _Wall(Controller):
+    """No torque, but q[1] > limit is outside the controller's domain (like ξ outside T's)."""
+
+    def __init__(self, limit):
+        self.limit = limit
+
+    def torque(self, t, q, dq, f):
+        if q[1] > self.limit:
+            raise OutsideDomainError(t, "wall", q[1] - self.limit)
+        return np.zeros(3)
+
+
+def test_trial_steps_outside_the_domain_are_rejected_never_clipped(paper_robot):
+    """The arm falls towards the wall; the solver never commits a state past it and stops."""
+    dyn = GroundTruthDynamics(paper_robot, None, joint_damping=0.0)
+    sim = Simulator(dyn, _Wall(0.7), None, SimulationOptions(horizon=2.0, output_dt=1e-3))
+    result = sim.run(Q0)
+    m = result.metrics
+    assert m["status"] == "step_size_underflow"
+    assert "Radau stopped at t = " in m["message"]
+    assert 0.05 < m["t_end"] < 2.0
+    assert m["n_rhs_outside_domain"] > 0
+    assert result["q"][:, 1].max() <= 0.7
+    assert result["step_t"][-1] == pytest.approx(m["t_end"], abs=1e-6)
+    assert all(np.all(np.isfinite(v)) for k, v in result.arrays.items() if k != "u")
+
+
+class _Kick(Controller):
+    def torque(self, t, q, dq, f):
+        return np.full(3, 1e5)
+
+
+def test_divergence_ends_the_run_and_keeps_the_data(paper_robot):
+    dyn = GroundTruthDynamics(paper_robot, None)
+    result = Simulator(dyn, _Kick(), None,
+                       SimulationOptions(horizon=1.0, max_speed=100.0)).run(Q0)
+    m = result.metrics
+    assert m["status"] == "diverged"
+    assert "state diverged at t = " in m["message"]
+    assert m["t_end"] < 1.0 and result["t"].size >= 1
+    assert np.all(np.isfinite(result["q"]))
+
+
+def test_result_round_trips_through_files(paper_robot, tmp_path):
+    dyn = GroundTruthDynamics(paper_robot, None)
+    result = Simulator(dyn, PassiveController(3), None,
+                       SimulationOptions(horizon=0.05, output_dt=0.01)).run(Q0)
+    loaded = SimulationResult.load(result.save(tmp_path / "run"))
+    assert loaded.metrics == result.metrics
+    assert set(loaded.arrays) == set(result.arrays)
+    np.testing.assert_array_equal(loaded["q"], result["q"])
+    np.testing.assert_allclose(loaded["t"], np.arange(6) * 0.01, atol=1e-15)
+
+
+def test_monitor_reports_the_first_violation(paper_setup):
+    task = paper_setup.task
+    q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
+    envelopes = task.bind(paper_setup.kinematics.tip_position(q0), 3.0, 4.0)
+    monitor = EnvelopeMonitor(task, envelopes)
+    assert monitor.check(0.1, np.array([-0.5, -0.5, 0.5])) is None
+    violation = monitor.check(0.2, np.array([-0.5, 0.01, 0.5]))
+    assert violation == Violation(0.2, "y", 0.01, -1.0, 0.0)
+    assert violation.describe() == "xi_y = 0.01 crossed its upper bound (-1, 0) at t = 0.2 s"
+    monitor.check(0.3, np.array([-0.5, -0.5, 1.5]))
+    assert monitor.first_violation.signal == "y"
+    np.testing.assert_allclose(monitor.min_margin, [0.5, -0.01, -0.5])
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"method": "RK45"}, "integrator method must be one of Radau, BDF, got 'RK45'"),
+    ({"rtol": 0.0}, "simulation rtol must be > 0, got 0.0"),
+    ({"horizon": 0.1, "output_dt": 0.2}, "output_dt = 0.2 s exceeds the horizon 0.1 s"),
+])
+def test_options_are_validated(kwargs, message):
+    with pytest.raises(InfeasibleSpecificationError, match=message):
+        SimulationOptions(**kwargs)
