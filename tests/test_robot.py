@@ -16,8 +16,10 @@ from pp_pin.robot import bundled_robots, resolve_urdf
 
 REPO = Path(__file__).resolve().parent.parent
 PAPER_URDF = REPO / "urdf" / "paper_arm.urdf"
-PAPER_FRAMES = ("universe, base, turret_joint, turret, shoulder_joint, upper_arm, elbow_joint, "
-                "forearm, fingertip_joint, fingertip")
+PAPER_FRAMES = (
+    "universe, base, turret_joint, turret, shoulder_joint, upper_arm, elbow_joint, "
+    "forearm, fingertip_joint, fingertip"
+)
 
 
 def edited_copy(tmp_path: Path, old: str, new: str, name: str = "edited.urdf") -> Path:
@@ -75,8 +77,12 @@ def test_load_example_robot_data_ur5():
     assert robot.model.frames[robot.tip_frame_id].name == "tool0"
     assert robot.urdf_path.is_file()
     # the package folders let Pinocchio find every mesh of the model
-    geometry = pin.buildGeomFromUrdf(robot.model, str(robot.urdf_path), pin.GeometryType.VISUAL,
-                                     package_dirs=list(robot.package_dirs))
+    geometry = pin.buildGeomFromUrdf(
+        robot.model,
+        str(robot.urdf_path),
+        pin.GeometryType.VISUAL,
+        package_dirs=list(robot.package_dirs),
+    )
     assert geometry.ngeoms > 0
     meshes = [g.meshPath for g in geometry.geometryObjects if g.meshPath]
     assert meshes
@@ -99,7 +105,8 @@ def test_unknown_robot_name_lists_bundled_and_example_robot_data_names():
         load_robot("no_such_robot", "tip")
     assert str(info.value) == (
         f"robot 'no_such_robot' is not a file, not bundled ({', '.join(bundled_robots())}) "
-        f"and not an example-robot-data robot ({', '.join(sorted(ROBOTS))})")
+        f"and not an example-robot-data robot ({', '.join(sorted(ROBOTS))})"
+    )
     assert "paper_arm" in str(info.value)
 
 
@@ -122,8 +129,8 @@ def test_continuous_joints_are_rejected():
     with pytest.raises(RobotModelError) as info:
         load_robot("double_pendulum_continuous", "link2")
     assert str(info.value) == (
-        f"{path}: nq = 4 != nv = 2; only arms whose joints are revolute or prismatic are "
-        "supported")
+        f"{path}: nq = 4 != nv = 2; only arms whose joints are revolute or prismatic are supported"
+    )
 
 
 # --- defects that check_urdf catches ---------------------------------------------------------
@@ -169,8 +176,10 @@ def test_inertia_not_positive_semi_definite(tmp_path):
     assert np.linalg.eigvalsh(model.inertias[upper_arm].inertia)[0] < 0
     with pytest.raises(RobotModelError) as info:
         load_robot(path, "fingertip")
-    assert str(info.value) == (f"{path}: link 'upper_arm' inertia is not positive semi-definite "
-                               "(smallest eigenvalue -0.15 kg m^2)")
+    assert str(info.value) == (
+        f"{path}: link 'upper_arm' inertia is not positive semi-definite "
+        "(smallest eigenvalue -0.15 kg m^2)"
+    )
 
 
 def test_nan_in_an_origin(tmp_path):

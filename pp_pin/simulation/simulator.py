@@ -10,6 +10,7 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 from scipy.integrate import BDF, Radau
+from scipy.integrate._ivp.common import num_jac  # the solvers' own Jacobian (see _jacobian)
 
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
@@ -52,6 +53,7 @@ class Simulator:
         self.options = options or SimulationOptions()
         self.n_rhs = 0
         self.n_outside_domain = 0
+        self._jac_factor: np.ndarray | None = None
 
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         self.n_rhs += 1
@@ -67,25 +69,27 @@ class Simulator:
         return np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
 
     def _jacobian(self, t: float, x: np.ndarray) -> np.ndarray:
-        """Forward-difference Jacobian of the right-hand side; backward where forward is NaN.
+        """The solver's own difference-quotient Jacobian, repaired where it is NaN.
 
-        Near the edge of an envelope a forward perturbation can leave the domain of T; the
-        solver's own difference quotient would then hand NaN to its LU factorisation.
+        scipy's adaptive ``num_jac`` (what Radau and BDF use without a ``jac``) perturbs
+        each state once; near the edge of an envelope that perturbation can leave the domain
+        of T, and the NaN column would reach the LU factorisation. Such a column is
+        recomputed with the perturbation in the opposite direction.
         """
         f0 = self._rhs(t, x)
-        jac = np.empty((x.size, x.size))
-        for j in range(x.size):
-            h = _SQRT_EPS * max(abs(x[j]), 1e-3)
-            for step in (h, -h):
-                shifted = x.copy()
-                shifted[j] += step
-                column = (self._rhs(t, shifted) - f0) / step
-                if np.all(np.isfinite(column)):
-                    break
-            jac[:, j] = column
+        jac, self._jac_factor = num_jac(self._rhs_columns, t, x, f0, self.options.atol,
+                                        self._jac_factor, None)
+        for j in np.flatnonzero(~np.isfinite(jac).all(axis=0)):
+            h = -_SQRT_EPS * max(self.options.atol, abs(x[j])) * np.sign(f0[j] or 1.0)
+            shifted = x.copy()
+            shifted[j] += h
+            jac[:, j] = (self._rhs(t, shifted) - f0) / h
         if not np.all(np.isfinite(jac)):
             raise FloatingPointError(f"closed-loop Jacobian is not finite at t = {t:.6g} s")
         return jac
+
+    def _rhs_columns(self, t: float, states: np.ndarray) -> np.ndarray:
+        return np.column_stack([self._rhs(t, states[:, i]) for i in range(states.shape[1])])
 
     def _tip_position(self) -> np.ndarray:
         dyn = self.dynamics
@@ -123,6 +127,7 @@ class Simulator:
         self.controller.reset(q0, dq0, f0, opts.horizon)
 
         self.n_rhs = self.n_outside_domain = 0
+        self._jac_factor = None
         start = time.perf_counter()
         grid = np.arange(0.0, opts.horizon + 0.5 * opts.output_dt, opts.output_dt)
         grid[-1] = min(grid[-1], opts.horizon)

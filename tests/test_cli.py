@@ -1,0 +1,220 @@
+"""The ``pp-pin`` command line, run as a subprocess (short horizons: a few seconds in all)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pp_pin._resources import scenario_dir
+from pp_pin.cli import parser
+from pp_pin.scenario import list_scenarios
+
+HORIZON = 0.05  # [s]
+ARRAYS = ("t", "q", "dq", "u", "p", "f", "p_d", "f_d", "e", "rho", "xi")
+METRICS = (
+    "status",
+    "t_end",
+    "inside_envelope",
+    "first_violation",
+    "min_normal_force",
+    "contact_lost",
+    "peak_torque",
+    "steady_state_error",
+    "wall_time_s",
+    "n_rhs",
+)
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+CONSOLE_SCRIPT = Path(sys.executable).parent / "pp-pin"
+
+
+def pp_pin(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "pp_pin.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=cwd,
+    )
+
+
+def subcommands() -> list[str]:
+    actions = [a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    assert len(actions) == 1
+    return list(actions[0].choices)
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    """``pp-pin run paper`` over a short horizon, without figures."""
+    out = tmp_path_factory.mktemp("run") / "paper"
+    done = pp_pin("run", "paper", "--out", str(out), "--horizon", str(HORIZON), "--no-figures")
+    assert done.returncode == 0, done.stderr
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    return done, out, pngs
+
+
+# --- list ------------------------------------------------------------------------------------
+
+
+def test_list_prints_the_bundled_scenarios():
+    done = pp_pin("list")
+    assert done.returncode == 0, done.stderr
+    names = [line.split()[0] for line in done.stdout.splitlines()]
+    assert "paper" in names
+    assert names == list_scenarios()
+    assert done.stderr == ""
+
+
+def test_console_script():
+    assert CONSOLE_SCRIPT.is_file(), f"{CONSOLE_SCRIPT} is not installed"
+    done = subprocess.run(
+        [str(CONSOLE_SCRIPT), "list"], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == pp_pin("list").stdout
+    assert "paper" in done.stdout.split()
+
+
+# --- run -------------------------------------------------------------------------------------
+
+
+def test_run_writes_result_and_metrics(paper_run):
+    done, out, pngs = paper_run
+    assert (out / "result.npz").is_file()
+    assert (out / "metrics.json").is_file()
+    assert pngs == []  # --no-figures
+    assert done.stderr.splitlines()[-1] == f"wrote {out}"
+    summary = json.loads(done.stdout)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert {k: metrics[k] for k in summary} == summary
+
+
+def test_run_metrics(paper_run):
+    _, out, _ = paper_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(METRICS) <= set(metrics), sorted(set(METRICS) - set(metrics))
+    assert metrics["status"] == "finished"
+    assert metrics["t_end"] == pytest.approx(HORIZON)
+    assert metrics["inside_envelope"] is True
+    assert metrics["first_violation"] is None
+    assert metrics["contact_lost"] is False
+    assert metrics["min_normal_force"] > 0
+    assert metrics["n_rhs"] > 0
+    assert isinstance(metrics["wall_time_s"], float)  # a number, never compared to a clock
+    with np.load(out / "result.npz") as data:
+        nq = data["q"].shape[1]
+    peak = metrics["peak_torque"]
+    for key in ("all", f"after_{HORIZON:g}s"):
+        assert isinstance(peak[key], list) and len(peak[key]) == nq, peak
+        assert all(v >= 0 for v in peak[key])
+    assert set(metrics["steady_state_error"]) == set(metrics["errors"])
+
+
+def test_run_arrays(paper_run):
+    _, out, _ = paper_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    with np.load(out / "result.npz") as data:
+        missing = set(ARRAYS) - set(data.files)
+        assert not missing, sorted(missing)
+        arrays = {k: data[k] for k in ARRAYS}
+    n = arrays["t"].shape[0]
+    assert n > 1
+    assert {k: a.shape[0] for k, a in arrays.items()} == dict.fromkeys(ARRAYS, n)
+    assert arrays["t"][0] == 0.0
+    assert arrays["t"][-1] == pytest.approx(HORIZON)
+    assert np.all(np.diff(arrays["t"]) > 0)
+    nq = arrays["q"].shape[1]
+    assert arrays["dq"].shape == arrays["u"].shape == (n, nq)
+    assert arrays["p"].shape == arrays["p_d"].shape == (n, 3)
+    names = metrics["errors"]
+    assert len(names) == len(set(names)) > 0
+    for key in ("e", "rho", "xi"):
+        assert arrays[key].shape == (n, len(names)), key
+    assert np.all(np.isfinite(arrays["xi"]))
+
+
+def test_run_unknown_scenario(tmp_path):
+    done = pp_pin("run", "no_such_scenario", "--out", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr == (
+        "pp-pin: error: scenario 'no_such_scenario' is neither a file nor a bundled scenario "
+        f"({', '.join(list_scenarios())})\n"
+    )
+    assert not (tmp_path / "out").exists()
+
+
+def test_run_malformed_scenario_names_the_key(tmp_path):
+    text = (scenario_dir() / "paper.toml").read_text()
+    assert "\n[controller]\n" in text
+    scenario = tmp_path / "typo.toml"
+    scenario.write_text(text.replace("\n[controller]\n", "\n[controller]\ngain_typo = 1.0\n"))
+    done = pp_pin("run", str(scenario), "--out", str(tmp_path / "out"), "--no-figures")
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr == (
+        "pp-pin: error: controller.gain_typo: unknown key "
+        "(valid here: alpha, beta, damping, type, zeta_f, zeta_r)\n"
+    )
+
+
+# --- plot ------------------------------------------------------------------------------------
+
+
+def test_plot_writes_the_figures(paper_run, tmp_path):
+    _, out, _ = paper_run
+    result = tmp_path / "result"
+    shutil.copytree(out, result)
+    done = pp_pin("plot", str(result))
+    assert done.returncode == 0, done.stderr
+    written = [Path(line) for line in done.stdout.splitlines()]
+    assert sorted(written) == sorted(result.glob("*.png"))
+    # the paper's Figs 4-7
+    assert sorted(p.name.split("_")[0] for p in written) == ["fig4", "fig5", "fig6", "fig7"]
+    for path in written:
+        assert path.read_bytes()[:8] == PNG_MAGIC, path
+
+
+def test_plot_empty_directory(tmp_path):
+    done = pp_pin("plot", str(tmp_path))
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr == (
+        f"pp-pin: error: {tmp_path} holds no result.npz (write one with `pp-pin run`)\n"
+    )
+
+
+# --- help ------------------------------------------------------------------------------------
+
+
+def test_top_level_help():
+    done = pp_pin("--help")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("usage: pp-pin")
+    for command in subcommands():
+        assert command in done.stdout
+
+
+@pytest.mark.parametrize("command", ["run", "list", "plot"])
+def test_subcommand_help(command):
+    done = pp_pin(command, "--help")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"usage: pp-pin {command}")
+
+
+def test_every_subcommand_has_a_help_test():
+    assert sorted(subcommands()) == sorted(["run", "list", "plot"])
+
+
+def test_no_command_is_a_usage_error():
+    done = pp_pin()
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert "usage: pp-pin" in done.stderr
