@@ -35,12 +35,14 @@ class GroundTruthDynamics:
         damping = robot.joint_damping if joint_damping is None else joint_damping
         self.joint_damping = np.broadcast_to(np.asarray(damping, float), (robot.nv,)).copy()
         self._frame_id = robot.tip_frame_id
-        frame = self.model.frames[self._frame_id]
-        self._parent = frame.parentJoint
-        self._frame_placement = frame.placement
+        self._parent = self.model.frames[self._frame_id].parentJoint
+        self._zero_force = pin.Force.Zero()
         # one entry per joint, universe included: pin.aba does not check len(fext)
-        self._fext = [pin.Force.Zero() for _ in range(self.model.njoints)]
-        assert len(self._fext) == self.model.njoints
+        self._fext = pin.StdVec_Force()
+        for _ in range(self.model.njoints):
+            self._fext.append(pin.Force.Zero())
+        if len(self._fext) != self.model.njoints:
+            raise RuntimeError("fext must hold one force per joint")
 
     def contact_state(self, q: np.ndarray, dq: np.ndarray) -> ContactState | None:
         """The contact at (q, q̇); also leaves the kinematics of (q, q̇) in ``self.data``."""
@@ -52,14 +54,21 @@ class GroundTruthDynamics:
         twist = pin.getFrameVelocity(model, data, self._frame_id, _LWA)
         return self.contact.evaluate(placement.translation, twist.linear, twist.angular)
 
-    def external_forces(self, q: np.ndarray, state: ContactState | None) -> list:
-        """The ``fext`` list of ABA/RNEA for a contact state (kinematics of q in data)."""
+    def external_forces(self, q: np.ndarray, state: ContactState | None) -> pin.StdVec_Force:
+        """The ``fext`` list of ABA/RNEA for a contact state (kinematics of q in data).
+
+        The contact force F at point c is the wrench (F, c × F) about the world origin;
+        ``actInv`` of the parent joint's placement expresses it in that joint's frame.
+        """
         fext = self._fext
-        fext[self._parent] = pin.Force.Zero()
-        if state is not None and state.normal_force > 0:
-            rotation = self.data.oMf[self._frame_id].rotation
-            local = pin.Force(rotation.T @ state.force, rotation.T @ state.moment)
-            fext[self._parent] = self._frame_placement.act(local)
+        if state is None or state.normal_force <= 0:
+            fext[self._parent] = self._zero_force
+            return fext
+        fx, fy, fz = state.force.tolist()
+        cx, cy, cz = state.point.tolist()
+        world = pin.Force(state.force, np.array((cy * fz - cz * fy, cz * fx - cx * fz,
+                                                 cx * fy - cy * fx)))
+        fext[self._parent] = self.data.oMi[self._parent].actInv(world)
         return fext
 
     def acceleration(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray,

@@ -104,8 +104,9 @@ def test_pure_force_at_frame_origin_equals_jacobian_transpose(paper_robot, rng):
         q, dq, u = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
         force = rng.normal(size=3) * 5
         dyn.contact_state(q, dq)
-        pin.updateFramePlacement(dyn.model, dyn.data, paper_robot.tip_frame_id)
-        state = type("S", (), {"normal_force": 1.0, "force": force, "moment": np.zeros(3)})
+        origin = pin.updateFramePlacement(dyn.model, dyn.data, paper_robot.tip_frame_id)
+        state = type("S", (), {"normal_force": 1.0, "force": force, "moment": np.zeros(3),
+                               "point": origin.translation.copy()})
         fext = dyn.external_forces(q, state)
         ddq = pin.aba(model, data, q, dq, u, fext)
         J = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id,

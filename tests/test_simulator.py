@@ -2,8 +2,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pp_pin import (Controller, GroundTruthDynamics, PassiveController, SimulationOptions,
-                    SimulationResult, Simulator)
+from pp_pin import (
+    Controller,
+    GroundTruthDynamics,
+    PassiveController,
+    SimulationOptions,
+    SimulationResult,
+    Simulator,
+)
 from pp_pin.exceptions import InfeasibleSpecificationError, OutsideDomainError
 from pp_pin.simulation import EnvelopeMonitor, Violation
 

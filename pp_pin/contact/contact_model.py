@@ -61,17 +61,29 @@ class ContactModel:
     def evaluate(self, position: np.ndarray, velocity: np.ndarray,
                  angular_velocity: np.ndarray) -> ContactState:
         """The contact at tip position [m], velocity [m/s] and angular velocity [rad/s]."""
-        n = self.plane.normal
-        chi = self.penetration(position)
-        chi_dot = float(n @ velocity)
+        # scalar arithmetic: numpy's per-call overhead dominates for 3-vectors
+        nx, ny, nz = self.plane.normal.tolist()
+        sx, sy, sz = self.plane.point.tolist()
+        px, py, pz = position.tolist()
+        vx, vy, vz = velocity.tolist()
+        chi = nx * (px - sx) + ny * (py - sy) + nz * (pz - sz) + self.tip_radius
+        chi_dot = nx * vx + ny * vy + nz * vz
         f = self.normal_law.force(chi, chi_dot)
-        lever = (self.tip_radius - chi) * n
-        force = -f * n
+        arm = self.tip_radius - chi
+        lx, ly, lz = arm * nx, arm * ny, arm * nz            # contact point − tip origin
+        fx, fy, fz = -f * nx, -f * ny, -f * nz
         if f > 0 and self.friction is not None:
-            point_velocity = velocity + np.cross(angular_velocity, lever)
-            slip = point_velocity - n * (n @ point_velocity)
-            force = force + self.friction.force(f, slip)
-        return ContactState(chi, chi_dot, f, force, np.cross(lever, force), position + lever)
+            wx, wy, wz = angular_velocity.tolist()
+            cx, cy, cz = vx + wy * lz - wz * ly, vy + wz * lx - wx * lz, vz + wx * ly - wy * lx
+            normal_speed = nx * cx + ny * cy + nz * cz
+            slip = np.array((cx - normal_speed * nx, cy - normal_speed * ny,
+                             cz - normal_speed * nz))
+            tx, ty, tz = self.friction.force(f, slip).tolist()
+            fx, fy, fz = fx + tx, fy + ty, fz + tz
+        return ContactState(
+            chi, chi_dot, f, np.array((fx, fy, fz)),
+            np.array((ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx)),
+            np.array((px + lx, py + ly, pz + lz)))
 
 
 def plane_under_tip(tip_position: np.ndarray, normal: np.ndarray, tip_radius: float,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,8 +37,8 @@ class CoulombFriction(FrictionLaw):
 
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""
-        speed = float(np.sqrt(slip_velocity @ slip_velocity))
+        speed = math.sqrt(slip_velocity @ slip_velocity)
         vs = self.slip_velocity
         # tanh(s/vs)/s -> 1/vs as s -> 0: no division by zero at rest
-        factor = np.tanh(speed / vs) / speed if speed > 1e-9 * vs else 1.0 / vs
+        factor = math.tanh(speed / vs) / speed if speed > 1e-9 * vs else 1.0 / vs
         return (-self.mu * normal_force * factor) * slip_velocity

@@ -12,6 +12,7 @@ from ..exceptions import InfeasibleSpecificationError, OutsideDomainError
 from ..kinematics import KinematicModel
 from ..performance import EnvelopeSet
 from ..task import ForcePositionTask
+from ._ppc_kernel import ppc_kernel
 from .controller import Controller
 
 
@@ -102,10 +103,13 @@ class PrescribedPerformanceController(Controller):
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
         self._damping = damping.astype(float).copy()
-        self._gain = np.array([gains.alpha, gains.alpha, gains.beta])
-        self._basis = np.asarray(task.plane.basis)
-        self._normal = np.asarray(task.plane.normal)
+        self._gains = np.array([gains.alpha, gains.beta, gains.zeta_f, gains.zeta_r])
+        self._basis = np.array(task.plane.basis)  # writable copies: numba's fast dispatch
+        self._normal = np.array(task.plane.normal)
         self.envelopes: EnvelopeSet | None = None
+        nv = kinematics.nv
+        # e, rho, xi, eps, p_r (one per task row), dq_r, ddq_rk, s_q, u (one per joint)
+        self._buffers = tuple(np.zeros(n) for n in (3, 3, 3, 3, 3, nv, nv, nv, nv))
 
     def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
         """Bind the envelopes to the sides of e(0) and check them (see `ForcePositionTask.bind`)."""
@@ -114,66 +118,25 @@ class PrescribedPerformanceController(Controller):
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> np.ndarray:
         """Eq. (27). Raises `OutsideDomainError` when ξ leaves the domain of T."""
-        return self.signals(t, q, dq, f).torque
+        self._evaluate(t, q, dq, f)
+        return self._buffers[-1].copy()
 
     def signals(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> PPCSignals:
         """Evaluate Eqs. (16)–(19), (24)–(28) at one measurement."""
+        f_r, dpf_df, robust_gain = self._evaluate(t, q, dq, f)
+        e, rho, xi, eps, p_r, dq_r, ddq_rk, s_q, u = (b.copy() for b in self._buffers)
+        return PPCSignals(e, rho, xi, eps, p_r, f_r, dq_r, ddq_rk, dpf_df, s_q, robust_gain, u)
+
+    def _evaluate(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> tuple:
         envelopes = self.envelopes
         if envelopes is None:
             raise RuntimeError("call reset() with the initial measurement before torque()")
-        E, n, gain = self._basis, self._normal, self._gain
         kin = self.kinematics.evaluate(q, dq)
-        J = kin.jacobian[:3]
-        dp = J @ dq
-        pd, vd, ad = self.task.position.evaluate(t)
-        (fd,), (dfd,), (ddfd,) = self.task.force.evaluate(t)
-        e = np.empty(3)
-        e[:2] = E.T @ (kin.position - pd)
-        e[2] = f - fd
-        rho, drho, ddrho = envelopes.rho(t)
-        xi = e / rho
-        inside = envelopes.inside(xi)
-        if not inside.all():
-            i = int(np.argmin(inside))
-            raise OutsideDomainError(t, envelopes.names[i], float(xi[i]))
-        eps, dT, ddT = envelopes.transform(xi)
-        theta = dT / rho                                   # ϑ_T (4)
-        g = eps / dT                                       # ε/(ρϑ) = T/T'
-        dg = 1.0 - eps * ddT / dT**2                       # d(T/T')/dξ
-        rate = drho / rho
-        feedback = rate * e - gain * rho * g               # (ρ̇/ρ)e − γ ϑ⁻¹ε
-        d_feedback_de = rate - gain * dg                   # ∂/∂e of the feedback
-        d_feedback_dt = (ddrho / rho - rate**2) * e - gain * drho * (g - xi * dg)
-        # (17) and its total derivative along the measured motion
-        p_m = E.T @ vd + feedback[:2]
-        dp_m = E.T @ ad + d_feedback_dt[:2] + d_feedback_de[:2] * (E.T @ (dp - vd))
-        # (19), (18) and their partial derivatives at fixed f and at fixed t
-        f_r = dfd + feedback[2]
-        df_r_dt = ddfd + d_feedback_dt[2] - d_feedback_de[2] * dfd
-        df_r_df = d_feedback_de[2]
-        zf, th, ep, r_f = self.gains.zeta_f, theta[2], eps[2], rho[2]
-        dxi_dt = -dfd / r_f - xi[2] * rate[2]
-        dth_dt = ddT[2] * dxi_dt / r_f - th * rate[2]
-        dth_df = ddT[2] / r_f**2
-        p_f = -zf * th * f_r**2 * ep
-        dpf_dt = -zf * (dth_dt * f_r**2 * ep + 2 * th * f_r * df_r_dt * ep
-                        + th * f_r**2 * dT[2] * dxi_dt)
-        dpf_df = -zf * (dth_df * f_r**2 * ep + 2 * th * f_r * df_r_df * ep + th**2 * f_r**2)
-        # (16), (24)–(26)
-        p_r = E @ p_m + n * p_f
-        J_inv = np.linalg.inv(J)
-        dq_r = J_inv @ p_r
-        s_q = dq - dq_r
-        ddq_rk = J_inv @ (E @ dp_m + n * dpf_dt - kin.jacobian_dot[:3] @ dq_r)
-        # (28)
-        Jt_n = J.T @ n
-        chi_dot = n @ dp
-        unknown_direction = (J_inv @ n) * (dpf_df * chi_dot)
-        robust_gain = self.gains.zeta_r * (
-            (Jt_n @ Jt_n) * (th * ep) ** 2 + ddq_rk @ ddq_rk
-            + unknown_direction @ unknown_direction + (dq @ dq) * (dq_r @ dq_r + 1.0)
-            + (Jt_n @ Jt_n) * envelopes.rho0[2] ** 2 + np.linalg.norm(J, 2) ** 2 + 1.0)
-        # (27)
-        u = (-J.T @ (E @ (theta[:2] * eps[:2])) + Jt_n * fd - self._damping * s_q
-             - robust_gain * s_q)
-        return PPCSignals(e, rho, xi, eps, p_r, f_r, dq_r, ddq_rk, dpf_df, s_q, robust_gain, u)
+        t, f, dq = float(t), float(f), np.ascontiguousarray(dq, dtype=float)
+        outside, *scalars = ppc_kernel(
+            t, kin.jacobian[:3], kin.jacobian_dot[:3], kin.position, dq, f,
+            self.task.position.evaluate(t), self.task.force.evaluate(t), self._basis,
+            self._normal, envelopes.parameters, self._gains, self._damping, *self._buffers)
+        if outside >= 0:
+            raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
+        return scalars

@@ -47,6 +47,8 @@ class EnvelopeSet:
         self.positive = (e0 > 0) | ((e0 == 0) & (overshoot > 0))
         self.lower = np.where(self.positive, -overshoot, -1.0)
         self.upper = np.where(self.positive, 1.0, overshoot)
+        self.parameters = np.vstack([self.rho0, self.rho_inf, self.decay, self.lower,
+                                     self.upper, self.scale])
         xi0 = e0 / self.rho0
         for i, name in enumerate(self.names):
             if not self.lower[i] < xi0[i] < self.upper[i]:

@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.integrate import BDF, Radau
 from scipy.integrate._ivp.common import num_jac  # the solvers' own Jacobian (see _jacobian)
+from scipy.linalg import lapack
 
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
@@ -25,6 +26,33 @@ logger = logging.getLogger(__name__)
 _SOLVERS = {"Radau": Radau, "BDF": BDF}
 _SQRT_EPS = np.sqrt(np.finfo(float).eps)
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
+
+
+def _use_lapack_directly(solver) -> None:
+    """Give a dense scipy Radau/BDF solver LU hooks without per-call argument checking.
+
+    The solvers factorise and solve through ``scipy.linalg.lu_factor``/``lu_solve``; their
+    wrappers cost ~40 µs per call on 6 × 6 systems, more than the closed loop's right-hand
+    side. These call the same LAPACK routines (getrf/getrs), so results are unchanged.
+    """
+
+    def lu(matrix):
+        solver.nlu += 1
+        getrf = lapack.zgetrf if np.iscomplexobj(matrix) else lapack.dgetrf
+        factors, pivots, info = getrf(matrix, overwrite_a=True)
+        if info < 0:
+            raise ValueError(f"LAPACK getrf: illegal argument {-info}")
+        return factors, pivots
+
+    def solve_lu(factorisation, rhs):
+        factors, pivots = factorisation
+        getrs = lapack.zgetrs if np.iscomplexobj(factors) else lapack.dgetrs
+        solution, info = getrs(factors, pivots, rhs, overwrite_b=True)
+        if info < 0:
+            raise ValueError(f"LAPACK getrs: illegal argument {-info}")
+        return solution
+
+    solver.lu, solver.solve_lu = lu, solve_lu
 
 
 def _snapshot(solver) -> dict:
@@ -137,6 +165,7 @@ class Simulator:
         solver = _SOLVERS[opts.method](self._rhs, 0.0, np.concatenate([q0, dq0]), opts.horizon,
                                        rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
                                        jac=self._jacobian)
+        _use_lapack_directly(solver)
         status, message, next_grid, rollbacks = "finished", "", 1, 0
         while solver.status == "running":
             saved = _snapshot(solver)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .trajectory import Trajectory
@@ -33,15 +35,17 @@ class Circle(Trajectory):
                 or abs(self.v @ self.v - 1) > 1e-9:
             raise ValueError(f"circle axes u = {self.u.tolist()}, v = {self.v.tolist()} "
                              "must be orthonormal")
+        self._axes = np.vstack([self.u, self.v])
+        self._offsets = np.zeros((3, 3))
+        self._offsets[0] = self.centre
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: float) -> np.ndarray:
         """See `Trajectory.evaluate`."""
         angle = self.frequency * t + self.phase
-        c, s = np.cos(angle), np.sin(angle)
         r, w = self.radius, self.frequency
-        radial = c * self.u + s * self.v
-        return (self.centre + r * radial, r * w * (-s * self.u + c * self.v),
-                -r * w * w * radial)
+        c, s = r * math.cos(angle), r * math.sin(angle)
+        coefficients = np.array(((c, s), (-w * s, w * c), (-w * w * c, -w * w * s)))
+        return self._offsets + coefficients @ self._axes
 
     def __repr__(self) -> str:
         return (f"Circle(centre={self.centre.tolist()}, radius={self.radius}, "

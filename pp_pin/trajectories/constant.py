@@ -17,11 +17,12 @@ class Constant(Trajectory):
     def __init__(self, value):
         self.value = np.atleast_1d(np.asarray(value, dtype=float)).copy()
         self.dim = self.value.size
-        self._zero = np.zeros(self.dim)
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: float) -> np.ndarray:
         """See `Trajectory.evaluate`."""
-        return self.value, self._zero, self._zero
+        out = np.zeros((3, self.dim))
+        out[0] = self.value
+        return out
 
     def __repr__(self) -> str:
         return f"Constant({self.value.tolist()})"

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .trajectory import Trajectory
@@ -25,13 +27,14 @@ class Sinusoid(Trajectory):
         self.frequency = float(frequency)
         self.phase = float(phase)
         self.dim = self.offset.size
+        self._offsets = np.zeros((3, self.dim))
+        self._offsets[0] = self.offset
 
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: float) -> np.ndarray:
         """See `Trajectory.evaluate`."""
         angle = self.frequency * t + self.phase
-        c, s, w = np.cos(angle), np.sin(angle), self.frequency
-        a = self.amplitude
-        return self.offset + a * c, -a * w * s, -a * w * w * c
+        c, s, w = math.cos(angle), math.sin(angle), self.frequency
+        return np.array(((c,), (-w * s,), (-w * w * c,))) * self.amplitude + self._offsets
 
     def __repr__(self) -> str:
         return (f"Sinusoid(offset={self.offset.tolist()}, amplitude={self.amplitude.tolist()}, "

@@ -13,8 +13,11 @@ class Trajectory(ABC):
     dim: int
 
     @abstractmethod
-    def evaluate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Value, first and second time derivative at ``t`` [s], each of shape (dim,)."""
+    def evaluate(self, t: float) -> np.ndarray:
+        """Value, first and second time derivative at ``t`` [s], the rows of a (3, dim) array.
+
+        ``r, dr, ddr = trajectory.evaluate(t)`` unpacks them.
+        """
 
     def sample(self, times: np.ndarray) -> np.ndarray:
         """Values at several times, shape (len(times), dim)."""
