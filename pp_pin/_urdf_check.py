@@ -62,11 +62,17 @@ def check_urdf(path: Path) -> None:
                 )
         inertia = inertial.find("inertia")
         if inertia is not None:
-            i = {k: _number(inertia.get(k, "0"), f"{path}: link {name!r} <inertia {k}>")
-                 for k in _INERTIA_KEYS}
-            matrix = np.array([[i["ixx"], i["ixy"], i["ixz"]],
-                               [i["ixy"], i["iyy"], i["iyz"]],
-                               [i["ixz"], i["iyz"], i["izz"]]])
+            i = {
+                k: _number(inertia.get(k, "0"), f"{path}: link {name!r} <inertia {k}>")
+                for k in _INERTIA_KEYS
+            }
+            matrix = np.array(
+                [
+                    [i["ixx"], i["ixy"], i["ixz"]],
+                    [i["ixy"], i["iyy"], i["iyz"]],
+                    [i["ixz"], i["iyz"], i["izz"]],
+                ]
+            )
             lowest = float(np.linalg.eigvalsh(matrix)[0])
             if lowest < -1e-12 * max(1.0, float(np.abs(matrix).max())):
                 raise RobotModelError(

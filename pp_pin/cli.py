@@ -32,13 +32,23 @@ def _run(args: argparse.Namespace) -> int:
 
         plot_result(result, out)
     m = result.metrics
-    summary = {k: m.get(k) for k in ("status", "t_end", "inside_envelope", "first_violation",
-                                     "contact_lost", "min_normal_force", "steady_state_error",
-                                     "wall_time_s", "n_rhs")}
+    summary = {
+        k: m.get(k)
+        for k in (
+            "status",
+            "t_end",
+            "inside_envelope",
+            "first_violation",
+            "contact_lost",
+            "min_normal_force",
+            "steady_state_error",
+            "wall_time_s",
+            "n_rhs",
+        )
+    }
     print(json.dumps(summary, indent=2))
     print(f"wrote {out}", file=sys.stderr)
-    ok = m["status"] == "finished" and m["inside_envelope"] is not False \
-        and not m["contact_lost"]
+    ok = m["status"] == "finished" and m["inside_envelope"] is not False and not m["contact_lost"]
     if not ok:
         print(f"pp-pin: run did not hold: {m['message'] or m['status']}", file=sys.stderr)
     return EXIT_OK if ok else EXIT_RUN_FAILED
@@ -68,20 +78,27 @@ def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
     top = argparse.ArgumentParser(prog="pp-pin", description=__doc__)
     commands = top.add_subparsers(dest="command", required=True)
-    run = commands.add_parser("run", help="simulate a scenario and write its result files",
-                              description="Simulate a scenario; write DIR/result.npz, "
-                              "DIR/metrics.json and the figures. Exit code 1 if the run left "
-                              "its envelope, lost contact or stopped early.")
+    run = commands.add_parser(
+        "run",
+        help="simulate a scenario and write its result files",
+        description="Simulate a scenario; write DIR/result.npz, "
+        "DIR/metrics.json and the figures. Exit code 1 if the run left "
+        "its envelope, lost contact or stopped early.",
+    )
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
     run.add_argument("--out", required=True, type=Path, help="output directory")
     run.add_argument("--horizon", type=float, help="override the simulated time [s]")
     run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     run.set_defaults(handler=_run)
-    listing = commands.add_parser("list", help="list the bundled scenarios",
-                                  description="List the bundled scenarios.")
+    listing = commands.add_parser(
+        "list", help="list the bundled scenarios", description="List the bundled scenarios."
+    )
     listing.set_defaults(handler=_list)
-    plot = commands.add_parser("plot", help="draw the figures of a result directory",
-                               description="Draw Figs 4-7 of a result written by `run`.")
+    plot = commands.add_parser(
+        "plot",
+        help="draw the figures of a result directory",
+        description="Draw Figs 4-7 of a result written by `run`.",
+    )
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
     plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
     plot.set_defaults(handler=_plot)

@@ -27,8 +27,12 @@ class GroundTruthDynamics:
             ``<dynamics damping>``.
     """
 
-    def __init__(self, robot: Robot, contact: ContactModel | None = None,
-                 joint_damping: float | np.ndarray | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        contact: ContactModel | None = None,
+        joint_damping: float | np.ndarray | None = None,
+    ):
         self.robot, self.contact = robot, contact
         self.model = robot.model
         self.data = self.model.createData()
@@ -66,13 +70,15 @@ class GroundTruthDynamics:
             return fext
         fx, fy, fz = state.force.tolist()
         cx, cy, cz = state.point.tolist()
-        world = pin.Force(state.force, np.array((cy * fz - cz * fy, cz * fx - cx * fz,
-                                                 cx * fy - cy * fx)))
+        world = pin.Force(
+            state.force, np.array((cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx))
+        )
         fext[self._parent] = self.data.oMi[self._parent].actInv(world)
         return fext
 
-    def acceleration(self, q: np.ndarray, dq: np.ndarray, u: np.ndarray,
-                     state: ContactState | None) -> np.ndarray:
+    def acceleration(
+        self, q: np.ndarray, dq: np.ndarray, u: np.ndarray, state: ContactState | None
+    ) -> np.ndarray:
         """q̈ [rad/s²] under torque ``u`` [N m]; ``state`` from `contact_state` at (q, q̇)."""
         fext = self.external_forces(q, state)
         return pin.aba(self.model, self.data, q, dq, u - self.joint_damping * dq, fext)

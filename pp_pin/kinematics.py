@@ -76,7 +76,10 @@ class KinematicModel:
         jacobian = pin.getFrameJacobian(model, data, frame, _LWA)
         jacobian_dot = pin.getFrameJacobianTimeVariation(model, data, frame, _LWA)
         return TipKinematics(
-            placement.translation, placement.rotation, jacobian, jacobian_dot,
+            placement.translation,
+            placement.rotation,
+            jacobian,
+            jacobian_dot,
             jacobian_dot @ dq,
         )
 

@@ -38,8 +38,9 @@ def _title(fig: Figure, result: SimulationResult, text: str) -> None:
     """Set the figure title, saying when and where the envelope was first left."""
     v = _violation(result)
     if v is not None:
-        text += (f"\nenvelope violated: $\\xi_{{{v['signal']}}}$ = {v['xi']:.3g} "
-                 f"at t = {v['t']:.4g} s")
+        text += (
+            f"\nenvelope violated: $\\xi_{{{v['signal']}}}$ = {v['xi']:.3g} at t = {v['t']:.4g} s"
+        )
     fig.suptitle(text)
 
 
@@ -79,9 +80,11 @@ def figure_tracking(result: SimulationResult) -> Figure:
     fig = Figure(figsize=(7.0, 7.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     p_d, f_d = a.get("p_d"), a.get("f_d")
-    signals = [(a["p"][:, 0], None if p_d is None else p_d[:, 0], "x", "[m]"),
-               (a["p"][:, 1], None if p_d is None else p_d[:, 1], "y", "[m]"),
-               (a["f"], f_d, "f", "[N]")]
+    signals = [
+        (a["p"][:, 0], None if p_d is None else p_d[:, 0], "x", "[m]"),
+        (a["p"][:, 1], None if p_d is None else p_d[:, 1], "y", "[m]"),
+        (a["f"], f_d, "f", "[N]"),
+    ]
     for ax, (actual, desired, name, unit) in zip(axes, signals, strict=True):
         ax.plot(a["t"], actual, label=f"${name}$")
         if desired is not None:
@@ -199,10 +202,17 @@ def figure_torques(result: SimulationResult) -> Figure:
     if late is not None:
         main.set_ylim(*_padded(*late))
         if peak is not None and peak[1] > max(abs(late[0]), abs(late[1])):
-            main.text(0.99, 0.02, f"start-up spike clipped: peak |u| = {peak[1]:.4g} N m "
-                      f"before t = {TORQUE_SETTLING_TIME:g} s", transform=main.transAxes,
-                      ha="right", va="bottom", fontsize=9,
-                      bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"})
+            main.text(
+                0.99,
+                0.02,
+                f"start-up spike clipped: peak |u| = {peak[1]:.4g} N m "
+                f"before t = {TORQUE_SETTLING_TIME:g} s",
+                transform=main.transAxes,
+                ha="right",
+                va="bottom",
+                fontsize=9,
+                bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
+            )
     main.set_ylabel("u [N m]")
     main.set_title("torque consistent with the recorded motion (inverse dynamics)")
     finite = np.isfinite(raw).all(axis=1)
@@ -210,14 +220,19 @@ def figure_torques(result: SimulationResult) -> Figure:
     _mark_violation(result, [main, log])
     if (magnitude > 0).any():
         for j in range(raw.shape[1]):
-            log.plot(t[finite], np.where(magnitude[:, j] > 0, magnitude[:, j], np.nan),
-                     label=f"$|u_{j + 1}|$")
+            log.plot(
+                t[finite],
+                np.where(magnitude[:, j] > 0, magnitude[:, j], np.nan),
+                label=f"$|u_{j + 1}|$",
+            )
         log.set_yscale("log")
     else:
         log.text(0.5, 0.5, "no finite nonzero sample", transform=log.transAxes, ha="center")
     skipped = int((~finite).sum())
-    log.set_title("|u| raw controller output at the output samples"
-                  + (f" ({skipped} NaN samples skipped)" if skipped else ""))
+    log.set_title(
+        "|u| raw controller output at the output samples"
+        + (f" ({skipped} NaN samples skipped)" if skipped else "")
+    )
     log.set_ylabel("|u| [N m]")
     log.set_xlabel("t [s]")
     for ax in (main, log):
@@ -228,8 +243,12 @@ def figure_torques(result: SimulationResult) -> Figure:
     return fig
 
 
-FIGURES = {"fig4_tracking.png": figure_tracking, "fig5_errors.png": figure_errors,
-           "fig6_trace.png": figure_trace, "fig7_torques.png": figure_torques}
+FIGURES = {
+    "fig4_tracking.png": figure_tracking,
+    "fig5_errors.png": figure_errors,
+    "fig6_trace.png": figure_trace,
+    "fig7_torques.png": figure_torques,
+}
 """File name → the function drawing that figure."""
 
 

@@ -54,8 +54,9 @@ class _Table:
             return default
         return self.data[key]
 
-    def number(self, key: str, default=_REQUIRED, minimum: float | None = None,
-               positive: bool = False) -> float:
+    def number(
+        self, key: str, default=_REQUIRED, minimum: float | None = None, positive: bool = False
+    ) -> float:
         if key not in self.data and default is not _REQUIRED:
             self.used.add(key)
             return default
@@ -75,7 +76,8 @@ class _Table:
         if value is None:
             return None
         if not isinstance(value, list) or not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
+        ):
             raise ScenarioError(f"{self._key(key)}: expected a list of numbers, got {value!r}")
         if size is not None and len(value) != size:
             raise ScenarioError(f"{self._key(key)}: expected {size} numbers, got {len(value)}")
@@ -86,8 +88,7 @@ class _Table:
         if not isinstance(value, str):
             raise ScenarioError(f"{self._key(key)}: expected a string, got {value!r}")
         if choices is not None and value not in choices:
-            raise ScenarioError(
-                f"{self._key(key)}: {value!r} is not one of {', '.join(choices)}")
+            raise ScenarioError(f"{self._key(key)}: {value!r} is not one of {', '.join(choices)}")
         return value
 
     def table(self, key: str, required: bool = True) -> _Table | None:
@@ -178,12 +179,19 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
     if kind == "circle":
         if dim != 3:
             raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
-        return Circle(table.vector("centre", 3), table.number("radius", positive=True),
-                      table.number("frequency"), table.number("phase", 0.0))
+        return Circle(
+            table.vector("centre", 3),
+            table.number("radius", positive=True),
+            table.number("frequency"),
+            table.number("phase", 0.0),
+        )
     if kind == "sinusoid":
-        return Sinusoid(table.vector("offset", dim) if dim > 1 else table.number("offset"),
-                        table.vector("amplitude", dim) if dim > 1 else table.number("amplitude"),
-                        table.number("frequency"), table.number("phase", 0.0))
+        return Sinusoid(
+            table.vector("offset", dim) if dim > 1 else table.number("offset"),
+            table.vector("amplitude", dim) if dim > 1 else table.number("amplitude"),
+            table.number("frequency"),
+            table.number("phase", 0.0),
+        )
     return Constant(table.vector("value", dim) if dim > 1 else table.number("value"))
 
 
@@ -209,16 +217,21 @@ def _contact(table: _Table) -> ContactSpec:
     law_t = table.table("normal_force")
     law_name = law_t.text("law", ("power", "hunt_crossley"))
     k, n = law_t.number("stiffness", positive=True), law_t.number("exponent", 1.5, minimum=1.0)
-    law = PowerLaw(k, n) if law_name == "power" else \
-        HuntCrossley(k, n, law_t.number("damping", 0.0, minimum=0.0))
+    law = (
+        PowerLaw(k, n)
+        if law_name == "power"
+        else HuntCrossley(k, n, law_t.number("damping", 0.0, minimum=0.0))
+    )
     law_t.close()
     friction = None
     friction_t = table.table("friction", required=False)
     if friction_t is not None:
         kind = friction_t.text("law", ("coulomb", "viscous", "none"))
         if kind == "coulomb":
-            friction = CoulombFriction(friction_t.number("mu", minimum=0.0),
-                                       friction_t.number("slip_velocity", 1e-3, positive=True))
+            friction = CoulombFriction(
+                friction_t.number("mu", minimum=0.0),
+                friction_t.number("slip_velocity", 1e-3, positive=True),
+            )
         elif kind == "viscous":
             friction = ViscousFriction(friction_t.number("coefficient", minimum=0.0))
         friction_t.close()
@@ -236,18 +249,28 @@ def _task(table: _Table) -> TaskSpec:
     if len(pos_tables) != 2:
         raise ScenarioError(f"{envelope_t.path}.position: give one table or a list of 2")
     position_envelopes = tuple(
-        _envelope(_Table(t, f"{envelope_t.path}.position")) for t in pos_tables)
+        _envelope(_Table(t, f"{envelope_t.path}.position")) for t in pos_tables
+    )
     force_envelope = _envelope(envelope_t.table("force"))
     envelope_t.close()
     table.close()
     return TaskSpec(position, force, position_envelopes, force_envelope)
 
 
-def parse_scenario(data: dict, name: str = "scenario") -> Scenario:
-    """Build a `Scenario` from the parsed TOML ``data``; every error names its key."""
+def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = None) -> Scenario:
+    """Build a `Scenario` from the parsed TOML ``data``; every error names its key.
+
+    Args:
+        data: The parsed TOML.
+        name: Scenario name.
+        folder: The scenario file's folder: a relative ``robot.urdf`` path is resolved
+            against it.
+    """
     top = _Table(data, "")
     robot_t = top.table("robot")
     robot = robot_t.text("urdf")
+    if folder is not None and robot.endswith(".urdf") and not Path(robot).is_absolute():
+        robot = str((folder / robot).resolve())
     tip = robot_t.text("tip_frame")
     q0 = robot_t.vector("q0")
     dq0 = robot_t.vector("dq0", q0.size, default=[0.0] * q0.size)
@@ -263,8 +286,9 @@ def parse_scenario(data: dict, name: str = "scenario") -> Scenario:
     if kind == "ppc":
         if task is None or contact is None:
             raise ScenarioError("controller.type: 'ppc' needs a [task] and a [contact]")
-        values = {k: controller_t.number(k, positive=True)
-                  for k in ("alpha", "beta", "zeta_f", "zeta_r")}
+        values = {
+            k: controller_t.number(k, positive=True) for k in ("alpha", "beta", "zeta_f", "zeta_r")
+        }
         damping_value = controller_t.get("damping")
         if isinstance(damping_value, list):
             damping_gain = tuple(controller_t.vector("damping", q0.size))
@@ -288,8 +312,9 @@ def parse_scenario(data: dict, name: str = "scenario") -> Scenario:
     sim_t.close()
     description = top.text("description", default="")
     top.close()
-    return Scenario(name, description, robot, tip, q0, dq0, damping, contact, task, kind,
-                    gains, simulation)
+    return Scenario(
+        name, description, robot, tip, q0, dq0, damping, contact, task, kind, gains, simulation
+    )
 
 
 def list_scenarios() -> list[str]:
@@ -303,14 +328,16 @@ def load_scenario(source: str | Path) -> Scenario:
     if not path.is_file():
         bundled = scenario_dir() / f"{source}.toml"
         if not bundled.is_file():
-            raise ScenarioError(f"scenario {str(source)!r} is neither a file nor a bundled "
-                                f"scenario ({', '.join(list_scenarios())})")
+            raise ScenarioError(
+                f"scenario {str(source)!r} is neither a file nor a bundled "
+                f"scenario ({', '.join(list_scenarios())})"
+            )
         path = bundled
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
-    return parse_scenario(data, path.stem)
+    return parse_scenario(data, path.stem, path.resolve().parent)
 
 
 class Setup(NamedTuple):
@@ -329,8 +356,9 @@ def build(scenario: Scenario) -> Setup:
     """Load the robot, place the plane and assemble plant, controller and simulator."""
     robot = load_robot(scenario.robot, scenario.tip_frame)
     if scenario.q0.size != robot.nq:
-        raise ScenarioError(f"robot.q0: expected {robot.nq} numbers for {robot.name}, "
-                            f"got {scenario.q0.size}")
+        raise ScenarioError(
+            f"robot.q0: expected {robot.nq} numbers for {robot.name}, got {scenario.q0.size}"
+        )
     kinematics = KinematicModel(robot.model, scenario.tip_frame)
     plane = contact = None
     if scenario.contact is not None:
@@ -338,16 +366,20 @@ def build(scenario: Scenario) -> Setup:
         if spec.plane.point is not None:
             plane = Plane(spec.plane.point, spec.plane.normal, spec.plane.tangent)
         else:
-            placed = plane_under_tip(kinematics.tip_position(scenario.q0), spec.plane.normal,
-                                     spec.tip_radius, spec.normal_law, spec.plane.initial_force)
+            placed = plane_under_tip(
+                kinematics.tip_position(scenario.q0),
+                spec.plane.normal,
+                spec.tip_radius,
+                spec.normal_law,
+                spec.plane.initial_force,
+            )
             plane = Plane(placed.point, placed.normal, spec.plane.tangent)
         contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
     dynamics = GroundTruthDynamics(robot, contact, scenario.joint_damping)
     task = None
     if scenario.task is not None and plane is not None:
         t = scenario.task
-        task = ForcePositionTask(plane, t.position, t.force, t.position_envelopes,
-                                 t.force_envelope)
+        task = ForcePositionTask(plane, t.position, t.force, t.position_envelopes, t.force_envelope)
     if scenario.controller == "ppc":
         controller: Controller = PrescribedPerformanceController(kinematics, task, scenario.gains)
     else:
@@ -356,8 +388,9 @@ def build(scenario: Scenario) -> Setup:
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
 
 
-def run_scenario(scenario: Scenario,
-                 progress: Callable[[float], None] | None = None) -> SimulationResult:
+def run_scenario(
+    scenario: Scenario, progress: Callable[[float], None] | None = None
+) -> SimulationResult:
     """Build and simulate a scenario; the metrics carry its name."""
     setup = build(scenario)
     result = setup.simulator.run(scenario.q0, scenario.dq0, progress)

@@ -46,14 +46,17 @@ class ForcePositionTask:
     def __post_init__(self) -> None:
         if self.position.dim != 3:
             raise InfeasibleSpecificationError(
-                f"desired position must be 3-D, got dimension {self.position.dim}")
+                f"desired position must be 3-D, got dimension {self.position.dim}"
+            )
         if self.force.dim != 1:
             raise InfeasibleSpecificationError(
-                f"desired force must be scalar, got dimension {self.force.dim}")
+                f"desired force must be scalar, got dimension {self.force.dim}"
+            )
         if len(self.position_envelopes) != 2:
             raise InfeasibleSpecificationError(
                 f"need 2 position envelopes (one per tangent axis), "
-                f"got {len(self.position_envelopes)}")
+                f"got {len(self.position_envelopes)}"
+            )
         object.__setattr__(self, "position_envelopes", tuple(self.position_envelopes))
 
     @property
@@ -91,8 +94,9 @@ class ForcePositionTask:
         self.check_contact_guarantee(envelopes, horizon)
         return envelopes
 
-    def check_contact_guarantee(self, envelopes: EnvelopeSet, horizon: float,
-                                resolution: float = 1e-3) -> None:
+    def check_contact_guarantee(
+        self, envelopes: EnvelopeSet, horizon: float, resolution: float = 1e-3
+    ) -> None:
         """Check the paper's case A (M_f ρ_f(t) < f_d(t)) or case B (ρ_f(t) < f_d(t)).
 
         Checked on a grid of spacing ``resolution`` [s] over [0, horizon].
@@ -103,6 +107,9 @@ class ForcePositionTask:
         failing = np.flatnonzero(-lower >= fd)
         if failing.size:
             i = failing[0]
-            case = "case A: M_f rho_f(t) < f_d(t)" if envelopes.positive[-1] \
+            case = (
+                "case A: M_f rho_f(t) < f_d(t)"
+                if envelopes.positive[-1]
                 else "case B: rho_f(t) < f_d(t)"
+            )
             raise ContactGuaranteeError(float(times[i]), case, float(-lower[i]), float(fd[i]))

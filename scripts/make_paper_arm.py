@@ -57,15 +57,25 @@ def _link(name: str, mass: float, diag: tuple, length: float, radius: float) -> 
 
 def _revolute(name: str, parent: str, child: str, z: float, axis: list) -> Joint:
     limit = Limit(effort=EFFORT, velocity=VELOCITY, lower=-np.pi, upper=np.pi)
-    return Joint(name, "revolute", parent, child, _origin(z), np.array(axis, float),
-                 dynamics=Dynamics(damping=0.0, friction=0.0), limit=limit)
+    return Joint(
+        name,
+        "revolute",
+        parent,
+        child,
+        _origin(z),
+        np.array(axis, float),
+        dynamics=Dynamics(damping=0.0, friction=0.0),
+        limit=limit,
+    )
 
 
 def build_urdf() -> str:
     """Return the paper arm's URDF as XML text."""
     tip_look = Material(name="rubber", color=Color(rgba=np.array([0.9, 0.4, 0.1, 1.0])))
-    tip = Link("fingertip", visuals=[Visual(
-        geometry=Geometry(sphere=Sphere(radius=TIP_RADIUS)), material=tip_look)])
+    tip = Link(
+        "fingertip",
+        visuals=[Visual(geometry=Geometry(sphere=Sphere(radius=TIP_RADIUS)), material=tip_look)],
+    )
     robot = Robot(
         name="paper_arm",
         links=[

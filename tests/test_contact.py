@@ -15,8 +15,12 @@ from pp_pin.contact.contact_model import plane_under_tip
 from pp_pin.exceptions import InfeasibleSpecificationError
 
 H = 1e-7
-LAWS = [PowerLaw(5000.0, 1.5), PowerLaw(2000.0, 2.0), PowerLaw(800.0, 1.0),
-        HuntCrossley(5000.0, 1.5, 0.8)]
+LAWS = [
+    PowerLaw(5000.0, 1.5),
+    PowerLaw(2000.0, 2.0),
+    PowerLaw(800.0, 1.0),
+    HuntCrossley(5000.0, 1.5, 0.8),
+]
 
 
 @pytest.mark.parametrize("law", LAWS, ids=repr)
@@ -53,8 +57,9 @@ def test_coulomb_friction_is_regularised_and_opposes_slip():
     slow = friction.force(3.0, np.array([0.0, 1e-6, 0.0]))
     np.testing.assert_allclose(slow, [0.0, -0.5 * 3.0 * 1e-6 / 1e-3, 0.0], rtol=1e-6)
     np.testing.assert_array_equal(friction.force(3.0, np.zeros(3)), np.zeros(3))
-    np.testing.assert_allclose(ViscousFriction(2.0).force(3.0, np.array([0.1, 0.2, 0])),
-                               [-0.2, -0.4, 0.0])
+    np.testing.assert_allclose(
+        ViscousFriction(2.0).force(3.0, np.array([0.1, 0.2, 0])), [-0.2, -0.4, 0.0]
+    )
 
 
 def test_contact_model_geometry_and_wrench():
@@ -74,8 +79,9 @@ def test_plane_under_tip_gives_the_requested_force():
     law = PowerLaw(5000.0)
     plane = plane_under_tip(np.array([0.8, 0.8, 0.0]), [0, 0, -1], 0.05, law, 3.0)
     contact = ContactModel(plane, law, None, 0.05)
-    assert contact.evaluate(np.array([0.8, 0.8, 0.0]), np.zeros(3), np.zeros(3)).normal_force \
-        == pytest.approx(3.0, rel=1e-12)
+    assert contact.evaluate(
+        np.array([0.8, 0.8, 0.0]), np.zeros(3), np.zeros(3)
+    ).normal_force == pytest.approx(3.0, rel=1e-12)
 
 
 def test_plane_validation_and_tangent_basis():
@@ -90,8 +96,9 @@ def test_plane_validation_and_tangent_basis():
         Plane([0, 0, 0], [0, 0, 0])
     with pytest.raises(InfeasibleSpecificationError, match=r"plane point must be 3 finite numbers"):
         Plane([0, 0], [0, 0, 1])
-    with pytest.raises(InfeasibleSpecificationError,
-                       match=r"tangent \[0.0, 0.0, 1.0\] is parallel"):
+    with pytest.raises(
+        InfeasibleSpecificationError, match=r"tangent \[0.0, 0.0, 1.0\] is parallel"
+    ):
         Plane([0, 0, 0], [0, 0, 1], tangent=[0, 0, 1])
 
 
@@ -105,29 +112,37 @@ def test_pure_force_at_frame_origin_equals_jacobian_transpose(paper_robot, rng):
         force = rng.normal(size=3) * 5
         dyn.contact_state(q, dq)
         origin = pin.updateFramePlacement(dyn.model, dyn.data, paper_robot.tip_frame_id)
-        state = type("S", (), {"normal_force": 1.0, "force": force, "moment": np.zeros(3),
-                               "point": origin.translation.copy()})
+        state = type(
+            "S",
+            (),
+            {
+                "normal_force": 1.0,
+                "force": force,
+                "moment": np.zeros(3),
+                "point": origin.translation.copy(),
+            },
+        )
         fext = dyn.external_forces(q, state)
         ddq = pin.aba(model, data, q, dq, u, fext)
-        J = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id,
-                                     pin.LOCAL_WORLD_ALIGNED)[:3]
+        J = pin.computeFrameJacobian(
+            model, data, q, paper_robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[:3]
         np.testing.assert_allclose(ddq, pin.aba(model, data, q, dq, u + J.T @ force), atol=1e-9)
 
 
 def test_contact_wrench_with_moment_equals_contact_point_jacobian(paper_robot, rng):
     """A force at the contact point (not the origin) = aba(u + J_cᵀ F) with J_c of that point."""
     plane = Plane([0, 0, -0.04], [0, 0, -1])
-    dyn = GroundTruthDynamics(paper_robot, ContactModel(plane, PowerLaw(5000.0),
-                                                        CoulombFriction(0.5, 1e-2), 0.05))
+    dyn = GroundTruthDynamics(
+        paper_robot, ContactModel(plane, PowerLaw(5000.0), CoulombFriction(0.5, 1e-2), 0.05)
+    )
     model, data = paper_robot.model, paper_robot.model.createData()
     q = np.array([np.pi / 4, 0.7849, np.pi / 2])
     dq, u = rng.normal(size=3) * 0.1, rng.normal(size=3)
     state = dyn.contact_state(q, dq)
     assert state.normal_force > 0 and np.linalg.norm(state.moment) > 0
     ddq = dyn.acceleration(q, dq, u, state)
-    J6 = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id,
-                                  pin.LOCAL_WORLD_ALIGNED)
+    J6 = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
     r = state.point - data.oMf[paper_robot.tip_frame_id].translation
     Jc = J6[:3] - pin.skew(r) @ J6[3:]
-    np.testing.assert_allclose(ddq, pin.aba(model, data, q, dq, u + Jc.T @ state.force),
-                               atol=1e-9)
+    np.testing.assert_allclose(ddq, pin.aba(model, data, q, dq, u + Jc.T @ state.force), atol=1e-9)

@@ -23,8 +23,12 @@ def _states(rng, count=6):
     """Measurements near the paper's start, with a force above f_d(t), at t in (0.05, 2) s."""
     for _ in range(count):
         t = float(rng.uniform(0.05, 2.0))
-        yield t, Q0 + rng.normal(scale=0.05, size=3), rng.normal(scale=0.5, size=3), \
-            3 - 2 * np.cos(t) + float(rng.uniform(0.2, 4.0))
+        yield (
+            t,
+            Q0 + rng.normal(scale=0.05, size=3),
+            rng.normal(scale=0.5, size=3),
+            3 - 2 * np.cos(t) + float(rng.uniform(0.2, 4.0)),
+        )
 
 
 def _inside(ctrl, t, q, dq, f):
@@ -39,8 +43,13 @@ def _relaxed(paper_setup, rho_inf=(0.5, 10.0)):
     """The paper's controller with wide envelopes, so that random states are admissible."""
     task = paper_setup.task
     position = Envelope(1.0, rho_inf[0], 2.0, 1.0, 0.1)
-    wide = ForcePositionTask(task.plane, task.position, task.force, (position, position),
-                             Envelope(20.0, rho_inf[1], 2.0, 0.0, 0.1))
+    wide = ForcePositionTask(
+        task.plane,
+        task.position,
+        task.force,
+        (position, position),
+        Envelope(20.0, rho_inf[1], 2.0, 0.0, 0.1),
+    )
     ctrl = PrescribedPerformanceController(paper_setup.kinematics, wide, PPCGains.paper())
     ctrl.reset(Q0, np.zeros(3), 3.0, 4.0)
     return ctrl
@@ -62,13 +71,18 @@ def test_force_partial_is_the_unknown_direction(paper_setup, rng):
     n = paper_setup.task.plane.normal
     for t, q, dq, f in _states(rng):
         s = ctrl.signals(t, q, dq, f)
-        fd = (ctrl.signals(t, q, dq, f + h).reference_velocity
-              - ctrl.signals(t, q, dq, f - h).reference_velocity) / (2 * h)
+        fd = (
+            ctrl.signals(t, q, dq, f + h).reference_velocity
+            - ctrl.signals(t, q, dq, f - h).reference_velocity
+        ) / (2 * h)
         assert n @ fd == pytest.approx(s.dpf_df, rel=1e-6)
         J = paper_setup.kinematics.evaluate(q, dq).jacobian[:3]
         np.testing.assert_allclose(
             (ctrl.signals(t, q, dq, f + h).dq_r - ctrl.signals(t, q, dq, f - h).dq_r) / (2 * h),
-            np.linalg.solve(J, n) * s.dpf_df, rtol=1e-6, atol=1e-12)
+            np.linalg.solve(J, n) * s.dpf_df,
+            rtol=1e-6,
+            atol=1e-12,
+        )
 
 
 def test_closed_loop_error_equations_22_and_23(paper_setup, rng):
@@ -91,16 +105,24 @@ def test_closed_loop_error_equations_22_and_23(paper_setup, rng):
             continue
         checked += 1
         s = ctrl.signals(t, q, dq, f)
-        eps_dot = (ctrl.signals(t + h, q + h * dq, dq, force(q + h * dq)[0]).epsilon
-                   - ctrl.signals(t - h, q - h * dq, dq, force(q - h * dq)[0]).epsilon) / (2 * h)
+        eps_dot = (
+            ctrl.signals(t + h, q + h * dq, dq, force(q + h * dq)[0]).epsilon
+            - ctrl.signals(t - h, q - h * dq, dq, force(q - h * dq)[0]).epsilon
+        ) / (2 * h)
         theta = (ctrl.envelopes.transform(s.xi)[1]) / s.rho
         s_p = kin.evaluate(q, dq).jacobian[:3] @ s.s_q
         np.testing.assert_allclose(
-            eps_dot[:2], theta[:2] * (plane.basis.T @ s_p) - g.alpha * s.epsilon[:2],
-            rtol=1e-5, atol=1e-6)
-        expected_f = (theta[2] * stiffness * (plane.normal @ s_p) - g.beta * s.epsilon[2]
-                      - g.zeta_f * stiffness * theta[2] ** 2 * s.force_rate**2 * s.epsilon[2]
-                      - theta[2] * s.force_rate)
+            eps_dot[:2],
+            theta[:2] * (plane.basis.T @ s_p) - g.alpha * s.epsilon[:2],
+            rtol=1e-5,
+            atol=1e-6,
+        )
+        expected_f = (
+            theta[2] * stiffness * (plane.normal @ s_p)
+            - g.beta * s.epsilon[2]
+            - g.zeta_f * stiffness * theta[2] ** 2 * s.force_rate**2 * s.epsilon[2]
+            - theta[2] * s.force_rate
+        )
         assert eps_dot[2] == pytest.approx(expected_f, rel=1e-5, abs=1e-5)
     assert checked >= 5
 
@@ -150,14 +172,19 @@ def test_torque_is_equation_27_with_gain_28(paper_setup):
     fd = 3 - 2 * np.cos(t)
     position_term = -J.T @ np.array([theta[0] * s.epsilon[0], theta[1] * s.epsilon[1], 0])
     chi_dot = n @ J @ dq
-    bracket = (np.linalg.norm(J.T @ n * theta[2] * s.epsilon[2]) ** 2
-               + np.linalg.norm(s.ddq_rk) ** 2
-               + np.linalg.norm(np.linalg.inv(J) @ n * s.dpf_df * chi_dot) ** 2
-               + np.linalg.norm(dq) ** 2 * (np.linalg.norm(s.dq_r) ** 2 + 1)
-               + (np.linalg.norm(J.T @ n) * 20.0) ** 2 + np.linalg.svd(J)[1][0] ** 2 + 1)
+    bracket = (
+        np.linalg.norm(J.T @ n * theta[2] * s.epsilon[2]) ** 2
+        + np.linalg.norm(s.ddq_rk) ** 2
+        + np.linalg.norm(np.linalg.inv(J) @ n * s.dpf_df * chi_dot) ** 2
+        + np.linalg.norm(dq) ** 2 * (np.linalg.norm(s.dq_r) ** 2 + 1)
+        + (np.linalg.norm(J.T @ n) * 20.0) ** 2
+        + np.linalg.svd(J)[1][0] ** 2
+        + 1
+    )
     assert s.robust_gain == pytest.approx(1.0 * bracket, rel=1e-12)
     np.testing.assert_allclose(
-        s.torque, position_term + J.T @ n * fd - 5 * s.s_q - bracket * s.s_q, rtol=1e-10)
+        s.torque, position_term + J.T @ n * fd - 5 * s.s_q - bracket * s.s_q, rtol=1e-10
+    )
 
 
 def test_outside_the_domain_raises_with_the_signal(controller):
@@ -175,15 +202,17 @@ def test_square_jacobian_required():
 
     ur5 = load_robot("ur5", "tool0")
     with pytest.raises(InfeasibleSpecificationError, match="has 6 joints; this controller needs"):
-        PrescribedPerformanceController(KinematicModel(ur5.model, "tool0"), None,
-                                        PPCGains.paper())
+        PrescribedPerformanceController(KinematicModel(ur5.model, "tool0"), None, PPCGains.paper())
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"alpha": 0.0}, "gain alpha must be > 0, got 0.0"),
-    ({"zeta_r": -1.0}, "gain zeta_r must be > 0, got -1.0"),
-    ({"damping": (5.0, 0.0, 5.0)}, r"gain damping D must be positive"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"alpha": 0.0}, "gain alpha must be > 0, got 0.0"),
+        ({"zeta_r": -1.0}, "gain zeta_r must be > 0, got -1.0"),
+        ({"damping": (5.0, 0.0, 5.0)}, r"gain damping D must be positive"),
+    ],
+)
 def test_gains_are_validated(kwargs, message):
     values = dict(alpha=5.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0) | kwargs
     with pytest.raises(InfeasibleSpecificationError, match=message):

@@ -37,8 +37,11 @@ def test_jacobian_and_its_derivative_match_finite_differences(arm, rng):
         jm = kin.evaluate(q - H * dq, dq).jacobian
         np.testing.assert_allclose(tip.jacobian_dot, (jp - jm) / (2 * H), atol=1e-7)
         # J̇ q̇ is the classical acceleration: second derivative of the position along q(t)
-        ddp = (kin.tip_position(q + H * 100 * dq) - 2 * tip.position
-               + kin.tip_position(q - H * 100 * dq)) / (H * 100) ** 2
+        ddp = (
+            kin.tip_position(q + H * 100 * dq)
+            - 2 * tip.position
+            + kin.tip_position(q - H * 100 * dq)
+        ) / (H * 100) ** 2
         np.testing.assert_allclose(tip.bias_acceleration[:3], ddp, atol=1e-5)
         # the rotation's derivative is [ω]× R with ω = J_ω q̇
         rp, rm = kin.evaluate(q + H * dq, dq).rotation, kin.evaluate(q - H * dq, dq).rotation
@@ -53,12 +56,15 @@ def test_bias_acceleration_is_pinocchio_classical_acceleration(arm, rng):
     q = pin.randomConfiguration(model, -np.ones(robot.nq), np.ones(robot.nq))
     dq = rng.normal(size=robot.nv)
     pin.forwardKinematics(model, data, q, dq, np.zeros(robot.nv))
-    classical = pin.getFrameClassicalAcceleration(model, data, robot.tip_frame_id,
-                                                  pin.LOCAL_WORLD_ALIGNED)
+    classical = pin.getFrameClassicalAcceleration(
+        model, data, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
+    )
     np.testing.assert_allclose(kin.evaluate(q, dq).bias_acceleration, classical.vector, atol=1e-12)
 
 
 def test_unknown_tip_frame_lists_frames(paper_robot):
-    with pytest.raises(FrameNotFoundError, match="frame 'tool' not found; the model has: "
-                       "universe, base, turret_joint, turret"):
+    with pytest.raises(
+        FrameNotFoundError,
+        match="frame 'tool' not found; the model has: universe, base, turret_joint, turret",
+    ):
         KinematicModel(paper_robot.model, "tool")

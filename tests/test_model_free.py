@@ -19,12 +19,33 @@ from pp_pin import (
 )
 
 PACKAGE = Path(pp_pin.__file__).parent
-FORBIDDEN_MODULES = ("pp_pin.dynamics", "pp_pin.contact", "pp_pin.simulation", "pp_pin.robot",
-                     "pp_pin.scenario", "pp_pin.cli")
-FORBIDDEN_NAMES = {"aba", "rnea", "crba", "computeMinverse", "nonLinearEffects",
-                   "computeGeneralizedGravity", "computeCoriolisMatrix", "forwardDynamics",
-                   "computeAllTerms", "computeKineticEnergy", "computePotentialEnergy",
-                   "inertias", "mass", "gravity", "rotorInertia", "armature", "damping_model"}
+FORBIDDEN_MODULES = (
+    "pp_pin.dynamics",
+    "pp_pin.contact",
+    "pp_pin.simulation",
+    "pp_pin.robot",
+    "pp_pin.scenario",
+    "pp_pin.cli",
+)
+FORBIDDEN_NAMES = {
+    "aba",
+    "rnea",
+    "crba",
+    "computeMinverse",
+    "nonLinearEffects",
+    "computeGeneralizedGravity",
+    "computeCoriolisMatrix",
+    "forwardDynamics",
+    "computeAllTerms",
+    "computeKineticEnergy",
+    "computePotentialEnergy",
+    "inertias",
+    "mass",
+    "gravity",
+    "rotorInertia",
+    "armature",
+    "damping_model",
+}
 ALLOWED_FUNCTIONS = {"strip_dynamics"}  # where kinematics.py zeroes the dynamic parameters
 
 
@@ -81,11 +102,20 @@ def test_control_code_names_no_dynamics():
     offenders = []
     for name in sorted(_closure("pp_pin.control")):
         tree = ast.parse(_module_file(name).read_text())
-        allowed = {id(n) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
-                   and f.name in ALLOWED_FUNCTIONS for n in ast.walk(f)}
+        allowed = {
+            id(n)
+            for f in ast.walk(tree)
+            if isinstance(f, ast.FunctionDef) and f.name in ALLOWED_FUNCTIONS
+            for n in ast.walk(f)
+        }
         for node in ast.walk(tree):
-            word = node.attr if isinstance(node, ast.Attribute) else \
-                node.id if isinstance(node, ast.Name) else None
+            word = (
+                node.attr
+                if isinstance(node, ast.Attribute)
+                else node.id
+                if isinstance(node, ast.Name)
+                else None
+            )
             if word in FORBIDDEN_NAMES and id(node) not in allowed:
                 offenders.append(f"{name}:{node.lineno}: {word}")
     assert offenders == []
@@ -114,12 +144,17 @@ def test_identical_torques_for_different_inertias_and_contact_laws(paper_setup, 
     task, gains = paper_setup.task, paper_setup.controller.gains
     controllers = [
         PrescribedPerformanceController(KinematicModel(r.model, "fingertip"), task, gains)
-        for r in (paper, heavy)]
+        for r in (paper, heavy)
+    ]
     # the plants differ too (inertia and contact law); the controllers cannot tell
-    plants = [GroundTruthDynamics(paper, ContactModel(task.plane, PowerLaw(5000.0),
-                                                      CoulombFriction(0.5), 0.05)),
-              GroundTruthDynamics(heavy, ContactModel(task.plane, HuntCrossley(2e4, 2.0, 1.0),
-                                                      None, 0.05))]
+    plants = [
+        GroundTruthDynamics(
+            paper, ContactModel(task.plane, PowerLaw(5000.0), CoulombFriction(0.5), 0.05)
+        ),
+        GroundTruthDynamics(
+            heavy, ContactModel(task.plane, HuntCrossley(2e4, 2.0, 1.0), None, 0.05)
+        ),
+    ]
     q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
     for c in controllers:
         c.reset(q0, np.zeros(3), 3.0, 4.0)

@@ -22,24 +22,48 @@ def synthetic(task: bool = True, t_end: float = 2.0, n: int = 401) -> Simulation
     """A paper-like run: a circle on the plane, a force ramp, envelopes down to 1e-6 m."""
     rng = np.random.default_rng(0)
     t = np.linspace(0.0, t_end, n)
-    p_d = np.column_stack([0.8 + 0.2 * np.cos(2 * np.pi * t), 0.8 + 0.2 * np.sin(2 * np.pi * t),
-                           np.zeros(n)])
+    p_d = np.column_stack(
+        [0.8 + 0.2 * np.cos(2 * np.pi * t), 0.8 + 0.2 * np.sin(2 * np.pi * t), np.zeros(n)]
+    )
     f_d = 1.0 + 2.0 * t / t_end
-    rho = np.column_stack([(0.28 - 1e-6) * np.exp(-5 * t) + 1e-6] * 2
-                          + [(4.0 - 1e-3) * np.exp(-5 * t) + 1e-3])
+    rho = np.column_stack(
+        [(0.28 - 1e-6) * np.exp(-5 * t) + 1e-6] * 2 + [(4.0 - 1e-3) * np.exp(-5 * t) + 1e-3]
+    )
     e = rho * np.array([-0.5, -0.5, 0.5]) * (1 + 0.05 * rng.standard_normal((n, 3)))
     p = p_d + np.column_stack([e[:, :2], np.zeros(n)])
     u = 3 * np.sin(np.outer(t, [1.0, 2.0, 3.0])) + 0.1 * rng.standard_normal((n, 3))
     u[:3] = 450.0
     raw = u * np.where(t > 1, 1e4, 1.0)[:, None]  # the raw output's noise grows late in the run
-    arrays = {"t": t, "q": np.zeros((n, 3)), "dq": np.zeros((n, 3)), "p": p,
-              "f": f_d + e[:, 2], "penetration": np.full(n, 1e-3), "u": raw,
-              "u_consistent": u, "step_t": t[::4], "step_f": (f_d + e[:, 2])[::4]}
-    metrics = {"status": "finished", "t_end": t_end, "first_violation": None,
-               "inside_envelope": None, "errors": []}
+    arrays = {
+        "t": t,
+        "q": np.zeros((n, 3)),
+        "dq": np.zeros((n, 3)),
+        "p": p,
+        "f": f_d + e[:, 2],
+        "penetration": np.full(n, 1e-3),
+        "u": raw,
+        "u_consistent": u,
+        "step_t": t[::4],
+        "step_f": (f_d + e[:, 2])[::4],
+    }
+    metrics = {
+        "status": "finished",
+        "t_end": t_end,
+        "first_violation": None,
+        "inside_envelope": None,
+        "errors": [],
+    }
     if task:
-        arrays.update(p_d=p_d, f_d=f_d, e=e, rho=rho, xi=e / rho, step_xi=(e / rho)[::4],
-                      lower=rho * np.array([-1.0, -1.0, 0.0]), upper=rho * np.array([0, 0, 1.0]))
+        arrays.update(
+            p_d=p_d,
+            f_d=f_d,
+            e=e,
+            rho=rho,
+            xi=e / rho,
+            step_xi=(e / rho)[::4],
+            lower=rho * np.array([-1.0, -1.0, 0.0]),
+            upper=rho * np.array([0, 0, 1.0]),
+        )
         metrics.update(errors=["x", "y", "f"], inside_envelope=True)
     else:
         arrays["step_xi"] = np.empty(0)
@@ -47,8 +71,12 @@ def synthetic(task: bool = True, t_end: float = 2.0, n: int = 401) -> Simulation
 
 
 def with_violation(result: SimulationResult, t: float = 0.7) -> SimulationResult:
-    metrics = dict(result.metrics, status="violated", inside_envelope=False,
-                   first_violation={"t": t, "signal": "f", "xi": 1.02, "lower": 0.0, "upper": 1.0})
+    metrics = dict(
+        result.metrics,
+        status="violated",
+        inside_envelope=False,
+        first_violation={"t": t, "signal": "f", "xi": 1.02, "lower": 0.0, "upper": 1.0},
+    )
     return SimulationResult(result.arrays, metrics)
 
 

@@ -110,3 +110,27 @@ def test_ci_script_creates_a_fresh_python311_venv():
     assert installs and installs[0] > created
     test = shlex.split(command_after("test-command"))
     assert commands.index(test) > installs[0]
+
+
+def test_python_example_runs(tmp_path, monkeypatch):
+    """The README's Python example, on a 50 ms horizon so that it stays quick."""
+    import dataclasses
+
+    import pp_pin.scenario
+
+    found = re.search(r"<!-- example -->\n```python\n(.*?)\n```", README.read_text(), re.DOTALL)
+    assert found, "no ```python block after <!-- example -->"
+    original = pp_pin.scenario.load_scenario
+
+    def short(source):
+        scenario = original(source)
+        return dataclasses.replace(
+            scenario, simulation=dataclasses.replace(scenario.simulation, horizon=0.05)
+        )
+
+    monkeypatch.setattr(pp_pin.scenario, "load_scenario", short)
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {}
+    exec(compile(found.group(1), "README example", "exec"), namespace)
+    assert namespace["result"].metrics["status"] == "finished"
+    assert (tmp_path / "out" / "paper" / "result.npz").is_file()

@@ -36,8 +36,13 @@ def test_paper_scenario_has_the_papers_numbers(paper_scenario):
     assert s.contact.plane.initial_force == 3.0
     px, py = s.task.position_envelopes
     assert px == py
-    assert (px.rho0, px.rho_inf, px.decay, px.overshoot, px.scale) == \
-        (0.2 * math.sqrt(2), 1e-6, 5.0, 0.0, 0.1)
+    assert (px.rho0, px.rho_inf, px.decay, px.overshoot, px.scale) == (
+        0.2 * math.sqrt(2),
+        1e-6,
+        5.0,
+        0.0,
+        0.1,
+    )
     pf = s.task.force_envelope
     assert (pf.rho0, pf.rho_inf, pf.decay, pf.overshoot, pf.scale) == (4.0, 1e-3, 5.0, 0.0, 0.1)
     g = s.gains
@@ -73,35 +78,60 @@ def _mutate(data, path, value):
 
 
 MALFORMED = [
-    ("colour", "blue", "colour: unknown key (valid here: contact, controller, description, "
-                       "robot, simulation, task)"),
+    (
+        "colour",
+        "blue",
+        "colour: unknown key (valid here: contact, controller, description, "
+        "robot, simulation, task)",
+    ),
     ("robot.urdf", 3, "robot.urdf: expected a string, got 3"),
     ("robot.tip_frame", KeyError, "robot.tip_frame: missing required key"),
     ("robot.q0", [0.1, "a", 0.2], "robot.q0: expected a list of numbers, got [0.1, 'a', 0.2]"),
     ("robot.dq0", [0.0, 0.0], "robot.dq0: expected 3 numbers, got 2"),
     ("robot.joint_damping", -1.0, "robot.joint_damping: must be >= 0.0, got -1.0"),
     ("contact.tip_radius", True, "contact.tip_radius: expected a number, got True"),
-    ("contact.normal_force.law", "hooke", "contact.normal_force.law: 'hooke' is not one of "
-                                          "power, hunt_crossley"),
-    ("contact.normal_force.stiffness", 0.0, "contact.normal_force.stiffness: must be > 0, "
-                                            "got 0.0"),
-    ("contact.normal_force.exponent", 0.5, "contact.normal_force.exponent: must be >= 1.0, "
-                                           "got 0.5"),
+    (
+        "contact.normal_force.law",
+        "hooke",
+        "contact.normal_force.law: 'hooke' is not one of power, hunt_crossley",
+    ),
+    ("contact.normal_force.stiffness", 0.0, "contact.normal_force.stiffness: must be > 0, got 0.0"),
+    (
+        "contact.normal_force.exponent",
+        0.5,
+        "contact.normal_force.exponent: must be >= 1.0, got 0.5",
+    ),
     ("contact.friction.mu", -0.1, "contact.friction.mu: must be >= 0.0, got -0.1"),
-    ("contact.plane.point", [0.0, 0.0, 0.0], "contact.plane: give exactly one of point or "
-                                             "initial_force"),
+    (
+        "contact.plane.point",
+        [0.0, 0.0, 0.0],
+        "contact.plane: give exactly one of point or initial_force",
+    ),
     ("contact.plane.normal", [0.0, 1.0], "contact.plane.normal: expected 3 numbers, got 2"),
-    ("task.position.type", "spiral", "task.position.type: 'spiral' is not one of circle, "
-                                     "sinusoid, constant"),
+    (
+        "task.position.type",
+        "spiral",
+        "task.position.type: 'spiral' is not one of circle, sinusoid, constant",
+    ),
     ("task.position.radius", -0.2, "task.position.radius: must be > 0, got -0.2"),
-    ("task.envelope.force.rho_inf", 5.0, "task.envelope.force: envelope needs rho0 > rho_inf > 0, "
-                                         "got rho0 = 4.0, rho_inf = 5.0"),
-    ("task.envelope.position.overshoot", 2.0, r"task.envelope.position: envelope overshoot M "
-                                              r"must be in [0, 1], got 2.0"),
+    (
+        "task.envelope.force.rho_inf",
+        5.0,
+        "task.envelope.force: envelope needs rho0 > rho_inf > 0, got rho0 = 4.0, rho_inf = 5.0",
+    ),
+    (
+        "task.envelope.position.overshoot",
+        2.0,
+        r"task.envelope.position: envelope overshoot M "
+        r"must be in [0, 1], got 2.0",
+    ),
     ("controller.type", "pid", "controller.type: 'pid' is not one of ppc, passive"),
     ("controller.zeta_r", 0.0, "controller.zeta_r: must be > 0, got 0.0"),
-    ("simulation.method", "RK45", "simulation: integrator method must be one of Radau, BDF, "
-                                  "got 'RK45'"),
+    (
+        "simulation.method",
+        "RK45",
+        "simulation: integrator method must be one of Radau, BDF, got 'RK45'",
+    ),
     ("simulation.rtol", "1e-6", "simulation.rtol: expected a number, got '1e-6'"),
 ]
 
@@ -116,8 +146,11 @@ def test_malformed_scenarios_name_the_key(paper_data, path, value, message):
 def test_ppc_without_a_task_is_an_error(paper_data):
     data = copy.deepcopy(paper_data)
     del data["task"]
-    with pytest.raises(ScenarioError, match=r"controller.type: 'ppc' needs a \[task\] and a "
-                       r"\[contact\]"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"controller.type: 'ppc' needs a \[task\] and a "
+        r"\[contact\]",
+    ):
         parse_scenario(data)
 
 
@@ -135,8 +168,11 @@ def test_free_motion_scenario_without_plane_runs(paper_data):
 def test_initial_error_outside_the_envelope_is_caught_before_the_run(paper_data):
     data = _mutate(paper_data, "task.envelope.position.rho0", 0.1)
     setup = build(parse_scenario(data))
-    with pytest.raises(EnvelopeError, match=r"envelope of 'x' infeasible at t = 0: e\(0\) <= 0 "
-                       r"needs -rho0 < e\(0\) < M rho0"):
+    with pytest.raises(
+        EnvelopeError,
+        match=r"envelope of 'x' infeasible at t = 0: e\(0\) <= 0 "
+        r"needs -rho0 < e\(0\) < M rho0",
+    ):
         setup.simulator.run(parse_scenario(data).q0)
 
 
@@ -145,23 +181,52 @@ def test_force_envelope_that_cannot_guarantee_contact_is_caught(paper_data):
     scenario = parse_scenario(data)
     with pytest.raises(ContactGuaranteeError) as info:
         build(scenario).simulator.run(scenario.q0)
-    assert str(info.value) == ("force envelope cannot guarantee contact: case A: M_f rho_f(t) < "
-                               "f_d(t) fails at t = 0 s (2 N >= 1 N)")
+    assert str(info.value) == (
+        "force envelope cannot guarantee contact: case A: M_f rho_f(t) < "
+        "f_d(t) fails at t = 0 s (2 N >= 1 N)"
+    )
 
 
 def test_case_b_is_checked_when_the_initial_force_is_low(paper_data):
     data = _mutate(paper_data, "contact.plane.initial_force", 0.5)  # e_f(0) = -0.5 < 0
     scenario = parse_scenario(data)
-    with pytest.raises(ContactGuaranteeError, match=r"case B: rho_f\(t\) < f_d\(t\) fails at "
-                       r"t = 0 s \(4 N >= 1 N\)"):
+    with pytest.raises(
+        ContactGuaranteeError,
+        match=r"case B: rho_f\(t\) < f_d\(t\) fails at "
+        r"t = 0 s \(4 N >= 1 N\)",
+    ):
         build(scenario).simulator.run(scenario.q0)
 
 
 def test_unknown_scenario_and_bad_toml(tmp_path):
-    with pytest.raises(ScenarioError, match=r"scenario 'nope' is neither a file nor a bundled "
-                       r"scenario \(paper"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"scenario 'nope' is neither a file nor a bundled "
+        r"scenario \(paper",
+    ):
         load_scenario("nope")
     bad = tmp_path / "bad.toml"
     bad.write_text("[robot\n")
     with pytest.raises(ScenarioError, match="bad.toml: not valid TOML"):
         load_scenario(bad)
+
+
+def test_relative_urdf_path_is_resolved_from_the_scenario_folder(tmp_path, paper_data):
+    import shutil
+
+    from pp_pin._resources import urdf_dir
+
+    folder = tmp_path / "experiment"
+    (folder / "robots").mkdir(parents=True)
+    shutil.copy(urdf_dir() / "paper_arm.urdf", folder / "robots" / "my_arm.urdf")
+    from pp_pin._resources import scenario_dir
+
+    source = (
+        (scenario_dir() / "paper.toml")
+        .read_text()
+        .replace('urdf = "paper_arm"', 'urdf = "robots/my_arm.urdf"')
+    )
+    (folder / "mine.toml").write_text(source)
+    scenario = load_scenario(folder / "mine.toml")
+    assert scenario.robot == str(folder / "robots" / "my_arm.urdf")
+    assert build(scenario).robot.urdf_path == folder / "robots" / "my_arm.urdf"

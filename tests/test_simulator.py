@@ -23,8 +23,12 @@ def _energy(robot, q, dq):
 
 def test_free_fall_conserves_energy(paper_robot):
     dyn = GroundTruthDynamics(paper_robot, None, joint_damping=0.0)
-    sim = Simulator(dyn, PassiveController(3), None,
-                    SimulationOptions(horizon=1.0, rtol=1e-9, atol=1e-11, output_dt=0.01))
+    sim = Simulator(
+        dyn,
+        PassiveController(3),
+        None,
+        SimulationOptions(horizon=1.0, rtol=1e-9, atol=1e-11, output_dt=0.01),
+    )
     result = sim.run(Q0, np.array([0.5, 0.0, 0.0]))
     assert result.metrics["status"] == "finished"
     energy = [_energy(paper_robot, q, dq) for q, dq in zip(result["q"], result["dq"])]
@@ -35,8 +39,9 @@ def test_free_fall_conserves_energy(paper_robot):
 
 def test_joint_damping_dissipates(paper_robot):
     dyn = GroundTruthDynamics(paper_robot, None, joint_damping=0.5)
-    result = Simulator(dyn, PassiveController(3), None,
-                       SimulationOptions(horizon=1.0, output_dt=0.01)).run(Q0)
+    result = Simulator(
+        dyn, PassiveController(3), None, SimulationOptions(horizon=1.0, output_dt=0.01)
+    ).run(Q0)
     energy = np.array([_energy(paper_robot, q, dq) for q, dq in zip(result["q"], result["dq"])])
     assert np.all(np.diff(energy) < 1e-9)
     assert energy[-1] < energy[0] - 0.1
@@ -76,8 +81,7 @@ class _Kick(Controller):
 
 def test_divergence_ends_the_run_and_keeps_the_data(paper_robot):
     dyn = GroundTruthDynamics(paper_robot, None)
-    result = Simulator(dyn, _Kick(), None,
-                       SimulationOptions(horizon=1.0, max_speed=100.0)).run(Q0)
+    result = Simulator(dyn, _Kick(), None, SimulationOptions(horizon=1.0, max_speed=100.0)).run(Q0)
     m = result.metrics
     assert m["status"] == "diverged"
     assert "state diverged at t = " in m["message"]
@@ -87,8 +91,9 @@ def test_divergence_ends_the_run_and_keeps_the_data(paper_robot):
 
 def test_result_round_trips_through_files(paper_robot, tmp_path):
     dyn = GroundTruthDynamics(paper_robot, None)
-    result = Simulator(dyn, PassiveController(3), None,
-                       SimulationOptions(horizon=0.05, output_dt=0.01)).run(Q0)
+    result = Simulator(
+        dyn, PassiveController(3), None, SimulationOptions(horizon=0.05, output_dt=0.01)
+    ).run(Q0)
     loaded = SimulationResult.load(result.save(tmp_path / "run"))
     assert loaded.metrics == result.metrics
     assert set(loaded.arrays) == set(result.arrays)
@@ -110,11 +115,14 @@ def test_monitor_reports_the_first_violation(paper_setup):
     np.testing.assert_allclose(monitor.min_margin, [0.5, -0.01, -0.5])
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [
-    ({"method": "RK45"}, "integrator method must be one of Radau, BDF, got 'RK45'"),
-    ({"rtol": 0.0}, "simulation rtol must be > 0, got 0.0"),
-    ({"horizon": 0.1, "output_dt": 0.2}, "output_dt = 0.2 s exceeds the horizon 0.1 s"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"method": "RK45"}, "integrator method must be one of Radau, BDF, got 'RK45'"),
+        ({"rtol": 0.0}, "simulation rtol must be > 0, got 0.0"),
+        ({"horizon": 0.1, "output_dt": 0.2}, "output_dt = 0.2 s exceeds the horizon 0.1 s"),
+    ],
+)
 def test_options_are_validated(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError, match=message):
         SimulationOptions(**kwargs)

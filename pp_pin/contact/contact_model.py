@@ -51,15 +51,15 @@ class ContactModel:
 
     def __post_init__(self) -> None:
         if not self.tip_radius >= 0:
-            raise InfeasibleSpecificationError(
-                f"tip radius must be >= 0 m, got {self.tip_radius}")
+            raise InfeasibleSpecificationError(f"tip radius must be >= 0 m, got {self.tip_radius}")
 
     def penetration(self, position: np.ndarray) -> float:
         """χ at tip position ``position`` [m]."""
         return self.plane.signed_distance(position) + self.tip_radius
 
-    def evaluate(self, position: np.ndarray, velocity: np.ndarray,
-                 angular_velocity: np.ndarray) -> ContactState:
+    def evaluate(
+        self, position: np.ndarray, velocity: np.ndarray, angular_velocity: np.ndarray
+    ) -> ContactState:
         """The contact at tip position [m], velocity [m/s] and angular velocity [rad/s]."""
         # scalar arithmetic: numpy's per-call overhead dominates for 3-vectors
         nx, ny, nz = self.plane.normal.tolist()
@@ -70,24 +70,34 @@ class ContactModel:
         chi_dot = nx * vx + ny * vy + nz * vz
         f = self.normal_law.force(chi, chi_dot)
         arm = self.tip_radius - chi
-        lx, ly, lz = arm * nx, arm * ny, arm * nz            # contact point − tip origin
+        lx, ly, lz = arm * nx, arm * ny, arm * nz  # contact point − tip origin
         fx, fy, fz = -f * nx, -f * ny, -f * nz
         if f > 0 and self.friction is not None:
             wx, wy, wz = angular_velocity.tolist()
             cx, cy, cz = vx + wy * lz - wz * ly, vy + wz * lx - wx * lz, vz + wx * ly - wy * lx
             normal_speed = nx * cx + ny * cy + nz * cz
-            slip = np.array((cx - normal_speed * nx, cy - normal_speed * ny,
-                             cz - normal_speed * nz))
+            slip = np.array(
+                (cx - normal_speed * nx, cy - normal_speed * ny, cz - normal_speed * nz)
+            )
             tx, ty, tz = self.friction.force(f, slip).tolist()
             fx, fy, fz = fx + tx, fy + ty, fz + tz
         return ContactState(
-            chi, chi_dot, f, np.array((fx, fy, fz)),
+            chi,
+            chi_dot,
+            f,
+            np.array((fx, fy, fz)),
             np.array((ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx)),
-            np.array((px + lx, py + ly, pz + lz)))
+            np.array((px + lx, py + ly, pz + lz)),
+        )
 
 
-def plane_under_tip(tip_position: np.ndarray, normal: np.ndarray, tip_radius: float,
-                    law: NormalForceLaw, initial_force: float) -> Plane:
+def plane_under_tip(
+    tip_position: np.ndarray,
+    normal: np.ndarray,
+    tip_radius: float,
+    law: NormalForceLaw,
+    initial_force: float,
+) -> Plane:
     """The plane under the tip on which it presses with ``initial_force`` [N] at rest.
 
     This is the paper's "initially established compliant contact"; ``normal`` points into

@@ -29,11 +29,13 @@ class CoulombFriction(FrictionLaw):
 
     def __post_init__(self) -> None:
         if not self.mu >= 0:
-            raise InfeasibleSpecificationError(f"friction coefficient mu must be >= 0, "
-                                               f"got {self.mu}")
+            raise InfeasibleSpecificationError(
+                f"friction coefficient mu must be >= 0, got {self.mu}"
+            )
         if not self.slip_velocity > 0:
             raise InfeasibleSpecificationError(
-                f"friction slip_velocity must be > 0 m/s, got {self.slip_velocity}")
+                f"friction slip_velocity must be > 0 m/s, got {self.slip_velocity}"
+            )
 
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""

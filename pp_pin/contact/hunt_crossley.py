@@ -28,13 +28,16 @@ class HuntCrossley(NormalForceLaw):
     def __post_init__(self) -> None:
         if not self.stiffness_coefficient > 0:
             raise InfeasibleSpecificationError(
-                f"contact stiffness k must be > 0, got {self.stiffness_coefficient}")
+                f"contact stiffness k must be > 0, got {self.stiffness_coefficient}"
+            )
         if not self.exponent >= 1:
             raise InfeasibleSpecificationError(
-                f"Hunt-Crossley exponent n must be >= 1, got {self.exponent}")
+                f"Hunt-Crossley exponent n must be >= 1, got {self.exponent}"
+            )
         if not self.damping_coefficient >= 0:
             raise InfeasibleSpecificationError(
-                f"Hunt-Crossley damping d must be >= 0, got {self.damping_coefficient}")
+                f"Hunt-Crossley damping d must be >= 0, got {self.damping_coefficient}"
+            )
 
     def _active(self, chi: float, chi_dot: float) -> bool:
         return chi > 0 and 1.0 + self.damping_coefficient * chi_dot > 0

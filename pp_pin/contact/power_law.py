@@ -23,10 +23,12 @@ class PowerLaw(NormalForceLaw):
     def __post_init__(self) -> None:
         if not self.stiffness_coefficient > 0:
             raise InfeasibleSpecificationError(
-                f"contact stiffness k must be > 0, got {self.stiffness_coefficient}")
+                f"contact stiffness k must be > 0, got {self.stiffness_coefficient}"
+            )
         if not self.exponent >= 1:
             raise InfeasibleSpecificationError(
-                f"power-law exponent n must be >= 1, got {self.exponent}")
+                f"power-law exponent n must be >= 1, got {self.exponent}"
+            )
 
     def force(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.force`."""

@@ -23,7 +23,8 @@ class ViscousFriction(FrictionLaw):
     def __post_init__(self) -> None:
         if not self.coefficient >= 0:
             raise InfeasibleSpecificationError(
-                f"viscous friction coefficient must be >= 0 N s/m, got {self.coefficient}")
+                f"viscous friction coefficient must be >= 0 N s/m, got {self.coefficient}"
+            )
 
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""

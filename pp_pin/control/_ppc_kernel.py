@@ -58,8 +58,30 @@ def _inverse(a):
 
 
 @njit(cache=True)
-def ppc_kernel(t, J, dJ, p, dq, f, position_ref, force_ref, basis, normal, envelope, gains,
-               damping, e, rho, xi, eps, p_r, dq_r, ddq_rk, s_q, u):
+def ppc_kernel(
+    t,
+    J,
+    dJ,
+    p,
+    dq,
+    f,
+    position_ref,
+    force_ref,
+    basis,
+    normal,
+    envelope,
+    gains,
+    damping,
+    e,
+    rho,
+    xi,
+    eps,
+    p_r,
+    dq_r,
+    ddq_rk,
+    s_q,
+    u,
+):
     """One evaluation of the controller.
 
     Args:
@@ -109,14 +131,14 @@ def ppc_kernel(t, J, dJ, p, dq, f, position_ref, force_ref, basis, normal, envel
         if not (lower[i] < xi[i] < upper[i]):
             return i, 0.0, 0.0, 0.0
     below, above = xi - lower, upper - xi
-    eps[:] = scale * np.log(below / above)                # T(ξ)
-    dT = scale * (1.0 / below + 1.0 / above)              # T'(ξ)
-    ddT = scale * (1.0 / above**2 - 1.0 / below**2)       # T''(ξ)
-    theta = dT / rho                                      # ϑ_T, Eq. (4)
-    g = eps / dT                                          # ε/(ρ ϑ) = T/T'
-    dg = 1.0 - eps * ddT / dT**2                          # d(T/T')/dξ
+    eps[:] = scale * np.log(below / above)  # T(ξ)
+    dT = scale * (1.0 / below + 1.0 / above)  # T'(ξ)
+    ddT = scale * (1.0 / above**2 - 1.0 / below**2)  # T''(ξ)
+    theta = dT / rho  # ϑ_T, Eq. (4)
+    g = eps / dT  # ε/(ρ ϑ) = T/T'
+    dg = 1.0 - eps * ddT / dT**2  # d(T/T')/dξ
     rate = drho / rho
-    feedback = rate * e - gain * rho * g                  # (ρ̇/ρ) e − γ ϑ⁻¹ ε
+    feedback = rate * e - gain * rho * g  # (ρ̇/ρ) e − γ ϑ⁻¹ ε
     d_feedback_de = rate - gain * dg
     d_feedback_dt = (ddrho / rho - rate**2) * e - gain * drho * (g - xi * dg)
     # Eq. (17) and its total derivative along the measured motion
@@ -136,8 +158,9 @@ def ppc_kernel(t, J, dJ, p, dq, f, position_ref, force_ref, basis, normal, envel
     dth_dt = ddT[2] * dxi_dt / r_f - th * rate[2]
     dth_df = ddT[2] / r_f**2
     p_f = -zeta_f * th * f_r**2 * ep
-    dpf_dt = -zeta_f * (dth_dt * f_r**2 * ep + 2.0 * th * f_r * df_r_dt * ep
-                        + th * f_r**2 * dT[2] * dxi_dt)
+    dpf_dt = -zeta_f * (
+        dth_dt * f_r**2 * ep + 2.0 * th * f_r * df_r_dt * ep + th * f_r**2 * dT[2] * dxi_dt
+    )
     dpf_df = -zeta_f * (dth_df * f_r**2 * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * f_r**2)
     # Eqs. (16), (24)–(26)
     p_r[:] = _matvec(basis, p_m) + normal * p_f
@@ -154,11 +177,17 @@ def ppc_kernel(t, J, dJ, p, dq, f, position_ref, force_ref, basis, normal, envel
         for j in range(J.shape[0]):
             for m in range(J.shape[1]):
                 JJt[i, j] += J[i, m] * J[j, m]
-    norm_J_sq = np.linalg.eigvalsh(JJt)[-1]               # ‖J‖₂²
+    norm_J_sq = np.linalg.eigvalsh(JJt)[-1]  # ‖J‖₂²
     nn = Jt_n @ Jt_n
-    robust_gain = zeta_r * (nn * (th * ep) ** 2 + ddq_rk @ ddq_rk + unknown @ unknown
-                            + (dq @ dq) * (dq_r @ dq_r + 1.0) + nn * rho0[2] ** 2
-                            + norm_J_sq + 1.0)
+    robust_gain = zeta_r * (
+        nn * (th * ep) ** 2
+        + ddq_rk @ ddq_rk
+        + unknown @ unknown
+        + (dq @ dq) * (dq_r @ dq_r + 1.0)
+        + nn * rho0[2] ** 2
+        + norm_J_sq
+        + 1.0
+    )
     # Eq. (27)
     position_force = _matvec(basis, theta[:2] * eps[:2])
     u[:] = -_tmatvec(J, position_force) + Jt_n * fd - (damping + robust_gain) * s_q

@@ -42,7 +42,8 @@ class PPCGains:
         damping = np.atleast_1d(np.asarray(self.damping, dtype=float))
         if damping.ndim != 1 or not np.all(np.isfinite(damping)) or not np.all(damping > 0):
             raise InfeasibleSpecificationError(
-                f"gain damping D must be positive (scalar or per joint), got {self.damping!r}")
+                f"gain damping D must be positive (scalar or per joint), got {self.damping!r}"
+            )
 
     @classmethod
     def paper(cls) -> PPCGains:
@@ -99,7 +100,8 @@ class PrescribedPerformanceController(Controller):
         if kinematics.nv != 3:
             raise InfeasibleSpecificationError(
                 f"the position-only task has dimension 3 but the arm has {kinematics.nv} "
-                "joints; this controller needs a square Jacobian (nv = 3)")
+                "joints; this controller needs a square Jacobian (nv = 3)"
+            )
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
         self._damping = damping.astype(float).copy()
@@ -134,9 +136,21 @@ class PrescribedPerformanceController(Controller):
         kin = self.kinematics.evaluate(q, dq)
         t, f, dq = float(t), float(f), np.ascontiguousarray(dq, dtype=float)
         outside, *scalars = ppc_kernel(
-            t, kin.jacobian[:3], kin.jacobian_dot[:3], kin.position, dq, f,
-            self.task.position.evaluate(t), self.task.force.evaluate(t), self._basis,
-            self._normal, envelopes.parameters, self._gains, self._damping, *self._buffers)
+            t,
+            kin.jacobian[:3],
+            kin.jacobian_dot[:3],
+            kin.position,
+            dq,
+            f,
+            self.task.position.evaluate(t),
+            self.task.force.evaluate(t),
+            self._basis,
+            self._normal,
+            envelopes.parameters,
+            self._gains,
+            self._damping,
+            *self._buffers,
+        )
         if outside >= 0:
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
         return scalars

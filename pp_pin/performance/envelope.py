@@ -34,8 +34,9 @@ class Envelope:
         for name in ("rho0", "rho_inf", "decay", "overshoot", "scale"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise InfeasibleSpecificationError(f"envelope {name} must be a finite number, "
-                                                   f"got {value!r}")
+                raise InfeasibleSpecificationError(
+                    f"envelope {name} must be a finite number, got {value!r}"
+                )
         if not self.rho0 > self.rho_inf > 0:
             raise InfeasibleSpecificationError(
                 f"envelope needs rho0 > rho_inf > 0, got rho0 = {self.rho0}, "

@@ -27,12 +27,15 @@ class EnvelopeSet:
             e_i(0) = 0 with M_i = 0 (the start would lie on the bound).
     """
 
-    def __init__(self, envelopes: Sequence[Envelope], names: Sequence[str],
-                 initial_error: np.ndarray):
+    def __init__(
+        self, envelopes: Sequence[Envelope], names: Sequence[str], initial_error: np.ndarray
+    ):
         e0 = np.asarray(initial_error, dtype=float)
         if not len(envelopes) == len(names) == e0.size:
-            raise ValueError(f"{len(envelopes)} envelopes, {len(names)} names and "
-                             f"{e0.size} initial errors: they must agree")
+            raise ValueError(
+                f"{len(envelopes)} envelopes, {len(names)} names and "
+                f"{e0.size} initial errors: they must agree"
+            )
         self.envelopes = tuple(envelopes)
         self.names = tuple(names)
         self.rho0 = np.array([v.rho0 for v in envelopes])
@@ -42,20 +45,34 @@ class EnvelopeSet:
         overshoot = np.array([v.overshoot for v in envelopes])
         for name, e, env in zip(self.names, e0, envelopes):
             if e == 0 and env.overshoot == 0:
-                raise EnvelopeError(name, e, 0.0, 0.0, "e(0) = 0 needs an overshoot M > 0 "
-                                    "(with M = 0 the start lies on the bound)")
+                raise EnvelopeError(
+                    name,
+                    e,
+                    0.0,
+                    0.0,
+                    "e(0) = 0 needs an overshoot M > 0 (with M = 0 the start lies on the bound)",
+                )
         self.positive = (e0 > 0) | ((e0 == 0) & (overshoot > 0))
         self.lower = np.where(self.positive, -overshoot, -1.0)
         self.upper = np.where(self.positive, 1.0, overshoot)
-        self.parameters = np.vstack([self.rho0, self.rho_inf, self.decay, self.lower,
-                                     self.upper, self.scale])
+        self.parameters = np.vstack(
+            [self.rho0, self.rho_inf, self.decay, self.lower, self.upper, self.scale]
+        )
         xi0 = e0 / self.rho0
         for i, name in enumerate(self.names):
             if not self.lower[i] < xi0[i] < self.upper[i]:
-                side = "e(0) >= 0 needs -M rho0 < e(0) < rho0" if self.positive[i] \
+                side = (
+                    "e(0) >= 0 needs -M rho0 < e(0) < rho0"
+                    if self.positive[i]
                     else "e(0) <= 0 needs -rho0 < e(0) < M rho0"
-                raise EnvelopeError(name, float(e0[i]), self.lower[i] * self.rho0[i],
-                                    self.upper[i] * self.rho0[i], side)
+                )
+                raise EnvelopeError(
+                    name,
+                    float(e0[i]),
+                    self.lower[i] * self.rho0[i],
+                    self.upper[i] * self.rho0[i],
+                    side,
+                )
 
     def rho(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """ρ(t), ρ̇(t), ρ̈(t), one entry per error."""
@@ -77,5 +94,8 @@ class EnvelopeSet:
         below = xi - self.lower
         above = self.upper - xi
         c = self.scale
-        return (c * np.log(below / above), c * (1.0 / below + 1.0 / above),
-                c * (1.0 / above**2 - 1.0 / below**2))
+        return (
+            c * np.log(below / above),
+            c * (1.0 / below + 1.0 / above),
+            c * (1.0 / above**2 - 1.0 / below**2),
+        )

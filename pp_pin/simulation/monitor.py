@@ -30,8 +30,10 @@ class Violation(NamedTuple):
     def describe(self) -> str:
         """One line for humans."""
         side = "lower" if self.xi <= self.lower else "upper"
-        return (f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
-                f"({self.lower:g}, {self.upper:g}) at t = {self.t:.6g} s")
+        return (
+            f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
+            f"({self.lower:g}, {self.upper:g}) at t = {self.t:.6g} s"
+        )
 
 
 class EnvelopeMonitor:
@@ -66,8 +68,9 @@ class EnvelopeMonitor:
         if not outside.any():
             return None
         i = int(np.argmax(outside))
-        violation = Violation(t, env.names[i], float(xi[i]), float(env.lower[i]),
-                              float(env.upper[i]))
+        violation = Violation(
+            t, env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i])
+        )
         if self.first_violation is None:
             self.first_violation = violation
         return violation

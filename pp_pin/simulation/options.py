@@ -38,12 +38,13 @@ class SimulationOptions:
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise InfeasibleSpecificationError(
-                f"integrator method must be one of {', '.join(METHODS)}, got {self.method!r}")
+                f"integrator method must be one of {', '.join(METHODS)}, got {self.method!r}"
+            )
         for name in ("horizon", "rtol", "atol", "output_dt", "max_step", "max_speed"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and value > 0):
-                raise InfeasibleSpecificationError(f"simulation {name} must be > 0, "
-                                                   f"got {value!r}")
+                raise InfeasibleSpecificationError(f"simulation {name} must be > 0, got {value!r}")
         if self.output_dt > self.horizon:
             raise InfeasibleSpecificationError(
-                f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s")
+                f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s"
+            )

@@ -74,9 +74,13 @@ class Simulator:
         options: Integration settings.
     """
 
-    def __init__(self, dynamics: GroundTruthDynamics, controller: Controller,
-                 task: ForcePositionTask | None = None,
-                 options: SimulationOptions | None = None):
+    def __init__(
+        self,
+        dynamics: GroundTruthDynamics,
+        controller: Controller,
+        task: ForcePositionTask | None = None,
+        options: SimulationOptions | None = None,
+    ):
         self.dynamics, self.controller, self.task = dynamics, controller, task
         self.options = options or SimulationOptions()
         self.n_rhs = 0
@@ -105,8 +109,9 @@ class Simulator:
         recomputed with the perturbation in the opposite direction.
         """
         f0 = self._rhs(t, x)
-        jac, self._jac_factor = num_jac(self._rhs_columns, t, x, f0, self.options.atol,
-                                        self._jac_factor, None)
+        jac, self._jac_factor = num_jac(
+            self._rhs_columns, t, x, f0, self.options.atol, self._jac_factor, None
+        )
         for j in np.flatnonzero(~np.isfinite(jac).all(axis=0)):
             h = -_SQRT_EPS * max(self.options.atol, abs(x[j])) * np.sign(f0[j] or 1.0)
             shifted = x.copy()
@@ -123,8 +128,12 @@ class Simulator:
         dyn = self.dynamics
         return pin.updateFramePlacement(dyn.model, dyn.data, dyn.robot.tip_frame_id).translation
 
-    def run(self, q0: np.ndarray, dq0: np.ndarray | None = None,
-            progress: Callable[[float], None] | None = None) -> SimulationResult:
+    def run(
+        self,
+        q0: np.ndarray,
+        dq0: np.ndarray | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> SimulationResult:
         """Simulate from (q0, q̇0) at t = 0 over the horizon.
 
         Args:
@@ -162,9 +171,16 @@ class Simulator:
         recorder = _Recorder(self, monitor)
         recorder.sample(0.0, np.concatenate([q0, dq0]))
         recorder.step(0.0, np.concatenate([q0, dq0]))
-        solver = _SOLVERS[opts.method](self._rhs, 0.0, np.concatenate([q0, dq0]), opts.horizon,
-                                       rtol=opts.rtol, atol=opts.atol, max_step=opts.max_step,
-                                       jac=self._jacobian)
+        solver = _SOLVERS[opts.method](
+            self._rhs,
+            0.0,
+            np.concatenate([q0, dq0]),
+            opts.horizon,
+            rtol=opts.rtol,
+            atol=opts.atol,
+            max_step=opts.max_step,
+            jac=self._jacobian,
+        )
         _use_lapack_directly(solver)
         status, message, next_grid, rollbacks = "finished", "", 1, 0
         while solver.status == "running":
@@ -175,15 +191,18 @@ class Simulator:
                 status, message = "solver_failed", str(exc)
                 break
             if solver.status == "failed":
-                status = "step_size_underflow" if "step size" in (failure or "") \
-                    else "solver_failed"
+                status = (
+                    "step_size_underflow" if "step size" in (failure or "") else "solver_failed"
+                )
                 message = f"{opts.method} stopped at t = {solver.t:.6g} s: {failure}"
                 break
             t, x = solver.t, solver.y
             if not np.all(np.isfinite(x)) or np.abs(x[nv:]).max() > opts.max_speed:
                 status = "diverged"
-                message = (f"state diverged at t = {t:.6g} s (max joint speed "
-                           f"{np.abs(x[nv:]).max():.3g} rad/s)")
+                message = (
+                    f"state diverged at t = {t:.6g} s (max joint speed "
+                    f"{np.abs(x[nv:]).max():.3g} rad/s)"
+                )
                 break
             violation = recorder.check(t, x)
             if violation is not None and rollbacks < opts.max_rollbacks:
@@ -207,8 +226,9 @@ class Simulator:
         wall = time.perf_counter() - start
         if status != "finished":
             logger.warning("simulation ended early: %s", message)
-        return recorder.result(status, message, solver.t if status != "diverged" else
-                               recorder.last_step_time, wall)
+        return recorder.result(
+            status, message, solver.t if status != "diverged" else recorder.last_step_time, wall
+        )
 
 
 class _Recorder:
@@ -228,8 +248,7 @@ class _Recorder:
         nv = sim.dynamics.robot.nv
         state = sim.dynamics.contact_state(x[:nv], x[nv:])
         p = sim._tip_position().copy()
-        return (state.normal_force if state else 0.0), p, \
-            (state.penetration if state else math.nan)
+        return (state.normal_force if state else 0.0), p, (state.penetration if state else math.nan)
 
     def check(self, t: float, x: np.ndarray) -> Violation | None:
         """ξ at an accepted step; the violation if it is outside (not yet recorded)."""
@@ -243,8 +262,7 @@ class _Recorder:
         if env.inside(xi).all():
             return None
         i = int(np.argmin(env.inside(xi)))
-        return Violation(t, env.names[i], float(xi[i]), float(env.lower[i]),
-                         float(env.upper[i]))
+        return Violation(t, env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i]))
 
     def step(self, t: float, x: np.ndarray) -> None:
         """Record an accepted step."""
@@ -312,6 +330,7 @@ class _Recorder:
             def peak(rows):
                 rows = rows[np.isfinite(rows).all(axis=1)]
                 return np.abs(rows).max(axis=0).tolist() if rows.size else None
+
             return {"all": peak(u), f"after_{TORQUE_SETTLING_TIME:g}s": peak(u[late])}
 
         metrics = {
@@ -333,8 +352,12 @@ class _Recorder:
             "n_steps": len(self.steps["step_t"]) - 1,
             "n_rhs_outside_domain": sim.n_outside_domain,
             "n_samples_outside_domain": int(np.isnan(arrays["u"]).any(axis=1).sum()),
-            "solver": {"method": sim.options.method, "rtol": sim.options.rtol,
-                       "atol": sim.options.atol, "output_dt": sim.options.output_dt},
+            "solver": {
+                "method": sim.options.method,
+                "rtol": sim.options.rtol,
+                "atol": sim.options.atol,
+                "output_dt": sim.options.output_dt,
+            },
         }
         if monitor is not None:
             names = list(monitor.envelopes.names)
@@ -348,5 +371,6 @@ class _Recorder:
                 xi_min=dict(zip(names, monitor.min_xi.tolist())),
                 min_margin=dict(zip(names, monitor.min_margin.tolist())),
                 steady_state_error=dict(zip(names, np.abs(arrays["e"][final]).max(0).tolist())),
+                steady_state_window=[float(t[final][0]), float(t[-1])],
             )
         return SimulationResult(arrays, metrics)

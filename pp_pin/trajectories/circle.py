@@ -25,16 +25,27 @@ class Circle(Trajectory):
 
     dim = 3
 
-    def __init__(self, centre, radius: float, frequency: float, phase: float = 0.0,
-                 u=(1.0, 0.0, 0.0), v=(0.0, 1.0, 0.0)):
+    def __init__(
+        self,
+        centre,
+        radius: float,
+        frequency: float,
+        phase: float = 0.0,
+        u=(1.0, 0.0, 0.0),
+        v=(0.0, 1.0, 0.0),
+    ):
         self.centre = np.asarray(centre, dtype=float).reshape(3).copy()
         self.radius, self.frequency, self.phase = float(radius), float(frequency), float(phase)
         self.u = np.asarray(u, dtype=float).reshape(3).copy()
         self.v = np.asarray(v, dtype=float).reshape(3).copy()
-        if abs(self.u @ self.v) > 1e-9 or abs(self.u @ self.u - 1) > 1e-9 \
-                or abs(self.v @ self.v - 1) > 1e-9:
-            raise ValueError(f"circle axes u = {self.u.tolist()}, v = {self.v.tolist()} "
-                             "must be orthonormal")
+        if (
+            abs(self.u @ self.v) > 1e-9
+            or abs(self.u @ self.u - 1) > 1e-9
+            or abs(self.v @ self.v - 1) > 1e-9
+        ):
+            raise ValueError(
+                f"circle axes u = {self.u.tolist()}, v = {self.v.tolist()} must be orthonormal"
+            )
         self._axes = np.vstack([self.u, self.v])
         self._offsets = np.zeros((3, 3))
         self._offsets[0] = self.centre
@@ -48,5 +59,7 @@ class Circle(Trajectory):
         return self._offsets + coefficients @ self._axes
 
     def __repr__(self) -> str:
-        return (f"Circle(centre={self.centre.tolist()}, radius={self.radius}, "
-                f"frequency={self.frequency}, phase={self.phase})")
+        return (
+            f"Circle(centre={self.centre.tolist()}, radius={self.radius}, "
+            f"frequency={self.frequency}, phase={self.phase})"
+        )

@@ -37,5 +37,7 @@ class Sinusoid(Trajectory):
         return np.array(((c,), (-w * s,), (-w * w * c,))) * self.amplitude + self._offsets
 
     def __repr__(self) -> str:
-        return (f"Sinusoid(offset={self.offset.tolist()}, amplitude={self.amplitude.tolist()}, "
-                f"frequency={self.frequency}, phase={self.phase})")
+        return (
+            f"Sinusoid(offset={self.offset.tolist()}, amplitude={self.amplitude.tolist()}, "
+            f"frequency={self.frequency}, phase={self.phase})"
+        )
