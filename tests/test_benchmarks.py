@@ -1,0 +1,23 @@
+import subprocess
+import sys
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent.parent / "benchmarks" / "bench.py"
+
+
+def test_bench_prints_costs_next_to_their_floors():
+    out = subprocess.run(
+        [sys.executable, str(BENCH), "--quick"],
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    ).stdout
+    lines = out.strip().splitlines()
+    assert [line.split("  ")[0] for line in lines[:3]] == [
+        "controller step (Eqs. 16-28)",
+        "closed-loop right-hand side",
+        "controller kernel, compiled",
+    ]
+    assert all(" us | " in line and "ratio" in line for line in lines[:3])
+    assert lines[3].startswith("paper run 0-0.2 s:") and "status finished" in lines[3]
