@@ -217,3 +217,23 @@ def test_gains_are_validated(kwargs, message):
     values = dict(alpha=5.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0) | kwargs
     with pytest.raises(InfeasibleSpecificationError, match=message):
         PPCGains(**values)
+
+
+def test_p_m_and_p_f_derivatives_match_finite_differences(paper_setup, rng):
+    """J q̈_rk + J̇ q̇_r = E ṗ_m + n ∂p_f/∂t (26): each part against its own difference quotient.
+
+    p_m = Eᵀ p_r (17) is differentiated along the motion (t, q(t)); p_f = nᵀ p_r (18) in t at
+    fixed q and f.
+    """
+    ctrl, h = _relaxed(paper_setup), 1e-6
+    E, n = paper_setup.task.plane.basis, paper_setup.task.plane.normal
+    for t, q, dq, f in _states(rng):
+        s = ctrl.signals(t, q, dq, f)
+        tip = paper_setup.kinematics.evaluate(q, dq)
+        combined = tip.jacobian[:3] @ s.ddq_rk + tip.jacobian_dot[:3] @ s.dq_r
+        plus = ctrl.signals(t + h, q + h * dq, dq, f).reference_velocity
+        minus = ctrl.signals(t - h, q - h * dq, dq, f).reference_velocity
+        np.testing.assert_allclose(E.T @ combined, E.T @ (plus - minus) / (2 * h), rtol=1e-6)
+        later = ctrl.signals(t + h, q, dq, f).reference_velocity
+        earlier = ctrl.signals(t - h, q, dq, f).reference_velocity
+        assert n @ combined == pytest.approx(n @ (later - earlier) / (2 * h), rel=1e-6)

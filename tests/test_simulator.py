@@ -126,3 +126,28 @@ def test_monitor_reports_the_first_violation(paper_setup):
 def test_options_are_validated(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError, match=message):
         SimulationOptions(**kwargs)
+
+
+def test_leaving_the_envelope_is_located_and_reported(paper_setup, paper_scenario):
+    """A passive arm sinks into the table until f exceeds f_d + ρ_f: the run stops there.
+
+    Accepted steps that land outside are undone and retried shorter, so the crossing is
+    located to a tiny fraction of ρ_f rather than at the end of a long step.
+    """
+    options = SimulationOptions(horizon=1.0, output_dt=1e-3)
+    passive = Simulator(paper_setup.dynamics, PassiveController(3), paper_setup.task, options)
+    result = passive.run(paper_scenario.q0)
+    m = result.metrics
+    assert m["status"] == "envelope_violated" and m["inside_envelope"] is False
+    violation = m["first_violation"]
+    assert violation["signal"] == "f" and violation["upper"] == 1.0
+    assert 1.0 <= violation["xi"] < 1.0 + 1e-9
+    assert m["message"] == (
+        f"xi_f = {violation['xi']:.6g} crossed its upper bound (-0, 1) "
+        f"at t = {violation['t']:.6g} s"
+    )
+    assert 0.0 < violation["t"] == m["t_end"] < 1.0
+    committed_inside = result["step_xi"][:-1, 2]
+    assert committed_inside.max() < 1.0 and committed_inside.max() > 1.0 - 1e-6
+    assert result["t"][-1] <= violation["t"]
+    assert m["contact_lost"] is False

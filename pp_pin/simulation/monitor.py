@@ -57,6 +57,17 @@ class EnvelopeMonitor:
         rho = self.envelopes.rho(t)[0]
         return e, rho, e / rho
 
+    def violation(self, t: float, xi: np.ndarray) -> Violation | None:
+        """The violation at one sample, if ξ is outside (nothing is recorded)."""
+        env = self.envelopes
+        outside = ~env.inside(xi) | ~np.isfinite(xi)
+        if not outside.any():
+            return None
+        i = int(np.argmax(outside))
+        return Violation(
+            float(t), env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i])
+        )
+
     def check(self, t: float, xi: np.ndarray) -> Violation | None:
         """Record ξ at a committed sample; return the violation if it is outside."""
         env = self.envelopes
@@ -64,13 +75,7 @@ class EnvelopeMonitor:
         np.minimum(self.min_margin, margin, out=self.min_margin)
         np.maximum(self.max_xi, xi, out=self.max_xi)
         np.minimum(self.min_xi, xi, out=self.min_xi)
-        outside = ~env.inside(xi) | ~np.isfinite(xi)
-        if not outside.any():
-            return None
-        i = int(np.argmax(outside))
-        violation = Violation(
-            t, env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i])
-        )
-        if self.first_violation is None:
+        violation = self.violation(t, xi)
+        if violation is not None and self.first_violation is None:
             self.first_violation = violation
         return violation

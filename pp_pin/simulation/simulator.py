@@ -258,11 +258,7 @@ class _Recorder:
             return None
         e, rho, xi = self.monitor.normalized_errors(t, p, f)
         self._last_check = (t, f, xi)
-        env = self.monitor.envelopes
-        if env.inside(xi).all():
-            return None
-        i = int(np.argmin(env.inside(xi)))
-        return Violation(t, env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i]))
+        return self.monitor.violation(t, xi)
 
     def step(self, t: float, x: np.ndarray) -> None:
         """Record an accepted step."""
