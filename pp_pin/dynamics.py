@@ -38,6 +38,7 @@ class GroundTruthDynamics:
         self.data = self.model.createData()
         damping = robot.joint_damping if joint_damping is None else joint_damping
         self.joint_damping = np.broadcast_to(np.asarray(damping, float), (robot.nv,)).copy()
+        self._damped = bool(np.any(self.joint_damping))
         self._frame_id = robot.tip_frame_id
         self._parent = self.model.frames[self._frame_id].parentJoint
         self._zero_force = pin.Force.Zero()
@@ -81,7 +82,8 @@ class GroundTruthDynamics:
     ) -> np.ndarray:
         """q̈ [rad/s²] under torque ``u`` [N m]; ``state`` from `contact_state` at (q, q̇)."""
         fext = self.external_forces(q, state)
-        return pin.aba(self.model, self.data, q, dq, u - self.joint_damping * dq, fext)
+        tau = u - self.joint_damping * dq if self._damped else u
+        return pin.aba(self.model, self.data, q, dq, tau, fext)
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
         """The torque u [N m] that produces ``ddq`` at (q, q̇) with the contact at (q, q̇)."""

@@ -112,6 +112,7 @@ class PrescribedPerformanceController(Controller):
         nv = kinematics.nv
         # e, rho, xi, eps, p_r (one per task row), dq_r, ddq_rk, s_q, u (one per joint)
         self._buffers = tuple(np.zeros(n) for n in (3, 3, 3, 3, 3, nv, nv, nv, nv))
+        self._reference_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
         """Bind the envelopes to the sides of e(0) and check them (see `ForcePositionTask.bind`)."""
@@ -135,6 +136,7 @@ class PrescribedPerformanceController(Controller):
             raise RuntimeError("call reset() with the initial measurement before torque()")
         kin = self.kinematics.evaluate(q, dq)
         t, f, dq = float(t), float(f), np.ascontiguousarray(dq, dtype=float)
+        position_ref, force_ref = self._references(t)
         outside, *scalars = ppc_kernel(
             t,
             kin.jacobian[:3],
@@ -142,8 +144,8 @@ class PrescribedPerformanceController(Controller):
             kin.position,
             dq,
             f,
-            self.task.position.evaluate(t),
-            self.task.force.evaluate(t),
+            position_ref,
+            force_ref,
             self._basis,
             self._normal,
             envelopes.parameters,
@@ -154,3 +156,17 @@ class PrescribedPerformanceController(Controller):
         if outside >= 0:
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
         return scalars
+
+    def _references(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """p_d, f_d and their derivatives at ``t``, kept for the last few times.
+
+        An implicit solver evaluates the loop many times at the same instants (the stages
+        of every Newton iteration, the columns of a difference Jacobian).
+        """
+        cache = self._reference_cache
+        references = cache.get(t)
+        if references is None:
+            if len(cache) >= 16:
+                cache.clear()
+            references = cache[t] = (self.task.position.evaluate(t), self.task.force.evaluate(t))
+        return references

@@ -86,6 +86,7 @@ class Simulator:
         self.n_rhs = 0
         self.n_outside_domain = 0
         self._jac_factor: np.ndarray | None = None
+        self._last_rhs: tuple = (None, None, None)
 
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         self.n_rhs += 1
@@ -98,7 +99,9 @@ class Simulator:
         except OutsideDomainError:
             self.n_outside_domain += 1
             return np.full_like(x, np.nan)
-        return np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
+        rate = np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
+        self._last_rhs = (t, x.copy(), rate)  # the Jacobian at an accepted step reuses it
+        return rate
 
     def _jacobian(self, t: float, x: np.ndarray) -> np.ndarray:
         """The solver's own difference-quotient Jacobian, repaired where it is NaN.
@@ -108,7 +111,8 @@ class Simulator:
         of T, and the NaN column would reach the LU factorisation. Such a column is
         recomputed with the perturbation in the opposite direction.
         """
-        f0 = self._rhs(t, x)
+        last_t, last_x, last_f = self._last_rhs
+        f0 = last_f if last_t == t and np.array_equal(last_x, x) else self._rhs(t, x)
         jac, self._jac_factor = num_jac(
             self._rhs_columns, t, x, f0, self.options.atol, self._jac_factor, None
         )
@@ -165,6 +169,7 @@ class Simulator:
 
         self.n_rhs = self.n_outside_domain = 0
         self._jac_factor = None
+        self._last_rhs = (None, None, None)
         start = time.perf_counter()
         grid = np.arange(0.0, opts.horizon + 0.5 * opts.output_dt, opts.output_dt)
         grid[-1] = min(grid[-1], opts.horizon)
