@@ -1,4 +1,4 @@
-"""The ``pp-pin`` command line: run scenarios, list them, plot results."""
+"""The pp-pin command line: run scenarios, list them, plot results."""
 
 from __future__ import annotations
 
@@ -18,8 +18,10 @@ def _run(args: argparse.Namespace) -> int:
     from .scenario import load_scenario, run_scenario
 
     scenario = load_scenario(args.scenario)
-    if args.horizon is not None:
-        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
+    overrides = {k: getattr(args, k) for k in ("horizon", "rtol", "atol")}
+    overrides = {k: v for k, v in overrides.items() if v is not None}
+    if overrides:
+        simulation = dataclasses.replace(scenario.simulation, **overrides)
         scenario = dataclasses.replace(scenario, simulation=simulation)
     progress = Progress(scenario.name, scenario.simulation.horizon)
     try:
@@ -88,6 +90,8 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
     run.add_argument("--out", required=True, type=Path, help="output directory")
     run.add_argument("--horizon", type=float, help="override the simulated time [s]")
+    run.add_argument("--rtol", type=float, help="override the integrator's relative tolerance")
+    run.add_argument("--atol", type=float, help="override the integrator's absolute tolerance")
     run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
     run.set_defaults(handler=_run)
     listing = commands.add_parser(

@@ -45,7 +45,7 @@ class EnvelopeError(InfeasibleSpecificationError):
         self.signal, self.error, self.lower, self.upper = signal, error, lower, upper
         super().__init__(
             f"envelope of {signal!r} infeasible at t = 0: {why} "
-            f"(e(0) = {error:.6g}, bounds ({lower:.6g}, {upper:.6g}))"
+            f"(e(0) = {error:.6g}, bounds ({lower + 0.0:.6g}, {upper + 0.0:.6g}))"
         )
 
 

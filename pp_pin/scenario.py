@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import math
 import sys
 from collections.abc import Callable
@@ -50,7 +51,10 @@ class _Table:
         self.used.add(key)
         if key not in self.data:
             if default is _REQUIRED:
-                raise ScenarioError(f"{self._key(key)}: missing required key")
+                spare = [k for k in self.data if k not in self.used]
+                close = difflib.get_close_matches(key, spare, n=1)
+                hint = f" (is {close[0]!r} a misspelling of it?)" if close else ""
+                raise ScenarioError(f"{self._key(key)}: missing required key{hint}")
             return default
         return self.data[key]
 
@@ -215,13 +219,17 @@ def _contact(table: _Table) -> ContactSpec:
     plane = PlaneSpec(normal, point, force0, plane_t.vector("tangent", 3, default=None))
     plane_t.close()
     law_t = table.table("normal_force")
-    law_name = law_t.text("law", ("power", "hunt_crossley"))
-    k, n = law_t.number("stiffness", positive=True), law_t.number("exponent", 1.5, minimum=1.0)
-    law = (
-        PowerLaw(k, n)
-        if law_name == "power"
-        else HuntCrossley(k, n, law_t.number("damping", 0.0, minimum=0.0))
-    )
+    law_name = law_t.text("law", ("power", "linear", "hunt_crossley"))
+    k = law_t.number("stiffness", positive=True)
+    if law_name == "linear":
+        law: NormalForceLaw = PowerLaw(k, 1.0)
+    else:
+        n = law_t.number("exponent", minimum=1.0)
+        law = (
+            PowerLaw(k, n)
+            if law_name == "power"
+            else HuntCrossley(k, n, law_t.number("damping", minimum=0.0))
+        )
     law_t.close()
     friction = None
     friction_t = table.table("friction", required=False)
@@ -273,7 +281,11 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         robot = str((folder / robot).resolve())
     tip = robot_t.text("tip_frame")
     q0 = robot_t.vector("q0")
-    dq0 = robot_t.vector("dq0", q0.size, default=[0.0] * q0.size)
+    dq0 = robot_t.vector("dq0", default=[0.0] * q0.size)
+    if dq0.size != q0.size:
+        raise ScenarioError(
+            f"robot.dq0: expected {q0.size} numbers (as many as robot.q0), got {dq0.size}"
+        )
     damping = robot_t.number("joint_damping", None, minimum=0.0)
     robot_t.close()
     contact_t = top.table("contact", required=False)

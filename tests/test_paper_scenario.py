@@ -60,3 +60,9 @@ def test_consistent_torque_stays_in_fig7_range_after_start_up(paper_run):
     t, u = paper_run["t"], paper_run["u_consistent"]
     late = u[t >= 0.05]
     assert late.min() > -20 and late.max() < 15
+
+
+def test_effort_limits_are_compared(paper_run):
+    m = paper_run.metrics
+    assert m["effort_limit"] == [1000.0, 1000.0, 1000.0]  # urdf/paper_arm.urdf
+    assert m["over_effort_limit"] == [False, False, False]

@@ -80,7 +80,7 @@ def test_side_follows_sign_of_initial_error_and_zero_needs_overshoot():
         (
             1.5,
             r"envelope of 'x' infeasible at t = 0: e\(0\) >= 0 needs -M rho0 < e\(0\) < rho0 "
-            r"\(e\(0\) = 1.5, bounds \(-0, 1\)\)",
+            r"\(e\(0\) = 1.5, bounds \(0, 1\)\)",
         ),
         (
             -1.0,

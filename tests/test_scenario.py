@@ -87,13 +87,13 @@ MALFORMED = [
     ("robot.urdf", 3, "robot.urdf: expected a string, got 3"),
     ("robot.tip_frame", KeyError, "robot.tip_frame: missing required key"),
     ("robot.q0", [0.1, "a", 0.2], "robot.q0: expected a list of numbers, got [0.1, 'a', 0.2]"),
-    ("robot.dq0", [0.0, 0.0], "robot.dq0: expected 3 numbers, got 2"),
+    ("robot.dq0", [0.0, 0.0], "robot.dq0: expected 3 numbers (as many as robot.q0), got 2"),
     ("robot.joint_damping", -1.0, "robot.joint_damping: must be >= 0.0, got -1.0"),
     ("contact.tip_radius", True, "contact.tip_radius: expected a number, got True"),
     (
         "contact.normal_force.law",
         "hooke",
-        "contact.normal_force.law: 'hooke' is not one of power, hunt_crossley",
+        "contact.normal_force.law: 'hooke' is not one of power, linear, hunt_crossley",
     ),
     ("contact.normal_force.stiffness", 0.0, "contact.normal_force.stiffness: must be > 0, got 0.0"),
     (
@@ -141,6 +141,35 @@ def test_malformed_scenarios_name_the_key(paper_data, path, value, message):
     with pytest.raises(ScenarioError) as info:
         parse_scenario(_mutate(paper_data, path, value))
     assert str(info.value) == message
+
+
+def test_a_misspelled_required_key_is_pointed_out(paper_data):
+    law = paper_data["contact"]["normal_force"]
+    data = _mutate(paper_data, "contact.normal_force.stiffness", KeyError)
+    data["contact"]["normal_force"]["stifness"] = law["stiffness"]
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data)
+    assert str(info.value) == (
+        "contact.normal_force.stiffness: missing required key (is 'stifness' a misspelling of it?)"
+    )
+
+
+def test_hunt_crossley_needs_its_damping_and_linear_needs_no_exponent(paper_data):
+    data = _mutate(paper_data, "contact.normal_force.law", "hunt_crossley")
+    with pytest.raises(
+        ScenarioError,
+        match=r"^contact.normal_force.damping: missing required "
+        r"key$",
+    ):
+        parse_scenario(data)
+    data["contact"]["normal_force"]["damping"] = 0.3
+    law = parse_scenario(data).contact.normal_law
+    assert (law.stiffness_coefficient, law.exponent, law.damping_coefficient) == (5000.0, 1.5, 0.3)
+    data = _mutate(paper_data, "contact.normal_force.law", "linear")
+    with pytest.raises(ScenarioError, match=r"contact.normal_force.exponent: unknown key"):
+        parse_scenario(data)
+    del data["contact"]["normal_force"]["exponent"]
+    assert parse_scenario(data).contact.normal_law.exponent == 1.0
 
 
 def test_ppc_without_a_task_is_an_error(paper_data):

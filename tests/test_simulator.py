@@ -143,8 +143,7 @@ def test_leaving_the_envelope_is_located_and_reported(paper_setup, paper_scenari
     assert violation["signal"] == "f" and violation["upper"] == 1.0
     assert 1.0 <= violation["xi"] < 1.0 + 1e-9
     assert m["message"] == (
-        f"xi_f = {violation['xi']:.6g} crossed its upper bound (-0, 1) "
-        f"at t = {violation['t']:.6g} s"
+        f"xi_f = {violation['xi']:.6g} crossed its upper bound (0, 1) at t = {violation['t']:.6g} s"
     )
     assert 0.0 < violation["t"] == m["t_end"] < 1.0
     committed_inside = result["step_xi"][:-1, 2]

@@ -118,6 +118,8 @@ class PrescribedPerformanceController(Controller):
         """Bind the envelopes to the sides of e(0) and check them (see `ForcePositionTask.bind`)."""
         p0 = self.kinematics.evaluate(q, dq).position
         self.envelopes = self.task.bind(p0, f, horizon)
+        self._reference_cache.clear()
+        self._evaluate(0.0, q, dq, f)  # compiles the kernel on a first run, before any timing
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> np.ndarray:
         """Eq. (27). Raises `OutsideDomainError` when ξ leaves the domain of T."""

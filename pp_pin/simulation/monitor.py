@@ -32,7 +32,7 @@ class Violation(NamedTuple):
         side = "lower" if self.xi <= self.lower else "upper"
         return (
             f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
-            f"({self.lower:g}, {self.upper:g}) at t = {self.t:.6g} s"
+            f"({self.lower + 0.0:g}, {self.upper + 0.0:g}) at t = {self.t:.6g} s"
         )
 
 

@@ -334,6 +334,20 @@ class _Recorder:
 
             return {"all": peak(u), f"after_{TORQUE_SETTLING_TIME:g}s": peak(u[late])}
 
+        limit = sim.dynamics.robot.effort_limit
+        consistent_peak = peaks(arrays["u_consistent"])["all"]
+        over_limit = (
+            None
+            if consistent_peak is None
+            else [bool(p > lim) for p, lim in zip(consistent_peak, limit)]
+        )
+        if over_limit and any(over_limit):
+            logger.warning(
+                "the motion needs more torque than the URDF effort limits %s N m "
+                "allow: peaks %s N m",
+                limit.tolist(),
+                consistent_peak,
+            )
         metrics = {
             "status": status,
             "message": message,
@@ -347,6 +361,8 @@ class _Recorder:
             "contact_lost_at": self.contact_lost_at,
             "peak_torque": peaks(arrays["u"]),
             "peak_torque_consistent": peaks(arrays["u_consistent"]),
+            "effort_limit": limit.tolist(),
+            "over_effort_limit": over_limit,
             "steady_state_error": None,
             "wall_time_s": wall,
             "n_rhs": sim.n_rhs,
