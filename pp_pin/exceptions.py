@@ -71,11 +71,29 @@ class ScenarioError(PPPinError, ValueError):
     """A scenario file with an unknown key, a wrong type or an out-of-range value."""
 
 
-class OutsideDomainError(PPPinError, ArithmeticError):
-    """A normalised error ξ outside the domain of its transformation T.
+class InadmissibleStateError(PPPinError, ArithmeticError):
+    """A state at which the controller is not defined.
 
     Raised inside the simulator's right-hand side so that the integrator rejects the trial
     step; it never reaches a committed sample silently.
+    """
+
+
+class SingularJacobianError(InadmissibleStateError):
+    """The task Jacobian has no inverse at this configuration.
+
+    Attributes:
+        t: Time [s].
+        q: Joint positions [rad].
+    """
+
+    def __init__(self, t: float, q):
+        self.t, self.q = t, [float(v) for v in q]
+        super().__init__(f"task Jacobian is singular at t = {t:.6g} s, q = {self.q} rad")
+
+
+class OutsideDomainError(InadmissibleStateError):
+    """A normalised error ξ outside the domain of its transformation T.
 
     Attributes:
         t: Time [s].

@@ -25,21 +25,25 @@ class TipKinematics(NamedTuple):
         rotation: Tip orientation R_t (3 × 3).
         jacobian: Frame Jacobian J = [J_v; J_ω] (6 × nv), ṗ = J q̇ (5).
         jacobian_dot: Its time derivative J̇ (6 × nv) along q̇.
-        bias_acceleration: J̇ q̇, the classical frame acceleration at q̈ = 0 [m/s², rad/s²].
     """
 
     position: np.ndarray
     rotation: np.ndarray
     jacobian: np.ndarray
     jacobian_dot: np.ndarray
-    bias_acceleration: np.ndarray
 
 
 def strip_dynamics(model: pin.Model) -> pin.Model:
-    """A copy of ``model`` with the same kinematic tree and no dynamic parameters."""
+    """A copy of ``model`` with the same kinematic tree and no dynamic parameters.
+
+    Zeroed: the body inertias, the inertias that frames keep of links merged through fixed
+    joints, gravity, armature, rotor parameters, damping and friction.
+    """
     kinematic = pin.Model(model)
     for i in range(len(kinematic.inertias)):
         kinematic.inertias[i] = pin.Inertia.Zero()
+    for frame in kinematic.frames:
+        frame.inertia = pin.Inertia.Zero()
     kinematic.gravity = pin.Motion.Zero()
     zeros = np.zeros(kinematic.nv)
     kinematic.armature = zeros
@@ -69,19 +73,22 @@ class KinematicModel:
         self.joint_names = tuple(self._model.names[1:])
 
     def evaluate(self, q: np.ndarray, dq: np.ndarray) -> TipKinematics:
-        """Tip position, orientation, J, J̇ and J̇q̇ at (q [rad], q̇ [rad/s])."""
+        """Tip position, orientation, J and J̇ at (q [rad], q̇ [rad/s])."""
         model, data, frame = self._model, self._data, self._frame
         pin.computeJointJacobiansTimeVariation(model, data, q, dq)
         placement = pin.updateFramePlacement(model, data, frame)
-        jacobian = pin.getFrameJacobian(model, data, frame, _LWA)
-        jacobian_dot = pin.getFrameJacobianTimeVariation(model, data, frame, _LWA)
         return TipKinematics(
             placement.translation,
             placement.rotation,
-            jacobian,
-            jacobian_dot,
-            jacobian_dot @ dq,
+            pin.getFrameJacobian(model, data, frame, _LWA),
+            pin.getFrameJacobianTimeVariation(model, data, frame, _LWA),
         )
+
+    def bias_acceleration(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """J̇q̇: the tip's classical acceleration at q̈ = 0 [m/s², rad/s²], world-aligned."""
+        model, data = self._model, self._data
+        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        return pin.getFrameClassicalAcceleration(model, data, self._frame, _LWA).vector
 
     def tip_position(self, q: np.ndarray) -> np.ndarray:
         """Tip position p_t(q) [m]."""

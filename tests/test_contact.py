@@ -11,6 +11,7 @@ from pp_pin import (
     PowerLaw,
     ViscousFriction,
 )
+from pp_pin.contact import ContactState
 from pp_pin.contact.contact_model import plane_under_tip
 from pp_pin.exceptions import InfeasibleSpecificationError
 
@@ -72,7 +73,6 @@ def test_contact_model_geometry_and_wrench():
     assert state.normal_force == pytest.approx(f)
     np.testing.assert_allclose(state.point, [0.3, 0.2, 0.1])
     np.testing.assert_allclose(state.force, [-0.5 * f * np.tanh(1e3), 0, f], rtol=1e-12)
-    np.testing.assert_allclose(state.moment, np.cross(state.point - [0.3, 0.2, 0.14], state.force))
 
 
 def test_plane_under_tip_gives_the_requested_force():
@@ -106,23 +106,14 @@ def test_pure_force_at_frame_origin_equals_jacobian_transpose(paper_robot, rng):
     """Parity: fext on the parent joint for a force at the tip origin = aba(u + J_vᵀ f)."""
     dyn = GroundTruthDynamics(paper_robot)
     model, data = paper_robot.model, paper_robot.model.createData()
-    assert len(dyn.external_forces(np.zeros(3), None)) == model.njoints
+    dyn.contact_state(np.zeros(3), np.zeros(3))
+    assert len(dyn.external_forces(None)) == model.njoints
     for _ in range(5):
         q, dq, u = rng.normal(size=3), rng.normal(size=3), rng.normal(size=3)
         force = rng.normal(size=3) * 5
         dyn.contact_state(q, dq)
-        origin = pin.updateFramePlacement(dyn.model, dyn.data, paper_robot.tip_frame_id)
-        state = type(
-            "S",
-            (),
-            {
-                "normal_force": 1.0,
-                "force": force,
-                "moment": np.zeros(3),
-                "point": origin.translation.copy(),
-            },
-        )
-        fext = dyn.external_forces(q, state)
+        state = ContactState(0.01, 0.0, 1.0, force, dyn.tip_position())  # a pure force at p_t
+        fext = dyn.external_forces(state)
         ddq = pin.aba(model, data, q, dq, u, fext)
         J = pin.computeFrameJacobian(
             model, data, q, paper_robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
@@ -140,7 +131,8 @@ def test_contact_wrench_with_moment_equals_contact_point_jacobian(paper_robot, r
     q = np.array([np.pi / 4, 0.7849, np.pi / 2])
     dq, u = rng.normal(size=3) * 0.1, rng.normal(size=3)
     state = dyn.contact_state(q, dq)
-    assert state.normal_force > 0 and np.linalg.norm(state.moment) > 0
+    lever = state.point - dyn.tip_position()
+    assert state.normal_force > 0 and np.linalg.norm(np.cross(lever, state.force)) > 0
     ddq = dyn.acceleration(q, dq, u, state)
     J6 = pin.computeFrameJacobian(model, data, q, paper_robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED)
     r = state.point - data.oMf[paper_robot.tip_frame_id].translation

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pp_pin import Envelope, ForcePositionTask, PPCGains, PrescribedPerformanceController
+from pp_pin import Envelope, ForcePositionTask, Plane, PPCGains, PrescribedPerformanceController
 from pp_pin.exceptions import InfeasibleSpecificationError, OutsideDomainError
 from pp_pin.kinematics import KinematicModel
 from pp_pin.trajectories import Circle, Sinusoid
@@ -19,16 +19,23 @@ def controller(paper_setup):
     return ctrl
 
 
-def _states(rng, count=6):
-    """Measurements near the paper's start, with a force above f_d(t), at t in (0.05, 2) s."""
-    for _ in range(count):
+def _states(rng, ctrl, count=6):
+    """Admissible measurements near the paper's start, with f > f_d(t), at t in (0.05, 2) s."""
+    found = 0
+    for _ in range(50 * count):
         t = float(rng.uniform(0.05, 2.0))
-        yield (
+        state = (
             t,
             Q0 + rng.normal(scale=0.05, size=3),
             rng.normal(scale=0.5, size=3),
             3 - 2 * np.cos(t) + float(rng.uniform(0.2, 4.0)),
         )
+        if _inside(ctrl, *state):
+            found += 1
+            yield state
+            if found == count:
+                return
+    raise AssertionError(f"only {found} admissible states")
 
 
 def _inside(ctrl, t, q, dq, f):
@@ -39,37 +46,46 @@ def _inside(ctrl, t, q, dq, f):
         return False
 
 
-def _relaxed(paper_setup, rho_inf=(0.5, 10.0)):
-    """The paper's controller with wide envelopes, so that random states are admissible."""
+TILT = np.deg2rad(20.0)
+
+
+@pytest.fixture(params=["table", "tilted"])
+def relaxed(request, paper_setup):
+    """The paper's controller with wide envelopes (position overshoot M = 0.3, so the side
+    matters), on the paper's table or on a plane tilted by 20° about y."""
     task = paper_setup.task
-    position = Envelope(1.0, rho_inf[0], 2.0, 1.0, 0.1)
+    plane = task.plane
+    if request.param == "tilted":
+        normal = np.array([np.sin(TILT), 0.0, -np.cos(TILT)])
+        plane = Plane(task.plane.point, normal, tangent=[0.0, 1.0, 0.0])
+    position = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
     wide = ForcePositionTask(
-        task.plane,
+        plane,
         task.position,
         task.force,
         (position, position),
-        Envelope(20.0, rho_inf[1], 2.0, 0.0, 0.1),
+        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
     )
     ctrl = PrescribedPerformanceController(paper_setup.kinematics, wide, PPCGains.paper())
     ctrl.reset(Q0, np.zeros(3), 3.0, 4.0)
     return ctrl
 
 
-def test_reference_acceleration_is_the_derivative_at_fixed_force(paper_setup, rng):
+def test_reference_acceleration_is_the_derivative_at_fixed_force(relaxed, paper_setup, rng):
     """q̈_rk (26) = ∂q̇_r/∂t + ∂q̇_r/∂q q̇: q̇_r's derivative along (t, q(t)) at fixed f."""
-    ctrl, h = _relaxed(paper_setup), 1e-6
-    for t, q, dq, f in _states(rng):
+    ctrl, h = relaxed, 1e-6
+    for t, q, dq, f in _states(rng, ctrl):
         s = ctrl.signals(t, q, dq, f)
         plus = ctrl.signals(t + h, q + h * dq, dq, f).dq_r
         minus = ctrl.signals(t - h, q - h * dq, dq, f).dq_r
         np.testing.assert_allclose(s.ddq_rk, (plus - minus) / (2 * h), rtol=1e-5, atol=1e-6)
 
 
-def test_force_partial_is_the_unknown_direction(paper_setup, rng):
+def test_force_partial_is_the_unknown_direction(relaxed, paper_setup, rng):
     """∂p_f/∂f: q̇_r(f + h) − q̇_r(f − h) = 2h J⁻¹ n ∂p_f/∂f."""
-    ctrl, h = _relaxed(paper_setup), 1e-6
-    n = paper_setup.task.plane.normal
-    for t, q, dq, f in _states(rng):
+    ctrl, h = relaxed, 1e-6
+    n = ctrl.task.plane.normal
+    for t, q, dq, f in _states(rng, ctrl):
         s = ctrl.signals(t, q, dq, f)
         fd = (
             ctrl.signals(t, q, dq, f + h).reference_velocity
@@ -85,10 +101,10 @@ def test_force_partial_is_the_unknown_direction(paper_setup, rng):
         )
 
 
-def test_closed_loop_error_equations_22_and_23(paper_setup, rng):
+def test_closed_loop_error_equations_22_and_23(relaxed, paper_setup, rng):
     """Along any motion, ε̇_p = ϑ_p Q s_p − α ε_p (22) and ε̇_f of (23), with f = k χ^n."""
-    ctrl, h = _relaxed(paper_setup), 1e-6
-    plane, kin = paper_setup.task.plane, paper_setup.kinematics
+    ctrl, h = relaxed, 1e-6
+    plane, kin = ctrl.task.plane, paper_setup.kinematics
     g = ctrl.gains
 
     def force(q):
@@ -97,7 +113,7 @@ def test_closed_loop_error_equations_22_and_23(paper_setup, rng):
         return K * chi**N, K * N * chi ** (N - 1)
 
     checked = 0
-    for t, q, dq, _ in _states(rng, count=40):
+    for t, q, dq, _ in _states(rng, ctrl, count=40):
         if plane.signed_distance(kin.tip_position(q)) + 0.05 < 2e-3:
             continue
         f, stiffness = force(q)
@@ -160,17 +176,17 @@ def test_reference_velocity_follows_the_papers_formulas(controller):
     assert s.force_rate == pytest.approx(f_r, rel=1e-6)
 
 
-def test_torque_is_equation_27_with_gain_28(paper_setup):
+def test_torque_is_equation_27_with_gain_28(relaxed):
     """Re-assemble u from the signals and the Jacobian: u = −JᵀQϑε + Jᵀn f_d − (D + gain) s_q."""
-    controller = _relaxed(paper_setup)
+    controller = relaxed
     t, q, dq, f = 0.3, Q0 + [2e-3, 1e-3, -1e-3], np.array([0.1, 0.2, -0.3]), 2.9
     s = controller.signals(t, q, dq, f)
     tip = controller.kinematics.evaluate(q, dq)
     J = tip.jacobian[:3]
-    n = np.array([0, 0, -1.0])
+    E, n = controller.task.plane.basis, controller.task.plane.normal
     theta = controller.envelopes.transform(s.xi)[1] / s.rho
     fd = 3 - 2 * np.cos(t)
-    position_term = -J.T @ np.array([theta[0] * s.epsilon[0], theta[1] * s.epsilon[1], 0])
+    position_term = -J.T @ E @ (theta[:2] * s.epsilon[:2])
     chi_dot = n @ J @ dq
     bracket = (
         np.linalg.norm(J.T @ n * theta[2] * s.epsilon[2]) ** 2
@@ -219,15 +235,15 @@ def test_gains_are_validated(kwargs, message):
         PPCGains(**values)
 
 
-def test_p_m_and_p_f_derivatives_match_finite_differences(paper_setup, rng):
+def test_p_m_and_p_f_derivatives_match_finite_differences(relaxed, paper_setup, rng):
     """J q̈_rk + J̇ q̇_r = E ṗ_m + n ∂p_f/∂t (26): each part against its own difference quotient.
 
     p_m = Eᵀ p_r (17) is differentiated along the motion (t, q(t)); p_f = nᵀ p_r (18) in t at
     fixed q and f.
     """
-    ctrl, h = _relaxed(paper_setup), 1e-6
-    E, n = paper_setup.task.plane.basis, paper_setup.task.plane.normal
-    for t, q, dq, f in _states(rng):
+    ctrl, h = relaxed, 1e-6
+    E, n = ctrl.task.plane.basis, ctrl.task.plane.normal
+    for t, q, dq, f in _states(rng, ctrl):
         s = ctrl.signals(t, q, dq, f)
         tip = paper_setup.kinematics.evaluate(q, dq)
         combined = tip.jacobian[:3] @ s.ddq_rk + tip.jacobian_dot[:3] @ s.dq_r

@@ -18,6 +18,7 @@ def test_kinematic_model_holds_no_dynamics(arm):
     _, kin = arm
     model = kin._model
     assert all(inertia.mass == 0 and np.all(inertia.inertia == 0) for inertia in model.inertias)
+    assert all(frame.inertia.mass == 0 for frame in model.frames)
     assert np.all(model.gravity.vector == 0)
     for name in ("armature", "damping", "friction", "rotorInertia"):
         assert np.all(getattr(model, name) == 0)
@@ -42,7 +43,8 @@ def test_jacobian_and_its_derivative_match_finite_differences(arm, rng):
             - 2 * tip.position
             + kin.tip_position(q - H * 100 * dq)
         ) / (H * 100) ** 2
-        np.testing.assert_allclose(tip.bias_acceleration[:3], ddp, atol=1e-5)
+        np.testing.assert_allclose(kin.bias_acceleration(q, dq)[:3], ddp, atol=1e-5)
+        np.testing.assert_allclose(kin.bias_acceleration(q, dq), tip.jacobian_dot @ dq, atol=1e-12)
         # the rotation's derivative is [ω]× R with ω = J_ω q̇
         rp, rm = kin.evaluate(q + H * dq, dq).rotation, kin.evaluate(q - H * dq, dq).rotation
         omega = tip.jacobian[3:] @ dq
@@ -59,7 +61,7 @@ def test_bias_acceleration_is_pinocchio_classical_acceleration(arm, rng):
     classical = pin.getFrameClassicalAcceleration(
         model, data, robot.tip_frame_id, pin.LOCAL_WORLD_ALIGNED
     )
-    np.testing.assert_allclose(kin.evaluate(q, dq).bias_acceleration, classical.vector, atol=1e-12)
+    np.testing.assert_allclose(kin.bias_acceleration(q, dq), classical.vector, atol=1e-12)
 
 
 def test_unknown_tip_frame_lists_frames(paper_robot):

@@ -1,9 +1,12 @@
 """The paper's central claim, made true by construction: the controller sees kinematics only."""
 
 import ast
+import copy
+import sys
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import pp_pin
@@ -11,12 +14,17 @@ from pp_pin import (
     ContactModel,
     CoulombFriction,
     GroundTruthDynamics,
-    HuntCrossley,
     KinematicModel,
     PowerLaw,
-    PrescribedPerformanceController,
     load_robot,
 )
+from pp_pin._resources import scenario_dir
+from pp_pin.scenario import build, parse_scenario
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
 
 PACKAGE = Path(pp_pin.__file__).parent
 FORBIDDEN_MODULES = (
@@ -40,11 +48,11 @@ FORBIDDEN_NAMES = {
     "computeKineticEnergy",
     "computePotentialEnergy",
     "inertias",
+    "inertia",
     "mass",
     "gravity",
     "rotorInertia",
     "armature",
-    "damping_model",
 }
 ALLOWED_FUNCTIONS = {"strip_dynamics"}  # where kinematics.py zeroes the dynamic parameters
 
@@ -121,8 +129,8 @@ def test_control_code_names_no_dynamics():
     assert offenders == []
 
 
-def test_the_static_check_would_catch_a_dynamics_import(tmp_path, monkeypatch):
-    """The checker is not vacuous: a module that imports the simulator is flagged."""
+def test_the_static_check_would_catch_a_dynamics_import():
+    """The checker is not vacuous: the modules that do reach the dynamics are found."""
     assert "pp_pin.dynamics" in _closure("pp_pin.simulation")
     assert "pp_pin.contact" in _closure("pp_pin.dynamics")
 
@@ -137,24 +145,36 @@ def _heavier_arm(tmp_path):
     return load_robot(path, "fingertip")
 
 
+def _variant(paper_data, paper_setup, urdf: str, law: dict, friction: dict):
+    """The paper scenario on another arm and contact law, with the paper's plane."""
+    data = copy.deepcopy(paper_data)
+    data["robot"]["urdf"] = urdf
+    data["contact"]["normal_force"] = law
+    data["contact"]["friction"] = friction
+    data["contact"]["plane"] = {
+        "normal": [0.0, 0.0, -1.0],
+        "point": paper_setup.plane.point.tolist(),
+    }
+    return build(parse_scenario(data))
+
+
 def test_identical_torques_for_different_inertias_and_contact_laws(paper_setup, tmp_path, rng):
-    paper = paper_setup.robot
+    """Two full builds that differ in every inertia and in the contact law: the controllers
+    they produce give bit-identical torques for identical measurements."""
+    paper_data = tomllib.loads((scenario_dir() / "paper.toml").read_text())
     heavy = _heavier_arm(tmp_path)
-    assert heavy.model.inertias[3].mass != paper.model.inertias[3].mass
-    task, gains = paper_setup.task, paper_setup.controller.gains
-    controllers = [
-        PrescribedPerformanceController(KinematicModel(r.model, "fingertip"), task, gains)
-        for r in (paper, heavy)
-    ]
-    # the plants differ too (inertia and contact law); the controllers cannot tell
-    plants = [
-        GroundTruthDynamics(
-            paper, ContactModel(task.plane, PowerLaw(5000.0), CoulombFriction(0.5), 0.05)
-        ),
-        GroundTruthDynamics(
-            heavy, ContactModel(task.plane, HuntCrossley(2e4, 2.0, 1.0), None, 0.05)
-        ),
-    ]
+    other = _variant(
+        paper_data,
+        paper_setup,
+        str(heavy.urdf_path),
+        {"law": "hunt_crossley", "stiffness": 2e4, "exponent": 2.0, "damping": 1.0},
+        {"law": "viscous", "coefficient": 3.0},
+    )
+    assert other.robot.model.inertias[3].mass != paper_setup.robot.model.inertias[3].mass
+    assert type(other.dynamics.contact.normal_law) is not type(
+        paper_setup.dynamics.contact.normal_law
+    )
+    controllers = [paper_setup.controller, other.controller]
     q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
     for c in controllers:
         c.reset(q0, np.zeros(3), 3.0, 4.0)
@@ -169,9 +189,61 @@ def test_identical_torques_for_different_inertias_and_contact_laws(paper_setup, 
             continue
         compared += 1
         np.testing.assert_array_equal(torques[0], torques[1])
-        accelerations = [p.acceleration(q, dq, torques[0], p.contact_state(q, dq)) for p in plants]
-        assert np.abs(accelerations[0] - accelerations[1]).max() > 1e-3  # the plants do differ
+        # the plants really differ: same torque, different motion and measured force
+        plants = (paper_setup.dynamics, other.dynamics)
+        states = [p.contact_state(q, dq) for p in plants]
+        assert abs(states[0].normal_force - states[1].normal_force) > 1e-3
+        accelerations = [p.acceleration(q, dq, torques[0], s) for p, s in zip(plants, states)]
+        assert np.abs(accelerations[0] - accelerations[1]).max() > 1e-3
     assert compared >= 10
+
+
+DYNAMICS_FUNCTIONS = (
+    "aba",
+    "rnea",
+    "crba",
+    "computeMinverse",
+    "nonLinearEffects",
+    "computeGeneralizedGravity",
+    "computeCoriolisMatrix",
+    "forwardDynamics",
+    "computeAllTerms",
+    "computeKineticEnergy",
+    "computePotentialEnergy",
+    "computeStaticTorque",
+    "centerOfMass",
+    "ccrba",
+)
+
+
+def test_controller_runs_with_every_dynamics_entry_point_disabled(paper_setup, monkeypatch, rng):
+    """At run time: with Pinocchio's dynamics, the plant and the contact laws all raising,
+    reset() and torque() still work."""
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the controller called a dynamics function")
+
+    for name in DYNAMICS_FUNCTIONS:
+        if hasattr(pin, name):
+            monkeypatch.setattr(pin, name, forbidden)
+    for cls, names in (
+        (
+            GroundTruthDynamics,
+            ("contact_state", "acceleration", "inverse_dynamics", "external_forces"),
+        ),
+        (ContactModel, ("evaluate", "penetration")),
+        (PowerLaw, ("force", "stiffness", "damping", "penetration")),
+        (CoulombFriction, ("force",)),
+    ):
+        for name in names:
+            monkeypatch.setattr(cls, name, forbidden)
+    with pytest.raises(AssertionError, match="dynamics function"):
+        pin.aba(None)  # the trap is armed
+    controller = paper_setup.controller
+    q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
+    controller.reset(q0, np.zeros(3), 3.0, 4.0)
+    u = controller.torque(0.01, q0 + 1e-4, rng.normal(size=3) * 0.1, 3.2)
+    assert np.all(np.isfinite(u))
 
 
 def test_controller_holds_only_a_stripped_copy(paper_setup):

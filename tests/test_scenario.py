@@ -130,7 +130,7 @@ MALFORMED = [
     (
         "simulation.method",
         "RK45",
-        "simulation: integrator method must be one of Radau, BDF, got 'RK45'",
+        "simulation: integrator method must be one of Radau, got 'RK45'",
     ),
     ("simulation.rtol", "1e-6", "simulation.rtol: expected a number, got '1e-6'"),
 ]

@@ -68,7 +68,7 @@ def test_trial_steps_outside_the_domain_are_rejected_never_clipped(paper_robot):
     assert m["status"] == "step_size_underflow"
     assert "Radau stopped at t = " in m["message"]
     assert 0.05 < m["t_end"] < 2.0
-    assert m["n_rhs_outside_domain"] > 0
+    assert m["n_rhs_rejected"] > 0
     assert result["q"][:, 1].max() <= 0.7
     assert result["step_t"][-1] == pytest.approx(m["t_end"], abs=1e-6)
     assert all(np.all(np.isfinite(v)) for k, v in result.arrays.items() if k != "u")
@@ -118,8 +118,8 @@ def test_monitor_reports_the_first_violation(paper_setup):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"method": "RK45"}, "integrator method must be one of Radau, BDF, got 'RK45'"),
-        ({"rtol": 0.0}, "simulation rtol must be > 0, got 0.0"),
+        ({"method": "RK45"}, "integrator method must be one of Radau, got 'RK45'"),
+        ({"rtol": 0.0}, "simulation rtol must be finite and > 0, got 0.0"),
         ({"horizon": 0.1, "output_dt": 0.2}, "output_dt = 0.2 s exceeds the horizon 0.1 s"),
     ],
 )

@@ -20,8 +20,7 @@ class ContactState(NamedTuple):
         penetration: χ = n_sᵀ(p_t − p_s) + r [m]; contact iff χ > 0.
         penetration_rate: χ̇ = n_sᵀ ṗ_t [m/s], Eq. (8).
         normal_force: f(χ, χ̇) ≥ 0 [N].
-        force: Total force on the robot, −n_s f + F_t [N].
-        moment: Its moment about the tip frame origin [N m].
+        force: Total force on the robot, −n_s f + F_t [N], acting at ``point``.
         point: Contact point: the sphere centre projected on the plane [m].
     """
 
@@ -29,7 +28,6 @@ class ContactState(NamedTuple):
     penetration_rate: float
     normal_force: float
     force: np.ndarray
-    moment: np.ndarray
     point: np.ndarray
 
 
@@ -82,12 +80,7 @@ class ContactModel:
             tx, ty, tz = self.friction.force(f, slip).tolist()
             fx, fy, fz = fx + tx, fy + ty, fz + tz
         return ContactState(
-            chi,
-            chi_dot,
-            f,
-            np.array((fx, fy, fz)),
-            np.array((ly * fz - lz * fy, lz * fx - lx * fz, lx * fy - ly * fx)),
-            np.array((px + lx, py + ly, pz + lz)),
+            chi, chi_dot, f, np.array((fx, fy, fz)), np.array((px + lx, py + ly, pz + lz))
         )
 
 

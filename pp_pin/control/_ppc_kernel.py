@@ -10,6 +10,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..performance.functions import performance, transformation
+
+SINGULAR = -2  # returned instead of an error index when J has no inverse
+
 
 @njit(cache=True)
 def _matvec(a, x):
@@ -31,10 +35,15 @@ def _tmatvec(a, x):
 
 @njit(cache=True)
 def _inverse(a):
-    """Gauss–Jordan inverse with partial pivoting of a small square matrix."""
+    """Gauss–Jordan inverse with partial pivoting of a small square matrix.
+
+    Returns the inverse and whether it exists: a pivot below 1e-12 of the largest entry
+    counts as singular (the inverse is then not computed).
+    """
     n = a.shape[0]
     m = a.copy()
     inv = np.eye(n)
+    tiny = 1e-12 * np.abs(a).max()
     for col in range(n):
         pivot = col
         for row in range(col + 1, n):
@@ -45,6 +54,8 @@ def _inverse(a):
                 m[col, k], m[pivot, k] = m[pivot, k], m[col, k]
                 inv[col, k], inv[pivot, k] = inv[pivot, k], inv[col, k]
         d = m[col, col]
+        if not abs(d) > tiny:
+            return inv, False
         for k in range(n):
             m[col, k] /= d
             inv[col, k] /= d
@@ -54,7 +65,7 @@ def _inverse(a):
                 for k in range(n):
                     m[row, k] -= factor * m[col, k]
                     inv[row, k] -= factor * inv[col, k]
-    return inv
+    return inv, True
 
 
 @njit(cache=True)
@@ -110,7 +121,8 @@ def ppc_kernel(
 
     Returns:
         (outside, f_r, dpf_df, robust_gain); ``outside`` is the index of the first error
-        outside the domain of T, or −1. When it is not −1, only e, rho and xi are written.
+        outside the domain of T, `SINGULAR` when J is singular, or −1. When it is not −1,
+        the outputs are incomplete.
     """
     rho0, rho_inf, decay = envelope[0], envelope[1], envelope[2]
     lower, upper, scale = envelope[3], envelope[4], envelope[5]
@@ -122,18 +134,14 @@ def ppc_kernel(
     dp = _matvec(J, dq)
     tangent_error = _tmatvec(basis, p - pd)
     e[0], e[1], e[2] = tangent_error[0], tangent_error[1], f - fd
-    decaying = (rho0 - rho_inf) * np.exp(-decay * t)
-    rho[:] = decaying + rho_inf
-    drho = -decay * decaying
-    ddrho = decay * decay * decaying
+    rho_t, drho, ddrho = performance(t, rho0, rho_inf, decay)
+    rho[:] = rho_t
     xi[:] = e / rho
     for i in range(k):
         if not (lower[i] < xi[i] < upper[i]):
             return i, 0.0, 0.0, 0.0
-    below, above = xi - lower, upper - xi
-    eps[:] = scale * np.log(below / above)  # T(ξ)
-    dT = scale * (1.0 / below + 1.0 / above)  # T'(ξ)
-    ddT = scale * (1.0 / above**2 - 1.0 / below**2)  # T''(ξ)
+    T, dT, ddT = transformation(xi, lower, upper, scale)  # T(ξ), T'(ξ), T''(ξ)
+    eps[:] = T
     theta = dT / rho  # ϑ_T, Eq. (4)
     g = eps / dT  # ε/(ρ ϑ) = T/T'
     dg = 1.0 - eps * ddT / dT**2  # d(T/T')/dξ
@@ -164,7 +172,9 @@ def ppc_kernel(
     dpf_df = -zeta_f * (dth_df * f_r**2 * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * f_r**2)
     # Eqs. (16), (24)–(26)
     p_r[:] = _matvec(basis, p_m) + normal * p_f
-    J_inv = _inverse(J)
+    J_inv, invertible = _inverse(J)
+    if not invertible:
+        return SINGULAR, 0.0, 0.0, 0.0
     dq_r[:] = _matvec(J_inv, p_r)
     s_q[:] = dq - dq_r
     ddq_rk[:] = _matvec(J_inv, _matvec(basis, dp_m) + normal * dpf_dt - _matvec(dJ, dq_r))

@@ -8,11 +8,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..exceptions import InfeasibleSpecificationError, OutsideDomainError
+from ..exceptions import InfeasibleSpecificationError, OutsideDomainError, SingularJacobianError
 from ..kinematics import KinematicModel
 from ..performance import EnvelopeSet
 from ..task import ForcePositionTask
-from ._ppc_kernel import ppc_kernel
+from ._ppc_kernel import SINGULAR, ppc_kernel
 from .controller import Controller
 
 
@@ -155,6 +155,8 @@ class PrescribedPerformanceController(Controller):
             self._damping,
             *self._buffers,
         )
+        if outside == SINGULAR:
+            raise SingularJacobianError(t, q)
         if outside >= 0:
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
         return scalars

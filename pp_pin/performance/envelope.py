@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from ..exceptions import InfeasibleSpecificationError
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
 
 
 @dataclass(frozen=True)
@@ -33,7 +38,7 @@ class Envelope:
     def __post_init__(self) -> None:
         for name in ("rho0", "rho_inf", "decay", "overshoot", "scale"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
+            if not _is_real(value) or not math.isfinite(value):
                 raise InfeasibleSpecificationError(
                     f"envelope {name} must be a finite number, got {value!r}"
                 )
@@ -50,7 +55,3 @@ class Envelope:
             )
         if not self.scale > 0:
             raise InfeasibleSpecificationError(f"envelope scale c must be > 0, got {self.scale}")
-
-    def rho(self, t: float) -> float:
-        """ρ(t) [unit of the error]."""
-        return (self.rho0 - self.rho_inf) * math.exp(-self.decay * t) + self.rho_inf

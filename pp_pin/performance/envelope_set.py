@@ -8,6 +8,7 @@ import numpy as np
 
 from ..exceptions import EnvelopeError
 from .envelope import Envelope
+from .functions import performance, transformation
 
 
 class EnvelopeSet:
@@ -76,13 +77,13 @@ class EnvelopeSet:
 
     def rho(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """ρ(t), ρ̇(t), ρ̈(t), one entry per error."""
-        decaying = (self.rho0 - self.rho_inf) * np.exp(-self.decay * t)
-        return decaying + self.rho_inf, -self.decay * decaying, self.decay**2 * decaying
+        return performance(float(t), self.rho0, self.rho_inf, self.decay)
 
     def bounds(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of e at time(s) ``t`` (shape ``t.shape + (k,)``)."""
-        t = np.asarray(t, dtype=float)[..., None]
-        rho = (self.rho0 - self.rho_inf) * np.exp(-self.decay * t) + self.rho_inf
+        times = np.asarray(t, dtype=float)
+        rho = performance(times.reshape(-1, 1), self.rho0, self.rho_inf, self.decay)[0]
+        rho = rho.reshape(times.shape + (self.rho0.size,))
         return self.lower * rho, self.upper * rho
 
     def inside(self, xi: np.ndarray) -> np.ndarray:
@@ -91,11 +92,4 @@ class EnvelopeSet:
 
     def transform(self, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """T(ξ), T'(ξ), T''(ξ). ξ must lie inside the domain (see `inside`)."""
-        below = xi - self.lower
-        above = self.upper - xi
-        c = self.scale
-        return (
-            c * np.log(below / above),
-            c * (1.0 / below + 1.0 / above),
-            c * (1.0 / above**2 - 1.0 / below**2),
-        )
+        return transformation(np.asarray(xi, dtype=float), self.lower, self.upper, self.scale)

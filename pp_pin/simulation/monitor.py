@@ -19,6 +19,7 @@ class Violation(NamedTuple):
         xi: Its normalised error ξ = e/ρ.
         lower: Lower limit of ξ.
         upper: Upper limit of ξ.
+        interpolated: Found at an output-grid point between accepted steps.
     """
 
     t: float
@@ -26,13 +27,15 @@ class Violation(NamedTuple):
     xi: float
     lower: float
     upper: float
+    interpolated: bool = False
 
     def describe(self) -> str:
         """One line for humans."""
         side = "lower" if self.xi <= self.lower else "upper"
+        where = " (output sample between accepted steps)" if self.interpolated else ""
         return (
             f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
-            f"({self.lower + 0.0:g}, {self.upper + 0.0:g}) at t = {self.t:.6g} s"
+            f"({self.lower + 0.0:g}, {self.upper + 0.0:g}) at t = {self.t:.6g} s{where}"
         )
 
 
@@ -68,14 +71,23 @@ class EnvelopeMonitor:
             float(t), env.names[i], float(xi[i]), float(env.lower[i]), float(env.upper[i])
         )
 
-    def check(self, t: float, xi: np.ndarray) -> Violation | None:
-        """Record ξ at a committed sample; return the violation if it is outside."""
+    def check(self, t: float, xi: np.ndarray, interpolated: bool = False) -> Violation | None:
+        """Record ξ at a recorded sample; return the violation if it is outside.
+
+        Args:
+            t: Time [s].
+            xi: Normalised errors.
+            interpolated: The sample is an output-grid point of the solver's dense output,
+                not an accepted step.
+        """
         env = self.envelopes
         margin = np.minimum(xi - env.lower, env.upper - xi)
-        np.minimum(self.min_margin, margin, out=self.min_margin)
-        np.maximum(self.max_xi, xi, out=self.max_xi)
-        np.minimum(self.min_xi, xi, out=self.min_xi)
+        np.fmin(self.min_margin, margin, out=self.min_margin)  # fmin/fmax: NaN is reported
+        np.fmax(self.max_xi, xi, out=self.max_xi)  # by violation(), not spread here
+        np.fmin(self.min_xi, xi, out=self.min_xi)
         violation = self.violation(t, xi)
+        if violation is not None and interpolated:
+            violation = violation._replace(interpolated=True)
         if violation is not None and self.first_violation is None:
             self.first_violation = violation
         return violation

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 
 from ..exceptions import InfeasibleSpecificationError
 
-METHODS = ("Radau", "BDF")
+# Radau IIA only: BDF was 30x slower on the paper's loop in the reference measurements, and
+# undoing one of its accepted steps would also need its difference table rescaled.
+METHODS = ("Radau",)
 
 
 @dataclass(frozen=True)
@@ -16,7 +19,7 @@ class SimulationOptions:
 
     Attributes:
         horizon: Simulated time [s].
-        method: scipy implicit integrator, ``"Radau"`` (default) or ``"BDF"``.
+        method: The implicit integrator; ``"Radau"`` (scipy's Radau IIA, order 5).
         rtol: Relative tolerance of the error control.
         atol: Absolute tolerance [rad, rad/s].
         output_dt: Spacing of the output grid [s].
@@ -42,8 +45,12 @@ class SimulationOptions:
             )
         for name in ("horizon", "rtol", "atol", "output_dt", "max_step", "max_speed"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and value > 0):
-                raise InfeasibleSpecificationError(f"simulation {name} must be > 0, got {value!r}")
+            real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+            if not (real and value > 0) or (name != "max_step" and not math.isfinite(value)):
+                finite = "" if name == "max_step" else "finite and "
+                raise InfeasibleSpecificationError(
+                    f"simulation {name} must be {finite}> 0, got {value!r}"
+                )
         if self.output_dt > self.horizon:
             raise InfeasibleSpecificationError(
                 f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -10,6 +11,17 @@ import numpy as np
 
 RESULT_FILE = "result.npz"
 METRICS_FILE = "metrics.json"
+
+
+def _finite_or_null(value):
+    """JSON has no NaN or infinity: write them as null."""
+    if isinstance(value, dict):
+        return {k: _finite_or_null(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_null(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 @dataclass
@@ -39,7 +51,8 @@ class SimulationResult:
         directory = Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         np.savez_compressed(directory / RESULT_FILE, **self.arrays)
-        (directory / METRICS_FILE).write_text(json.dumps(self.metrics, indent=2) + "\n")
+        text = json.dumps(_finite_or_null(self.metrics), indent=2, allow_nan=False)
+        (directory / METRICS_FILE).write_text(text + "\n")
         return directory
 
     @classmethod

@@ -8,14 +8,13 @@ import time
 from collections.abc import Callable
 
 import numpy as np
-import pinocchio as pin
-from scipy.integrate import BDF, Radau
+from scipy.integrate import Radau
 from scipy.integrate._ivp.common import num_jac  # the solvers' own Jacobian (see _jacobian)
 from scipy.linalg import lapack
 
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
-from ..exceptions import OutsideDomainError
+from ..exceptions import InadmissibleStateError
 from ..task import ForcePositionTask
 from .monitor import EnvelopeMonitor, Violation
 from .options import SimulationOptions
@@ -23,13 +22,13 @@ from .result import SimulationResult
 
 logger = logging.getLogger(__name__)
 
-_SOLVERS = {"Radau": Radau, "BDF": BDF}
+_SOLVERS = {"Radau": Radau}
 _SQRT_EPS = np.sqrt(np.finfo(float).eps)
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
 
 
 def _use_lapack_directly(solver) -> None:
-    """Give a dense scipy Radau/BDF solver LU hooks without per-call argument checking.
+    """Give a dense scipy Radau solver LU hooks without per-call argument checking.
 
     The solvers factorise and solve through ``scipy.linalg.lu_factor``/``lu_solve``; their
     wrappers cost ~40 µs per call on 6 × 6 systems, more than the closed loop's right-hand
@@ -84,9 +83,10 @@ class Simulator:
         self.dynamics, self.controller, self.task = dynamics, controller, task
         self.options = options or SimulationOptions()
         self.n_rhs = 0
-        self.n_outside_domain = 0
+        self.n_rejected = 0
         self._jac_factor: np.ndarray | None = None
         self._last_rhs: tuple = (None, None, None)
+        self._last_jacobian: np.ndarray | None = None
 
     def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         self.n_rhs += 1
@@ -96,8 +96,8 @@ class Simulator:
         f = state.normal_force if state is not None else 0.0
         try:
             u = self.controller.torque(t, q, dq, f)
-        except OutsideDomainError:
-            self.n_outside_domain += 1
+        except InadmissibleStateError:
+            self.n_rejected += 1
             return np.full_like(x, np.nan)
         rate = np.concatenate([dq, self.dynamics.acceleration(q, dq, u, state)])
         self._last_rhs = (t, x.copy(), rate)  # the Jacobian at an accepted step reuses it
@@ -106,13 +106,19 @@ class Simulator:
     def _jacobian(self, t: float, x: np.ndarray) -> np.ndarray:
         """The solver's own difference-quotient Jacobian, repaired where it is NaN.
 
-        scipy's adaptive ``num_jac`` (what Radau and BDF use without a ``jac``) perturbs
+        scipy's adaptive ``num_jac`` (what Radau uses without a ``jac``) perturbs
         each state once; near the edge of an envelope that perturbation can leave the domain
         of T, and the NaN column would reach the LU factorisation. Such a column is
         recomputed with the perturbation in the opposite direction.
         """
         last_t, last_x, last_f = self._last_rhs
         f0 = last_f if last_t == t and np.array_equal(last_x, x) else self._rhs(t, x)
+        if not np.all(np.isfinite(f0)):
+            # the solver accepted an inadmissible state: run() undoes that step, so any
+            # Jacobian serves until then
+            if self._last_jacobian is None:
+                raise FloatingPointError(f"closed loop undefined at its start, t = {t:.6g} s")
+            return self._last_jacobian
         jac, self._jac_factor = num_jac(
             self._rhs_columns, t, x, f0, self.options.atol, self._jac_factor, None
         )
@@ -123,14 +129,11 @@ class Simulator:
             jac[:, j] = (self._rhs(t, shifted) - f0) / h
         if not np.all(np.isfinite(jac)):
             raise FloatingPointError(f"closed-loop Jacobian is not finite at t = {t:.6g} s")
+        self._last_jacobian = jac
         return jac
 
     def _rhs_columns(self, t: float, states: np.ndarray) -> np.ndarray:
         return np.column_stack([self._rhs(t, states[:, i]) for i in range(states.shape[1])])
-
-    def _tip_position(self) -> np.ndarray:
-        dyn = self.dynamics
-        return pin.updateFramePlacement(dyn.model, dyn.data, dyn.robot.tip_frame_id).translation
 
     def run(
         self,
@@ -159,20 +162,24 @@ class Simulator:
         dq0 = np.zeros(nv) if dq0 is None else np.asarray(dq0, dtype=float).copy()
         if q0.shape != (nv,) or dq0.shape != (nv,):
             raise ValueError(f"q0 and dq0 must have shape ({nv},), got {q0.shape}, {dq0.shape}")
+        if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(dq0))):
+            raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
         state0 = dyn.contact_state(q0, dq0)
         f0 = state0.normal_force if state0 is not None else 0.0
-        p0 = self._tip_position().copy()
+        p0 = dyn.tip_position()
         monitor = None
         if self.task is not None:
             monitor = EnvelopeMonitor(self.task, self.task.bind(p0, f0, opts.horizon))
         self.controller.reset(q0, dq0, f0, opts.horizon)
 
-        self.n_rhs = self.n_outside_domain = 0
+        self.n_rhs = self.n_rejected = 0
         self._jac_factor = None
         self._last_rhs = (None, None, None)
+        self._last_jacobian = None
         start = time.perf_counter()
-        grid = np.arange(0.0, opts.horizon + 0.5 * opts.output_dt, opts.output_dt)
-        grid[-1] = min(grid[-1], opts.horizon)
+        grid = opts.output_dt * np.arange(int(opts.horizon / opts.output_dt + 1e-9) + 1)
+        if grid[-1] < opts.horizon * (1 - 1e-12):
+            grid = np.append(grid, opts.horizon)
         recorder = _Recorder(self, monitor)
         recorder.sample(0.0, np.concatenate([q0, dq0]))
         recorder.step(0.0, np.concatenate([q0, dq0]))
@@ -192,8 +199,9 @@ class Simulator:
             saved = _snapshot(solver)
             try:
                 failure = solver.step()
-            except FloatingPointError as exc:
-                status, message = "solver_failed", str(exc)
+            except Exception as exc:  # end the run with a status and keep what it computed
+                status = "solver_failed"
+                message = f"{type(exc).__name__} at t = {solver.t:.6g} s: {exc}"
                 break
             if solver.status == "failed":
                 status = (
@@ -210,22 +218,31 @@ class Simulator:
                 )
                 break
             violation = recorder.check(t, x)
-            if violation is not None and rollbacks < opts.max_rollbacks:
-                h = t - saved["t"]
+            # Radau can accept a step whose end state the controller rejects (NaN there) or
+            # whose error estimate is NaN: undo such a step too
+            inadmissible = not np.all(np.isfinite(solver.f)) or not np.isfinite(
+                solver.error_norm_old
+            )
+            if (violation is not None or inadmissible) and rollbacks < opts.max_rollbacks:
                 vars(solver).update(saved)
-                solver.h_abs = h / 4
+                solver.h_abs = (t - saved["t"]) / 4
+                solver.LU_real = solver.LU_complex = None  # they belong to the old step
                 rollbacks += 1
                 continue
             rollbacks = 0
-            recorder.step(t, x)
-            if violation is not None:
-                status = "envelope_violated"
-                message = violation.describe()
+            if inadmissible and violation is None:
+                status = "solver_failed"
+                message = f"no admissible step from t = {saved['t']:.6g} s"
                 break
+            recorder.step(t, x)
             dense = solver.dense_output()
             while next_grid < grid.size and grid[next_grid] <= t:
                 recorder.sample(grid[next_grid], dense(grid[next_grid]))
                 next_grid += 1
+            if violation is not None:
+                status = "envelope_violated"
+                message = violation.describe()
+                break
             if progress is not None:
                 progress(t)
         wall = time.perf_counter() - start
@@ -252,7 +269,7 @@ class _Recorder:
         sim = self.sim
         nv = sim.dynamics.robot.nv
         state = sim.dynamics.contact_state(x[:nv], x[nv:])
-        p = sim._tip_position().copy()
+        p = sim.dynamics.tip_position()
         return (state.normal_force if state else 0.0), p, (state.penetration if state else math.nan)
 
     def check(self, t: float, x: np.ndarray) -> Violation | None:
@@ -293,7 +310,7 @@ class _Recorder:
         f, p, chi = self._measure(t, x)
         try:
             u = sim.controller.torque(t, q, dq, f)
-        except OutsideDomainError:
+        except InadmissibleStateError:
             u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
         row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f}
         if sim.dynamics.contact is not None:
@@ -306,7 +323,7 @@ class _Recorder:
             e, rho, xi = self.monitor.normalized_errors(t, p, f)
             env = self.monitor.envelopes
             row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
-            self.monitor.check(t, xi)
+            self.monitor.check(t, xi, interpolated=True)
         self._contact(t, f)
         for key, value in row.items():
             self.rows.setdefault(key, []).append(value)
@@ -367,7 +384,7 @@ class _Recorder:
             "wall_time_s": wall,
             "n_rhs": sim.n_rhs,
             "n_steps": len(self.steps["step_t"]) - 1,
-            "n_rhs_outside_domain": sim.n_outside_domain,
+            "n_rhs_rejected": sim.n_rejected,
             "n_samples_outside_domain": int(np.isnan(arrays["u"]).any(axis=1).sum()),
             "solver": {
                 "method": sim.options.method,
