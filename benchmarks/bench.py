@@ -10,6 +10,7 @@ Usage: ``python benchmarks/bench.py [--quick]`` (``--quick``: fewer repetitions,
 
 import argparse
 import dataclasses
+import itertools
 import timeit
 
 import numpy as np
@@ -65,16 +66,18 @@ def main() -> None:
         controller._damping,
         *controller._buffers,
     )
+    # a new instant at every call, as in a real loop (the controller caches references per t)
+    instants = itertools.cycle(t + 1e-6 * np.arange(1000))
     rows = [
         (
             "controller step (Eqs. 16-28)",
-            per_call_us(lambda: controller.torque(t, q, dq, f), number),
+            per_call_us(lambda: controller.torque(next(instants), q, dq, f), number),
             "kinematics floor (FK + J + J̇q̇)",
             per_call_us(kinematics_floor, number),
         ),
         (
             "closed-loop right-hand side",
-            per_call_us(lambda: setup.simulator._rhs(t, x), number),
+            per_call_us(lambda: setup.simulator._rhs(next(instants), x), number),
             "bare pin.aba",
             per_call_us(lambda: pin.aba(model, data, q, dq, u), number),
         ),

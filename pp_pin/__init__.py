@@ -11,10 +11,13 @@ from .exceptions import (
     ContactGuaranteeError,
     EnvelopeError,
     FrameNotFoundError,
+    InadmissibleStateError,
     InfeasibleSpecificationError,
+    OutsideDomainError,
     PPPinError,
     RobotModelError,
     ScenarioError,
+    SingularJacobianError,
 )
 from .kinematics import KinematicModel
 from .performance import Envelope
@@ -36,8 +39,10 @@ __all__ = [
     "FrameNotFoundError",
     "GroundTruthDynamics",
     "HuntCrossley",
+    "InadmissibleStateError",
     "InfeasibleSpecificationError",
     "KinematicModel",
+    "OutsideDomainError",
     "PPCGains",
     "PPPinError",
     "PassiveController",
@@ -50,6 +55,7 @@ __all__ = [
     "SimulationOptions",
     "SimulationResult",
     "Simulator",
+    "SingularJacobianError",
     "ViscousFriction",
     "load_robot",
 ]

@@ -40,7 +40,7 @@ def check_urdf(path: Path) -> None:
     Checked: the file parses as XML with a ``<robot>`` root; every mass is a finite number
     >= 0 [kg]; every inertia entry is a finite number and the inertia matrix is positive
     semi-definite [kg m^2]; every origin and axis holds three finite numbers; joint axes
-    are non-zero.
+    are non-zero; joint damping and friction are finite numbers >= 0.
     """
     try:
         root = ElementTree.parse(path).getroot()
@@ -89,3 +89,9 @@ def check_urdf(path: Path) -> None:
             xyz = _vector(axis.get("xyz"), f"{path}: joint {joint.get('name')!r} <axis xyz>")
             if not any(xyz):
                 raise RobotModelError(f"{path}: joint {joint.get('name')!r} has a zero axis")
+        dynamics = joint.find("dynamics")
+        for key in ("damping", "friction") if dynamics is not None else ():
+            if dynamics.get(key) is not None:
+                where = f"{path}: joint {joint.get('name')!r} <dynamics {key}>"
+                if _number(dynamics.get(key), where) < 0:
+                    raise RobotModelError(f"{where} is {dynamics.get(key)}; it must be >= 0")

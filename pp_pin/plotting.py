@@ -192,7 +192,11 @@ def figure_torques(result: SimulationResult) -> Figure:
         The figure (two stacked panels sharing the time axis).
     """
     a = result.arrays
-    t, u, raw = a["t"], a["u_consistent"], a["u"]
+    raw, t_raw = a["u"], a["t"]
+    if "consistent_u" in a and len(a["consistent_u"]):  # at the accepted steps: finer
+        t, u, where = a["consistent_t"], a["consistent_u"], "at the accepted steps"
+    else:
+        t, u, where = a["t"], a["u_consistent"], "on the output grid"
     fig = Figure(figsize=(8.0, 7.5), layout="constrained")
     main, log = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
     for j in range(u.shape[1]):
@@ -214,14 +218,14 @@ def figure_torques(result: SimulationResult) -> Figure:
                 bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
             )
     main.set_ylabel("u [N m]")
-    main.set_title("torque consistent with the recorded motion (inverse dynamics)")
+    main.set_title(f"torque consistent with the recorded motion (inverse dynamics {where})")
     finite = np.isfinite(raw).all(axis=1)
     magnitude = np.abs(raw[finite])
     _mark_violation(result, [main, log])
     if (magnitude > 0).any():
         for j in range(raw.shape[1]):
             log.plot(
-                t[finite],
+                t_raw[finite],
                 np.where(magnitude[:, j] > 0, magnitude[:, j], np.nan),
                 label=f"$|u_{j + 1}|$",
             )

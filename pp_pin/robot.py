@@ -135,4 +135,18 @@ def load_robot(source: str | Path, tip_frame: str) -> Robot:
             f"{path}: nq = {model.nq} != nv = {model.nv}; only arms whose joints are "
             "revolute or prismatic are supported"
         )
+    _check_mass_matrix(model, path)
     return Robot(model.name, model, tip_frame, path, tuple(package_dirs))
+
+
+def _check_mass_matrix(model: pin.Model, path: Path) -> None:
+    """A joint that moves no mass makes M(q) singular and ABA return NaN: say so at load."""
+    q = pin.neutral(model)
+    mass_matrix = pin.crba(model, model.createData(), q)
+    mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
+    lowest = float(np.linalg.eigvalsh(mass_matrix)[0]) if model.nv else 1.0
+    if not lowest > 1e-12 * max(1.0, float(np.abs(mass_matrix).max())):
+        raise RobotModelError(
+            f"{path}: the joint-space inertia matrix is singular at the neutral configuration "
+            f"(smallest eigenvalue {lowest:.3g}): some joint moves no mass or inertia"
+        )

@@ -292,6 +292,8 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
     contact = _contact(contact_t) if contact_t is not None else None
     task_t = top.table("task", required=False)
     task = _task(task_t) if task_t is not None else None
+    if task is not None and contact is None:
+        raise ScenarioError("task: a [task] tracks a force on a plane and needs a [contact]")
     controller_t = top.table("controller")
     kind = controller_t.text("type", ("ppc", "passive"))
     gains = None

@@ -57,9 +57,16 @@ def test_no_nan_reaches_the_result(paper_run):
 
 
 def test_consistent_torque_stays_in_fig7_range_after_start_up(paper_run):
-    t, u = paper_run["t"], paper_run["u_consistent"]
-    late = u[t >= 0.05]
-    assert late.min() > -20 and late.max() < 15
+    for t, u in (
+        (paper_run["t"], paper_run["u_consistent"]),
+        (paper_run["consistent_t"], paper_run["consistent_u"]),
+    ):
+        late = u[t >= 0.05]
+        assert late.min() > -20 and late.max() < 15
+    peaks = paper_run.metrics["peak_torque_consistent"]["after_0.05s"]
+    assert max(peaks) == pytest.approx(
+        np.abs(paper_run["consistent_u"][paper_run["consistent_t"] >= 0.05]).max()
+    )
 
 
 def test_effort_limits_are_compared(paper_run):

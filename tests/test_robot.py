@@ -212,3 +212,34 @@ def test_wrong_root_element(tmp_path):
     with pytest.raises(RobotModelError) as info:
         load_robot(path, "fingertip")
     assert str(info.value) == f"{path}: root element is <model>, expected <robot>"
+
+
+def test_negative_joint_damping_is_rejected(tmp_path):
+    path = edited_copy(
+        tmp_path,
+        '<dynamics damping="0.0" friction="0.0" />',
+        '<dynamics damping="-3" friction="0.0" />',
+    )
+    with pytest.raises(RobotModelError) as info:
+        load_robot(path, "fingertip")
+    assert str(info.value) == (
+        f"{path}: joint 'turret_joint' <dynamics damping> is -3; it must be >= 0"
+    )
+
+
+def test_a_joint_that_moves_no_mass_is_rejected(tmp_path):
+    text = PAPER_URDF.read_text()
+    for mass in ('<mass value="0.5" />',):
+        text = text.replace(mass, '<mass value="0.0" />')
+    text = text.replace(
+        'ixx="0.05" ixy="0.0" ixz="0.0" iyy="0.05" iyz="0.0" izz="0.001"',
+        'ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"',
+    )
+    path = tmp_path / "massless.urdf"
+    path.write_text(text)
+    with pytest.raises(
+        RobotModelError,
+        match=r"joint-space inertia matrix is singular at the "
+        r"neutral configuration \(smallest eigenvalue",
+    ):
+        load_robot(path, "fingertip")

@@ -259,3 +259,12 @@ def test_relative_urdf_path_is_resolved_from_the_scenario_folder(tmp_path, paper
     scenario = load_scenario(folder / "mine.toml")
     assert scenario.robot == str(folder / "robots" / "my_arm.urdf")
     assert build(scenario).robot.urdf_path == folder / "robots" / "my_arm.urdf"
+
+
+def test_a_task_needs_a_contact(paper_data):
+    data = copy.deepcopy(paper_data)
+    del data["contact"]
+    data["controller"] = {"type": "passive"}
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data)
+    assert str(info.value) == "task: a [task] tracks a force on a plane and needs a [contact]"

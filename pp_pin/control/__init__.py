@@ -2,7 +2,8 @@
 
 from .controller import Controller
 from .passive import PassiveController
-from .prescribed_performance import PPCGains, PPCSignals, PrescribedPerformanceController
+from .ppc_gains import PPCGains
+from .prescribed_performance import PPCSignals, PrescribedPerformanceController
 
 __all__ = [
     "Controller",

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -14,41 +12,7 @@ from ..performance import EnvelopeSet
 from ..task import ForcePositionTask
 from ._ppc_kernel import SINGULAR, ppc_kernel
 from .controller import Controller
-
-
-@dataclass(frozen=True)
-class PPCGains:
-    """Gains of the controller; the paper's claim is that they only set the torque level.
-
-    Attributes:
-        alpha: α > 0, position error decay in (17) [1/s].
-        beta: β > 0, force error decay in (19) [1/s].
-        zeta_f: ζ_f > 0, force-loop gain in (18).
-        zeta_r: ζ_r > 0, robustifying gain in (28).
-        damping: D ≻ 0 in (27), a scalar (D = d I) or one entry per joint [N m s/rad].
-    """
-
-    alpha: float
-    beta: float
-    zeta_f: float
-    zeta_r: float
-    damping: float | tuple[float, ...]
-
-    def __post_init__(self) -> None:
-        for name in ("alpha", "beta", "zeta_f", "zeta_r"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InfeasibleSpecificationError(f"gain {name} must be > 0, got {value!r}")
-        damping = np.atleast_1d(np.asarray(self.damping, dtype=float))
-        if damping.ndim != 1 or not np.all(np.isfinite(damping)) or not np.all(damping > 0):
-            raise InfeasibleSpecificationError(
-                f"gain damping D must be positive (scalar or per joint), got {self.damping!r}"
-            )
-
-    @classmethod
-    def paper(cls) -> PPCGains:
-        """The gains of the paper's Section V: α = β = 5, ζ_f = 0.5, ζ_r = 1, D = 5 I."""
-        return cls(alpha=5.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0)
+from .ppc_gains import PPCGains
 
 
 class PPCSignals(NamedTuple):

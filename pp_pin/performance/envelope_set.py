@@ -50,7 +50,7 @@ class EnvelopeSet:
                     name,
                     e,
                     0.0,
-                    0.0,
+                    env.rho0,
                     "e(0) = 0 needs an overshoot M > 0 (with M = 0 the start lies on the bound)",
                 )
         self.positive = (e0 > 0) | ((e0 == 0) & (overshoot > 0))

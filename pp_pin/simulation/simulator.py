@@ -25,6 +25,7 @@ logger = logging.getLogger(__name__)
 _SOLVERS = {"Radau": Radau}
 _SQRT_EPS = np.sqrt(np.finfo(float).eps)
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
+CONSISTENT_SPACING = 1e-5  # [s] finest spacing of the accepted steps for the consistent torque
 
 
 def _use_lapack_directly(solver) -> None:
@@ -259,7 +260,13 @@ class _Recorder:
     def __init__(self, sim: Simulator, monitor: EnvelopeMonitor | None):
         self.sim, self.monitor = sim, monitor
         self.rows: dict[str, list] = {}
-        self.steps: dict[str, list] = {"step_t": [], "step_f": [], "step_xi": []}
+        self.steps: dict[str, list] = {
+            "step_t": [],
+            "step_q": [],
+            "step_dq": [],
+            "step_f": [],
+            "step_xi": [],
+        }
         self.min_force = math.inf
         self.contact_lost_at: float | None = None
         self.last_step_time = 0.0
@@ -287,7 +294,10 @@ class _Recorder:
         if self._last_check is None or self._last_check[0] != t:
             self.check(t, x)
         _, f, xi = self._last_check
+        nv = self.sim.dynamics.robot.nv
         self.steps["step_t"].append(t)
+        self.steps["step_q"].append(x[:nv].copy())
+        self.steps["step_dq"].append(x[nv:].copy())
         self.steps["step_f"].append(f)
         if self.monitor is not None:
             self.steps["step_xi"].append(xi)
@@ -328,31 +338,52 @@ class _Recorder:
         for key, value in row.items():
             self.rows.setdefault(key, []).append(value)
 
-    def _consistent_torque(self, arrays: dict) -> np.ndarray:
-        t, q, dq = arrays["t"], arrays["q"], arrays["dq"]
-        if t.size < 3:
-            return np.full_like(dq, np.nan)
-        ddq = np.gradient(dq, t, axis=0, edge_order=2)
+    def _consistent_torque(self, t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Inverse dynamics of the recorded motion, q̈ from differentiating q̇ over ``t``."""
+        if t.size < 2:
+            return np.zeros((0, q.shape[1]))
+        ddq = np.gradient(dq, t, axis=0, edge_order=2 if t.size > 2 else 1)
         dyn = self.sim.dynamics
         return np.array([dyn.inverse_dynamics(q[i], dq[i], ddq[i]) for i in range(t.size)])
+
+    def _thinned_steps(self, arrays: dict) -> np.ndarray:
+        """Indices of accepted steps at least `CONSISTENT_SPACING` apart, first and last kept.
+
+        A difference quotient over shorter steps would amplify the solver's tolerance.
+        """
+        kept, last = [], -np.inf
+        for i, t in enumerate(arrays["step_t"]):
+            if t - last >= CONSISTENT_SPACING:
+                kept.append(i)
+                last = t
+        if kept and kept[-1] != arrays["step_t"].size - 1:
+            kept[-1] = arrays["step_t"].size - 1
+        return np.array(kept, dtype=int)
 
     def result(self, status: str, message: str, t_end: float, wall: float) -> SimulationResult:
         arrays = {k: np.asarray(v, dtype=float) for k, v in self.rows.items()}
         arrays.update({k: np.asarray(v, dtype=float) for k, v in self.steps.items()})
-        arrays["u_consistent"] = self._consistent_torque(arrays)
+        grid_u = self._consistent_torque(arrays["t"], arrays["q"], arrays["dq"])
+        arrays["u_consistent"] = grid_u if len(grid_u) else arrays["u"].copy()
+        kept = self._thinned_steps(arrays)
+        arrays["consistent_t"] = arrays["step_t"][kept]
+        arrays["consistent_u"] = self._consistent_torque(
+            arrays["consistent_t"], arrays["step_q"][kept], arrays["step_dq"][kept]
+        )
         sim, monitor = self.sim, self.monitor
         t = arrays["t"]
-        late = t >= TORQUE_SETTLING_TIME
 
-        def peaks(u: np.ndarray) -> dict:
+        def peaks(times: np.ndarray, u: np.ndarray) -> dict:
             def peak(rows):
                 rows = rows[np.isfinite(rows).all(axis=1)]
                 return np.abs(rows).max(axis=0).tolist() if rows.size else None
 
+            late = times >= TORQUE_SETTLING_TIME
             return {"all": peak(u), f"after_{TORQUE_SETTLING_TIME:g}s": peak(u[late])}
 
         limit = sim.dynamics.robot.effort_limit
-        consistent_peak = peaks(arrays["u_consistent"])["all"]
+        consistent = peaks(arrays["consistent_t"], arrays["consistent_u"])
+        consistent_peak = consistent["all"]
         over_limit = (
             None
             if consistent_peak is None
@@ -376,8 +407,8 @@ class _Recorder:
             "min_normal_force": None if sim.dynamics.contact is None else float(self.min_force),
             "contact_lost": self.contact_lost_at is not None,
             "contact_lost_at": self.contact_lost_at,
-            "peak_torque": peaks(arrays["u"]),
-            "peak_torque_consistent": peaks(arrays["u_consistent"]),
+            "peak_torque": peaks(t, arrays["u"]),
+            "peak_torque_consistent": consistent,
             "effort_limit": limit.tolist(),
             "over_effort_limit": over_limit,
             "steady_state_error": None,
