@@ -35,7 +35,7 @@ FORBIDDEN_MODULES = (
     "pp_pin.scenario",
     "pp_pin.cli",
 )
-FORBIDDEN_NAMES = {
+DYNAMICS_FUNCTIONS = (
     "aba",
     "rnea",
     "crba",
@@ -47,6 +47,11 @@ FORBIDDEN_NAMES = {
     "computeAllTerms",
     "computeKineticEnergy",
     "computePotentialEnergy",
+    "computeStaticTorque",
+    "centerOfMass",
+    "ccrba",
+)
+FORBIDDEN_NAMES = set(DYNAMICS_FUNCTIONS) | {
     "inertias",
     "inertia",
     "mass",
@@ -196,24 +201,6 @@ def test_identical_torques_for_different_inertias_and_contact_laws(paper_setup, 
         accelerations = [p.acceleration(q, dq, torques[0], s) for p, s in zip(plants, states)]
         assert np.abs(accelerations[0] - accelerations[1]).max() > 1e-3
     assert compared >= 10
-
-
-DYNAMICS_FUNCTIONS = (
-    "aba",
-    "rnea",
-    "crba",
-    "computeMinverse",
-    "nonLinearEffects",
-    "computeGeneralizedGravity",
-    "computeCoriolisMatrix",
-    "forwardDynamics",
-    "computeAllTerms",
-    "computeKineticEnergy",
-    "computePotentialEnergy",
-    "computeStaticTorque",
-    "centerOfMass",
-    "ccrba",
-)
 
 
 def test_controller_runs_with_every_dynamics_entry_point_disabled(paper_setup, monkeypatch, rng):

@@ -5,15 +5,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..exceptions import InfeasibleSpecificationError
-from .normal_force_law import NormalForceLaw
+from .power_law import PowerLaw
 
 
 @dataclass(frozen=True)
-class HuntCrossley(NormalForceLaw):
+class HuntCrossley(PowerLaw):
     """f = max(0, k χⁿ (1 + d χ̇)) for χ > 0 (Hunt & Crossley, 1975).
 
     The damping vanishes with the penetration, so the force is continuous at impact; the
-    clamp at 0 keeps the surface from pulling on a fast-retracting tip.
+    clamp at 0 keeps the surface from pulling on a fast-retracting tip. The static
+    penetration (`penetration`) is the power law's.
 
     Attributes:
         stiffness_coefficient: k [N/mⁿ].
@@ -21,19 +22,10 @@ class HuntCrossley(NormalForceLaw):
         damping_coefficient: d ≥ 0 [s/m].
     """
 
-    stiffness_coefficient: float
-    exponent: float = 1.5
     damping_coefficient: float = 0.0
 
     def __post_init__(self) -> None:
-        if not self.stiffness_coefficient > 0:
-            raise InfeasibleSpecificationError(
-                f"contact stiffness k must be > 0, got {self.stiffness_coefficient}"
-            )
-        if not self.exponent >= 1:
-            raise InfeasibleSpecificationError(
-                f"Hunt-Crossley exponent n must be >= 1, got {self.exponent}"
-            )
+        super().__post_init__()
         if not self.damping_coefficient >= 0:
             raise InfeasibleSpecificationError(
                 f"Hunt-Crossley damping d must be >= 0, got {self.damping_coefficient}"
@@ -46,24 +38,16 @@ class HuntCrossley(NormalForceLaw):
         """See `NormalForceLaw.force`."""
         if not self._active(chi, chi_dot):
             return 0.0
-        k, n, d = self.stiffness_coefficient, self.exponent, self.damping_coefficient
-        return k * chi**n * (1.0 + d * chi_dot)
+        return super().force(chi) * (1.0 + self.damping_coefficient * chi_dot)
 
     def stiffness(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.stiffness`."""
         if not self._active(chi, chi_dot):
             return 0.0
-        k, n, d = self.stiffness_coefficient, self.exponent, self.damping_coefficient
-        return k * n * chi ** (n - 1) * (1.0 + d * chi_dot)
+        return super().stiffness(chi) * (1.0 + self.damping_coefficient * chi_dot)
 
     def damping(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.damping`."""
         if not self._active(chi, chi_dot):
             return 0.0
-        return self.stiffness_coefficient * chi**self.exponent * self.damping_coefficient
-
-    def penetration(self, force: float) -> float:
-        """See `NormalForceLaw.penetration`."""
-        if not force > 0:
-            raise InfeasibleSpecificationError(f"a contact force must be > 0 N, got {force}")
-        return (force / self.stiffness_coefficient) ** (1.0 / self.exponent)
+        return super().force(chi) * self.damping_coefficient
