@@ -22,7 +22,6 @@ from .result import SimulationResult
 
 logger = logging.getLogger(__name__)
 
-_SOLVERS = {"Radau": Radau}
 _SQRT_EPS = np.sqrt(np.finfo(float).eps)
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
 CONSISTENT_SPACING = 1e-5  # [s] finest spacing of the accepted steps for the consistent torque
@@ -31,7 +30,7 @@ CONSISTENT_SPACING = 1e-5  # [s] finest spacing of the accepted steps for the co
 def _use_lapack_directly(solver) -> None:
     """Give a dense scipy Radau solver LU hooks without per-call argument checking.
 
-    The solvers factorise and solve through ``scipy.linalg.lu_factor``/``lu_solve``; their
+    Radau factorises and solves through ``scipy.linalg.lu_factor``/``lu_solve``; their
     wrappers cost ~40 µs per call on 6 × 6 systems, more than the closed loop's right-hand
     side. These call the same LAPACK routines (getrf/getrs), so results are unchanged.
     """
@@ -184,7 +183,7 @@ class Simulator:
         recorder = _Recorder(self, monitor)
         recorder.sample(0.0, np.concatenate([q0, dq0]))
         recorder.step(0.0, np.concatenate([q0, dq0]))
-        solver = _SOLVERS[opts.method](
+        solver = Radau(
             self._rhs,
             0.0,
             np.concatenate([q0, dq0]),
