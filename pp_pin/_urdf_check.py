@@ -39,8 +39,8 @@ def check_urdf(path: Path) -> None:
 
     Checked: the file parses as XML with a ``<robot>`` root; every mass is a finite number
     >= 0 [kg]; every inertia entry is a finite number and the inertia matrix is positive
-    semi-definite [kg m^2]; every origin and axis holds three finite numbers; joint axes
-    are non-zero; joint damping and friction are finite numbers >= 0.
+    semi-definite [kg m^2]; every origin and axis holds three finite numbers; the axes of
+    moving joints are non-zero; joint damping and friction are finite numbers >= 0.
     """
     try:
         root = ElementTree.parse(path).getroot()
@@ -87,7 +87,7 @@ def check_urdf(path: Path) -> None:
         axis = joint.find("axis")
         if axis is not None:
             xyz = _vector(axis.get("xyz"), f"{path}: joint {joint.get('name')!r} <axis xyz>")
-            if not any(xyz):
+            if not any(xyz) and joint.get("type") not in ("fixed", "floating"):  # axis unused
                 raise RobotModelError(f"{path}: joint {joint.get('name')!r} has a zero axis")
         dynamics = joint.find("dynamics")
         for key in ("damping", "friction") if dynamics is not None else ():

@@ -213,12 +213,17 @@ def test_torque_before_reset_is_an_error(paper_setup):
         paper_setup.controller.torque(0.0, Q0, np.zeros(3), 3.0)
 
 
-def test_square_jacobian_required():
+def test_a_task_larger_than_the_arm_is_an_error(paper_setup):
     from pp_pin import load_robot
 
-    ur5 = load_robot("ur5", "tool0")
-    with pytest.raises(InfeasibleSpecificationError, match="has 6 joints; this controller needs"):
-        PrescribedPerformanceController(KinematicModel(ur5.model, "tool0"), None, PPCGains.paper())
+    pendulum = load_robot("double_pendulum", "link2")
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        PrescribedPerformanceController(
+            KinematicModel(pendulum.model, "link2"), paper_setup.task, PPCGains.paper()
+        )
+    assert str(info.value) == (
+        "the position-only task has dimension 3 but the arm has only 2 joints"
+    )
 
 
 @pytest.mark.parametrize(

@@ -150,3 +150,32 @@ def test_leaving_the_envelope_is_located_and_reported(paper_setup, paper_scenari
     assert committed_inside.max() < 1.0 and committed_inside.max() > 1.0 - 1e-6
     assert result["t"][-1] <= violation["t"]
     assert m["contact_lost"] is False
+
+
+class _Conditioned(PassiveController):
+    """No torque; reports a condition number that grows with the last evaluation's time."""
+
+    def torque(self, t, q, dq, f):
+        self._t = t
+        return super().torque(t, q, dq, f)
+
+    def diagnostics(self):
+        return {"condition_number": 1.0 + 2000.0 * self._t}
+
+
+def test_an_ill_conditioned_jacobian_is_a_warning_event(paper_robot):
+    dyn = GroundTruthDynamics(paper_robot, None)
+    options = SimulationOptions(horizon=1.0, output_dt=0.01)
+    result = Simulator(dyn, _Conditioned(3), None, options).run(Q0)
+    m = result.metrics
+    assert result["condition_number"].shape == result["t"].shape
+    assert m["max_condition_number"] == pytest.approx(2001.0)
+    assert m["warnings"] == [
+        {
+            "t": pytest.approx(0.5),
+            "kind": "ill_conditioned",
+            "condition_number": 1001.0,
+            "limit": 1000.0,
+        }
+    ]
+    assert m["status"] == "finished"

@@ -34,6 +34,17 @@ def _tmatvec(a, x):
 
 
 @njit(cache=True)
+def _gram(a, b):
+    """The product a bᵀ of two matrices with the same number of columns."""
+    out = np.zeros((a.shape[0], b.shape[0]))
+    for i in range(a.shape[0]):
+        for j in range(b.shape[0]):
+            for k in range(a.shape[1]):
+                out[i, j] += a[i, k] * b[j, k]
+    return out
+
+
+@njit(cache=True)
 def _inverse(a):
     """Gauss–Jordan inverse with partial pivoting of a small square matrix.
 
@@ -66,6 +77,24 @@ def _inverse(a):
                     m[row, k] -= factor * m[col, k]
                     inv[row, k] -= factor * inv[col, k]
     return inv, True
+
+
+@njit(cache=True)
+def pseudo_inverse(J, lam):
+    """J⁺ = Jᵀ W with W = (J Jᵀ + λ² I)⁻¹ (damped for λ > 0), W, and whether W exists."""
+    W, invertible = _inverse(_gram(J, J) + lam * lam * np.eye(J.shape[0]))
+    return np.ascontiguousarray(J.T) @ W, W, invertible
+
+
+@njit(cache=True)
+def pseudo_inverse_rate(J, dJ, J_pinv, W, v):
+    """d(J⁺)/dt v = J̇ᵀ W v − J⁺ (J̇ Jᵀ + J J̇ᵀ) W v: exact for constant λ.
+
+    For λ = 0 this is spec §4's −J⁺ J̇ J⁺ + (I − J⁺ J) J̇ᵀ (J Jᵀ)⁻¹.
+    """
+    w = _matvec(W, v)
+    dgram = _gram(dJ, J)
+    return _tmatvec(dJ, w) - _matvec(J_pinv, _matvec(dgram, w) + _tmatvec(dgram, w))
 
 
 @njit(cache=True)
@@ -107,7 +136,7 @@ def ppc_kernel(
         basis: Tangent basis E (3 × 2) of the plane.
         normal: Unit normal n of the plane.
         envelope: Rows ρ0, ρ∞, l, lower and upper limit of ξ, scale c; a column per error.
-        gains: α, β, ζ_f, ζ_r.
+        gains: α, β, ζ_f, ζ_r, and λ of the damped pseudo-inverse (0: J⁻¹ or J⁺).
         damping: Diagonal of D [N m s/rad].
         e: Output: the errors.
         rho: Output: ρ(t).
@@ -120,9 +149,9 @@ def ppc_kernel(
         u: Output: Eq. (27).
 
     Returns:
-        (outside, f_r, dpf_df, robust_gain); ``outside`` is the index of the first error
-        outside the domain of T, `SINGULAR` when J is singular, or −1. When it is not −1,
-        the outputs are incomplete.
+        (outside, f_r, dpf_df, robust_gain, condition); ``outside`` is the index of the
+        first error outside the domain of T, `SINGULAR` when J is singular, or −1. When it
+        is not −1, the outputs are incomplete. ``condition`` is σ_max/σ_min of J.
     """
     rho0, rho_inf, decay = envelope[0], envelope[1], envelope[2]
     lower, upper, scale = envelope[3], envelope[4], envelope[5]
@@ -139,7 +168,7 @@ def ppc_kernel(
     xi[:] = e / rho
     for i in range(k):
         if not (lower[i] < xi[i] < upper[i]):
-            return i, 0.0, 0.0, 0.0
+            return i, 0.0, 0.0, 0.0, 0.0
     T, dT, ddT = transformation(xi, lower, upper, scale)  # T(ξ), T'(ξ), T''(ξ)
     eps[:] = T
     theta = dT / rho  # ϑ_T, Eq. (4)
@@ -172,22 +201,29 @@ def ppc_kernel(
     dpf_df = -zeta_f * (dth_df * f_r**2 * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * f_r**2)
     # Eqs. (16), (24)–(26)
     p_r[:] = _matvec(basis, p_m) + normal * p_f
-    J_inv, invertible = _inverse(J)
-    if not invertible:
-        return SINGULAR, 0.0, 0.0, 0.0
-    dq_r[:] = _matvec(J_inv, p_r)
+    JJt = _gram(J, J)
+    eigenvalues = np.linalg.eigvalsh(JJt)
+    norm_J_sq = eigenvalues[-1]  # ‖J‖₂²
+    condition = np.sqrt(eigenvalues[-1] / eigenvalues[0]) if eigenvalues[0] > 0 else np.inf
+    lam = gains[4]
+    if J.shape[0] == J.shape[1] and lam == 0.0:
+        J_inv, invertible = _inverse(J)  # J⁻¹ (24)
+        if not invertible:
+            return SINGULAR, 0.0, 0.0, 0.0, condition
+        dq_r[:] = _matvec(J_inv, p_r)
+        dJ_inv_p_r = -_matvec(J_inv, _matvec(dJ, dq_r))  # −J⁻¹ J̇ J⁻¹ p_r (26)
+    else:
+        J_inv, W, invertible = pseudo_inverse(J, lam)
+        if not invertible:
+            return SINGULAR, 0.0, 0.0, 0.0, condition
+        dq_r[:] = _matvec(J_inv, p_r)
+        dJ_inv_p_r = pseudo_inverse_rate(J, dJ, J_inv, W, p_r)
     s_q[:] = dq - dq_r
-    ddq_rk[:] = _matvec(J_inv, _matvec(basis, dp_m) + normal * dpf_dt - _matvec(dJ, dq_r))
+    ddq_rk[:] = dJ_inv_p_r + _matvec(J_inv, _matvec(basis, dp_m) + normal * dpf_dt)
     # Eq. (28)
     Jt_n = _tmatvec(J, normal)
     chi_dot = normal @ dp
     unknown = _matvec(J_inv, normal) * (dpf_df * chi_dot)
-    JJt = np.zeros((J.shape[0], J.shape[0]))
-    for i in range(J.shape[0]):
-        for j in range(J.shape[0]):
-            for m in range(J.shape[1]):
-                JJt[i, j] += J[i, m] * J[j, m]
-    norm_J_sq = np.linalg.eigvalsh(JJt)[-1]  # ‖J‖₂²
     nn = Jt_n @ Jt_n
     robust_gain = zeta_r * (
         nn * (th * ep) ** 2
@@ -201,4 +237,4 @@ def ppc_kernel(
     # Eq. (27)
     position_force = _matvec(basis, theta[:2] * eps[:2])
     u[:] = -_tmatvec(J, position_force) + Jt_n * fd - (damping + robust_gain) * s_q
-    return -1, f_r, dpf_df, robust_gain
+    return -1, f_r, dpf_df, robust_gain, condition

@@ -28,3 +28,10 @@ class Controller(ABC):
             dq: Measured joint velocities [rad/s].
             f: Measured normal force [N].
         """
+
+    def diagnostics(self) -> dict[str, float]:
+        """Named scalars of the last `torque` evaluation, recorded with every output sample.
+
+        The default has none.
+        """
+        return {}

@@ -21,6 +21,8 @@ class PPCGains:
         zeta_f: ζ_f > 0, force-loop gain in (18).
         zeta_r: ζ_r > 0, robustifying gain in (28).
         damping: D ≻ 0 in (27), a scalar (D = d I) or one entry per joint [N m s/rad].
+        jacobian_damping: λ ≥ 0 of the damped pseudo-inverse Jᵀ(JJᵀ + λ²I)⁻¹ that replaces
+            J⁻¹ in (24)–(28) near singularities [m]; 0 (default) is the paper's J⁻¹ or J⁺.
     """
 
     alpha: float
@@ -28,6 +30,7 @@ class PPCGains:
     zeta_f: float
     zeta_r: float
     damping: float | tuple[float, ...]
+    jacobian_damping: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "zeta_f", "zeta_r"):
@@ -43,6 +46,11 @@ class PPCGains:
         if damping.ndim != 1 or not np.all(np.isfinite(damping)) or not np.all(damping > 0):
             raise InfeasibleSpecificationError(
                 f"gain damping D must be positive (scalar or per joint), got {self.damping!r}"
+            )
+        lam = self.jacobian_damping
+        if not (isinstance(lam, numbers.Real) and math.isfinite(lam) and lam >= 0):
+            raise InfeasibleSpecificationError(
+                f"gain jacobian_damping must be finite and >= 0, got {lam!r}"
             )
 
     @classmethod

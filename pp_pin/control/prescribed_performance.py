@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -31,6 +32,7 @@ class PPCSignals(NamedTuple):
         s_q: q̇ − q̇_r, Eq. (25) [rad/s].
         robust_gain: The bracket of Eq. (28) times ζ_r.
         torque: u, Eq. (27) [N m].
+        condition_number: σ_max/σ_min of the task Jacobian.
     """
 
     error: np.ndarray
@@ -45,6 +47,7 @@ class PPCSignals(NamedTuple):
     s_q: np.ndarray
     robust_gain: float
     torque: np.ndarray
+    condition_number: float
 
 
 class PrescribedPerformanceController(Controller):
@@ -52,7 +55,9 @@ class PrescribedPerformanceController(Controller):
 
     It is model-free by construction: it holds a `KinematicModel` (a Pinocchio model with
     every inertia zeroed), the task and the gains, and reads q, q̇ and the measured normal
-    force. The envelope sides are chosen in `reset` from the initial errors.
+    force. The envelope sides are chosen in `reset` from the initial errors. A 3-joint arm
+    uses J⁻¹ (24); a redundant arm the pseudo-inverse J⁺ = Jᵀ(JJᵀ + λ²I)⁻¹ with its exact
+    time derivative in q̈_rk (λ = `PPCGains.jacobian_damping`, 0 by default).
 
     Args:
         kinematics: The kinematics view of the arm.
@@ -61,15 +66,18 @@ class PrescribedPerformanceController(Controller):
     """
 
     def __init__(self, kinematics: KinematicModel, task: ForcePositionTask, gains: PPCGains):
-        if kinematics.nv != 3:
+        if kinematics.nv < 3:
             raise InfeasibleSpecificationError(
-                f"the position-only task has dimension 3 but the arm has {kinematics.nv} "
-                "joints; this controller needs a square Jacobian (nv = 3)"
+                f"the position-only task has dimension 3 but the arm has only "
+                f"{kinematics.nv} joints"
             )
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
         self._damping = damping.astype(float).copy()
-        self._gains = np.array([gains.alpha, gains.beta, gains.zeta_f, gains.zeta_r])
+        self._gains = np.array(
+            [gains.alpha, gains.beta, gains.zeta_f, gains.zeta_r, gains.jacobian_damping]
+        )
+        self._diagnostics = {"robust_gain": math.nan, "condition_number": math.nan}
         self._basis = np.array(task.plane.basis)  # writable copies: numba's fast dispatch
         self._normal = np.array(task.plane.normal)
         self.envelopes: EnvelopeSet | None = None
@@ -92,9 +100,15 @@ class PrescribedPerformanceController(Controller):
 
     def signals(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> PPCSignals:
         """Evaluate Eqs. (16)–(19), (24)–(28) at one measurement."""
-        f_r, dpf_df, robust_gain = self._evaluate(t, q, dq, f)
+        f_r, dpf_df, robust_gain, condition = self._evaluate(t, q, dq, f)
         e, rho, xi, eps, p_r, dq_r, ddq_rk, s_q, u = (b.copy() for b in self._buffers)
-        return PPCSignals(e, rho, xi, eps, p_r, f_r, dq_r, ddq_rk, dpf_df, s_q, robust_gain, u)
+        return PPCSignals(
+            e, rho, xi, eps, p_r, f_r, dq_r, ddq_rk, dpf_df, s_q, robust_gain, u, condition
+        )
+
+    def diagnostics(self) -> dict[str, float]:
+        """Of the last evaluation: the robustifying gain of (28) and σ_max/σ_min of J."""
+        return dict(self._diagnostics)
 
     def _evaluate(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> tuple:
         envelopes = self.envelopes
@@ -123,6 +137,7 @@ class PrescribedPerformanceController(Controller):
             raise SingularJacobianError(t, q)
         if outside >= 0:
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
+        self._diagnostics["robust_gain"], self._diagnostics["condition_number"] = scalars[2:]
         return scalars
 
     def _references(self, t: float) -> tuple[np.ndarray, np.ndarray]:

@@ -27,6 +27,8 @@ class SimulationOptions:
         max_speed: A joint speed above this [rad/s] ends the run as diverged.
         max_rollbacks: How often in a row an accepted step that leaves the envelope may be
             undone and retried with a quarter of the step before it counts as a violation.
+        condition_warning: A task-Jacobian condition number σ_max/σ_min above this is a
+            warning event in the result.
     """
 
     horizon: float = 4.0
@@ -37,13 +39,22 @@ class SimulationOptions:
     max_step: float = math.inf
     max_speed: float = 1e3
     max_rollbacks: int = 20
+    condition_warning: float = 1e3
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise InfeasibleSpecificationError(
                 f"integrator method must be one of {', '.join(METHODS)}, got {self.method!r}"
             )
-        for name in ("horizon", "rtol", "atol", "output_dt", "max_step", "max_speed"):
+        for name in (
+            "horizon",
+            "rtol",
+            "atol",
+            "output_dt",
+            "max_step",
+            "max_speed",
+            "condition_warning",
+        ):
             value = getattr(self, name)
             real = isinstance(value, numbers.Real) and not isinstance(value, bool)
             if not (real and value > 0) or (name != "max_step" and not math.isfinite(value)):

@@ -270,6 +270,8 @@ class _Recorder:
         self.contact_lost_at: float | None = None
         self.last_step_time = 0.0
         self._last_check: tuple | None = None
+        self.warnings: list[dict] = []
+        self._ill_conditioned = False
 
     def _measure(self, t: float, x: np.ndarray) -> tuple[float, np.ndarray, float]:
         sim = self.sim
@@ -322,6 +324,12 @@ class _Recorder:
         except InadmissibleStateError:
             u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
         row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f}
+        diagnostics = sim.controller.diagnostics()
+        if np.all(np.isfinite(u)):
+            self._watch_condition(t, diagnostics.get("condition_number"))
+        else:  # the values are those of an earlier evaluation: not this sample's
+            diagnostics = dict.fromkeys(diagnostics, math.nan)
+        row.update(diagnostics)
         if sim.dynamics.contact is not None:
             row["penetration"] = chi
         task = sim.task
@@ -336,6 +344,29 @@ class _Recorder:
         self._contact(t, f)
         for key, value in row.items():
             self.rows.setdefault(key, []).append(value)
+
+    def _watch_condition(self, t: float, condition: float | None) -> None:
+        """A warning event each time the Jacobian's condition number rises past the limit."""
+        if condition is None:
+            return
+        limit = self.sim.options.condition_warning
+        ill = not condition < limit
+        if ill and not self._ill_conditioned:
+            self.warnings.append(
+                {
+                    "t": float(t),
+                    "kind": "ill_conditioned",
+                    "condition_number": float(condition),
+                    "limit": limit,
+                }
+            )
+            logger.warning(
+                "task Jacobian ill-conditioned at t = %.6g s: condition number %.3g > %.3g",
+                t,
+                condition,
+                limit,
+            )
+        self._ill_conditioned = ill
 
     def _consistent_torque(self, t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Inverse dynamics of the recorded motion, q̈ from differentiating q̇ over ``t``."""
@@ -416,6 +447,10 @@ class _Recorder:
             "n_steps": len(self.steps["step_t"]) - 1,
             "n_rhs_rejected": sim.n_rejected,
             "n_samples_outside_domain": int(np.isnan(arrays["u"]).any(axis=1).sum()),
+            "max_condition_number": float(np.nanmax(arrays["condition_number"]))
+            if np.isfinite(arrays.get("condition_number", [np.nan])).any()
+            else None,
+            "warnings": self.warnings,
             "solver": {
                 "method": sim.options.method,
                 "rtol": sim.options.rtol,
