@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import logging
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -11,6 +15,11 @@ import pinocchio as pin
 from ._resources import urdf_dir
 from ._urdf_check import check_urdf
 from .exceptions import FrameNotFoundError, RobotModelError
+
+logger = logging.getLogger(__name__)
+
+TIP_FRAME = "pp_pin_tip"
+"""Name of the frame `load_robot` adds at the centre of a tip given by an offset."""
 
 
 def bundled_robots() -> list[str]:
@@ -72,9 +81,13 @@ class Robot:
         model: The full Pinocchio model, with inertias (ground truth; never given to a
             controller: controllers get a `pp_pin.kinematics.KinematicModel`).
         tip_frame: Name of the frame whose origin is the tip point (centre of the
-            spherical fingertip).
+            spherical fingertip); `TIP_FRAME` when the tip was given by an offset.
         urdf_path: The URDF file the model was built from.
         package_dirs: Folders where the URDF's mesh files are found.
+        locked_joints: The URDF joints removed from the model, each fixed at a value
+            [rad or m], as (name, value) pairs in the URDF's joint order.
+        tip_offset: The tip centre in the frame chosen as tip [m], or None when the tip
+            is that frame's origin.
     """
 
     name: str
@@ -82,6 +95,8 @@ class Robot:
     tip_frame: str
     urdf_path: Path
     package_dirs: tuple[str, ...] = ()
+    locked_joints: tuple[tuple[str, float], ...] = ()
+    tip_offset: tuple[float, float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.model.existFrame(self.tip_frame):
@@ -113,13 +128,24 @@ class Robot:
         return np.array(self.model.effortLimit)
 
 
-def load_robot(source: str | Path, tip_frame: str) -> Robot:
-    """Load a fixed-base arm and select its tip frame.
+def load_robot(
+    source: str | Path,
+    tip_frame: str,
+    locked_joints: Mapping[str, float] | None = None,
+    tip_offset: Sequence[float] | None = None,
+) -> Robot:
+    """Load a fixed-base arm, lock the joints it does not use, and select its tip.
 
     Args:
         source: URDF path, bundled URDF name, or example-robot-data robot name.
         tip_frame: Name of the tip frame; an unknown name raises `FrameNotFoundError`
             listing the model's frames.
+        locked_joints: Joints to remove from the model (e.g. a gripper's fingers), each
+            fixed at a value [rad or m] within its limits; Pinocchio's reduced model is
+            built with the other joints at their neutral value. An unknown name raises
+            `RobotModelError` listing the model's joints.
+        tip_offset: The centre of the spherical tip in ``tip_frame`` [m] (3 numbers). When
+            given, a frame `TIP_FRAME` is added there and becomes the robot's tip frame.
 
     Returns:
         The robot.
@@ -130,13 +156,110 @@ def load_robot(source: str | Path, tip_frame: str) -> Robot:
         model = pin.buildModelFromUrdf(str(path))
     except (RuntimeError, ValueError) as exc:
         raise RobotModelError(f"Pinocchio cannot build a model from {path}: {exc}") from None
+    locked: tuple[tuple[str, float], ...] = ()
+    if locked_joints:
+        model, locked = _lock_joints(model, locked_joints, path)
+    _warn_about_mimic_joints(path, {name for name, _ in locked})
     if model.nq != model.nv:
         raise RobotModelError(
             f"{path}: nq = {model.nq} != nv = {model.nv}; only arms whose joints are "
             "revolute or prismatic are supported"
         )
+    offset = None
+    if tip_offset is not None:
+        offset = _tip_offset(tip_offset)
+        _add_tip_frame(model, tip_frame, offset, path)
+        tip_frame = TIP_FRAME
     _check_mass_matrix(model, path)
-    return Robot(model.name, model, tip_frame, path, tuple(package_dirs))
+    return Robot(model.name, model, tip_frame, path, tuple(package_dirs), locked, offset)
+
+
+def _lock_joints(
+    model: pin.Model, locked_joints: Mapping[str, float], path: Path
+) -> tuple[pin.Model, tuple[tuple[str, float], ...]]:
+    """Pinocchio's reduced model with ``locked_joints`` fixed, and the (name, value) record."""
+    joints = list(model.names)[1:]  # without the universe
+    values = dict(locked_joints)
+    for name, value in values.items():
+        if name not in joints:
+            raise RobotModelError(
+                f"{path}: cannot lock joint {name!r}: no such joint; the model has: "
+                f"{', '.join(joints)}"
+            )
+        joint = model.joints[model.getJointId(name)]
+        if joint.nq != 1 or joint.nv != 1:
+            raise RobotModelError(
+                f"{path}: cannot lock joint {name!r}: it has nq = {joint.nq}, nv = {joint.nv}; "
+                "only a revolute or prismatic joint is locked at a value"
+            )
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.floating, np.integer))
+            or not math.isfinite(value)
+        ):
+            raise RobotModelError(
+                f"{path}: cannot lock joint {name!r}: expected a finite number, got {value!r}"
+            )
+        lower = float(model.lowerPositionLimit[joint.idx_q])
+        upper = float(model.upperPositionLimit[joint.idx_q])
+        if not lower <= value <= upper:
+            raise RobotModelError(
+                f"{path}: cannot lock joint {name!r} at {value}: outside its limits "
+                f"[{lower}, {upper}]"
+            )
+    reference = pin.neutral(model)
+    ids = sorted(model.getJointId(name) for name in values)
+    for joint_id in ids:
+        reference[model.joints[joint_id].idx_q] = values[model.names[joint_id]]
+    try:
+        reduced = pin.buildReducedModel(model, ids, reference)
+    except (RuntimeError, ValueError) as exc:  # pragma: no cover - checked above
+        raise RobotModelError(f"{path}: Pinocchio cannot lock {sorted(values)}: {exc}") from None
+    record = tuple((model.names[i], float(values[model.names[i]])) for i in ids)
+    return reduced, record
+
+
+def _warn_about_mimic_joints(path: Path, locked: set[str]) -> None:
+    """Pinocchio's default URDF parser drops ``<mimic>``: the joint moves on its own."""
+    for joint in ElementTree.parse(path).getroot().iter("joint"):
+        mimic = joint.find("mimic")
+        name = joint.get("name", "?")
+        if mimic is not None and name not in locked:
+            logger.warning(
+                "%s: joint %r mimics %r in the URDF, but the model moves it independently; "
+                "lock it (locked_joints) if it belongs to a gripper",
+                path,
+                name,
+                mimic.get("joint", "?"),
+            )
+
+
+def _tip_offset(tip_offset: Sequence[float]) -> tuple[float, float, float]:
+    try:
+        offset = np.asarray(tip_offset, dtype=float)
+    except (TypeError, ValueError):
+        offset = None
+    if offset is None or offset.shape != (3,) or not np.all(np.isfinite(offset)):
+        raise RobotModelError(f"tip_offset: expected 3 finite numbers [m], got {tip_offset!r}")
+    x, y, z = offset.tolist()
+    return x, y, z
+
+
+def _add_tip_frame(
+    model: pin.Model, tip_frame: str, offset: tuple[float, float, float], path: Path
+) -> None:
+    """Add `TIP_FRAME` at ``offset`` in ``tip_frame``, on the same joint."""
+    if not model.existFrame(tip_frame):
+        raise FrameNotFoundError(tip_frame, [f.name for f in model.frames])
+    if model.existFrame(TIP_FRAME):
+        raise RobotModelError(
+            f"{path}: the model already has a frame {TIP_FRAME!r}; it cannot add its tip frame"
+        )
+    base_id = model.getFrameId(tip_frame)
+    base = model.frames[base_id]
+    placement = base.placement * pin.SE3(np.eye(3), np.array(offset))
+    frame = pin.Frame(TIP_FRAME, base.parentJoint, base_id, placement, pin.FrameType.OP_FRAME)
+    model.addFrame(frame, False)
 
 
 def _check_mass_matrix(model: pin.Model, path: Path) -> None:

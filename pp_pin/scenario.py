@@ -26,7 +26,7 @@ from .plane import Plane
 from .robot import Robot, load_robot
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
-from .trajectories import Circle, Constant, Sinusoid, Trajectory
+from .trajectories import Circle, Constant, Line, Sinusoid, SmoothStep, Trajectory
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -153,7 +153,7 @@ class Scenario:
         name: Scenario name (file stem).
         description: One line.
         robot: URDF path, bundled URDF name or example-robot-data name.
-        tip_frame: Tip frame name.
+        tip_frame: Tip frame name (the frame the tip offset is expressed in, if any).
         q0: Initial joint positions [rad].
         dq0: Initial joint velocities [rad/s].
         joint_damping: B [N m s/rad], or None for the URDF's.
@@ -162,6 +162,8 @@ class Scenario:
         controller: ``"ppc"`` or ``"passive"``.
         gains: PPC gains (None for a passive controller).
         simulation: Integration settings.
+        locked_joints: URDF joints fixed at a value [rad or m], as (name, value) pairs.
+        tip_offset: The tip centre in the tip frame [m], or None for its origin.
     """
 
     name: str
@@ -176,27 +178,63 @@ class Scenario:
     controller: str
     gains: PPCGains | None
     simulation: SimulationOptions
+    locked_joints: tuple[tuple[str, float], ...] = ()
+    tip_offset: np.ndarray | None = None
+
+
+_TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step")
 
 
 def _trajectory(table: _Table, dim: int) -> Trajectory:
-    kind = table.text("type", ("circle", "sinusoid", "constant"))
+    kind = table.text("type", _TRAJECTORIES)
+
+    def value(key: str):
+        # a dim-D reference takes a list, the scalar force reference a number
+        return table.vector(key, dim) if dim > 1 else table.number(key)
+
+    trajectory: Trajectory
     if kind == "circle":
         if dim != 3:
             raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
-        return Circle(
+        trajectory = Circle(
             table.vector("centre", 3),
             table.number("radius", positive=True),
             table.number("frequency"),
             table.number("phase", 0.0),
         )
-    if kind == "sinusoid":
-        return Sinusoid(
-            table.vector("offset", dim) if dim > 1 else table.number("offset"),
-            table.vector("amplitude", dim) if dim > 1 else table.number("amplitude"),
+    elif kind == "sinusoid":
+        trajectory = Sinusoid(
+            value("offset"),
+            value("amplitude"),
             table.number("frequency"),
             table.number("phase", 0.0),
         )
-    return Constant(table.vector("value", dim) if dim > 1 else table.number("value"))
+    elif kind == "line":
+        trajectory = Line(
+            value("start"),
+            value("end"),
+            table.number("duration", positive=True),
+            table.number("start_time", 0.0),
+        )
+    elif kind == "smooth_step":
+        trajectory = SmoothStep(
+            value("before"),
+            value("after"),
+            table.number("time"),
+            table.number("duration", positive=True),
+        )
+    else:
+        trajectory = Constant(value("value"))
+    table.close()
+    return trajectory
+
+
+def _locked_joints(table: _Table | None) -> tuple[tuple[str, float], ...]:
+    if table is None:
+        return ()
+    locked = tuple((name, table.number(name)) for name in table.data)
+    table.close()
+    return locked
 
 
 def _envelope(table: _Table) -> Envelope:
@@ -287,6 +325,8 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
             f"robot.dq0: expected {q0.size} numbers (as many as robot.q0), got {dq0.size}"
         )
     damping = robot_t.number("joint_damping", None, minimum=0.0)
+    locked = _locked_joints(robot_t.table("locked_joints", required=False))
+    tip_offset = robot_t.vector("tip_offset", 3, default=None)
     robot_t.close()
     contact_t = top.table("contact", required=False)
     contact = _contact(contact_t) if contact_t is not None else None
@@ -327,7 +367,20 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
     description = top.text("description", default="")
     top.close()
     return Scenario(
-        name, description, robot, tip, q0, dq0, damping, contact, task, kind, gains, simulation
+        name,
+        description,
+        robot,
+        tip,
+        q0,
+        dq0,
+        damping,
+        contact,
+        task,
+        kind,
+        gains,
+        simulation,
+        locked,
+        tip_offset,
     )
 
 
@@ -368,12 +421,14 @@ class Setup(NamedTuple):
 
 def build(scenario: Scenario) -> Setup:
     """Load the robot, place the plane and assemble plant, controller and simulator."""
-    robot = load_robot(scenario.robot, scenario.tip_frame)
+    robot = load_robot(
+        scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
+    )
     if scenario.q0.size != robot.nq:
         raise ScenarioError(
             f"robot.q0: expected {robot.nq} numbers for {robot.name}, got {scenario.q0.size}"
         )
-    kinematics = KinematicModel(robot.model, scenario.tip_frame)
+    kinematics = KinematicModel(robot.model, robot.tip_frame)
     plane = contact = None
     if scenario.contact is not None:
         spec = scenario.contact

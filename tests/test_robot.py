@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -9,10 +10,10 @@ import pinocchio as pin
 import pytest
 from example_robot_data.robots_loader import ROBOTS
 
-from pp_pin import Robot, load_robot
+from pp_pin import KinematicModel, Robot, load_robot
 from pp_pin._urdf_check import check_urdf
 from pp_pin.exceptions import FrameNotFoundError, RobotModelError
-from pp_pin.robot import bundled_robots, resolve_urdf
+from pp_pin.robot import TIP_FRAME, bundled_robots, resolve_urdf
 
 REPO = Path(__file__).resolve().parent.parent
 PAPER_URDF = REPO / "urdf" / "paper_arm.urdf"
@@ -130,6 +131,239 @@ def test_continuous_joints_are_rejected():
         load_robot("double_pendulum_continuous", "link2")
     assert str(info.value) == (
         f"{path}: nq = 4 != nv = 2; only arms whose joints are revolute or prismatic are supported"
+    )
+
+
+# --- locked joints ----------------------------------------------------------------------------
+
+PANDA_ARM_JOINTS = tuple(f"panda_joint{i}" for i in range(1, 8))
+PANDA_FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+PANDA_LOCKED = dict.fromkeys(PANDA_FINGERS, 0.0)
+
+
+def random_configurations(model: pin.Model, rng, count: int = 5) -> list[np.ndarray]:
+    """Configurations drawn uniformly within the joint limits."""
+    return [rng.uniform(model.lowerPositionLimit, model.upperPositionLimit) for _ in range(count)]
+
+
+def frame_position(model: pin.Model, q: np.ndarray, frame: str) -> np.ndarray:
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    return data.oMf[model.getFrameId(frame)].translation.copy()
+
+
+def test_panda_without_locking_loads_nine_independent_joints(caplog):
+    # Pinocchio's default parser drops the <mimic> of the second finger: it is a free joint
+    with caplog.at_level(logging.WARNING, logger="pp_pin.robot"):
+        robot = load_robot("panda", "panda_hand")
+    assert (robot.nq, robot.nv) == (9, 9)
+    assert tuple(robot.model.names)[1:] == PANDA_ARM_JOINTS + PANDA_FINGERS
+    assert [robot.model.joints[robot.model.getJointId(n)].shortname() for n in PANDA_FINGERS] == [
+        "JointModelPY",
+        "JointModelPrismaticUnaligned",
+    ]
+    assert robot.locked_joints == ()
+    assert [r.getMessage() for r in caplog.records] == [
+        f"{robot.urdf_path}: joint 'panda_finger_joint2' mimics 'panda_finger_joint1' in the "
+        "URDF, but the model moves it independently; lock it (locked_joints) if it belongs "
+        "to a gripper"
+    ]
+
+
+def test_pinocchio_mimic_joints_are_not_supported_by_aba():
+    # why pp_pin keeps the default parser and asks for the fingers to be locked instead
+    path, _ = resolve_urdf("panda")
+    model = pin.buildModelFromUrdf(str(path), mimic=True)
+    assert (model.nq, model.nv) == (8, 8)
+    with pytest.raises(Exception, match="does not support Joint Mimic"):
+        pin.aba(model, model.createData(), pin.neutral(model), np.zeros(8), np.zeros(8))
+
+
+def test_panda_with_locked_fingers_is_the_seven_joint_arm(caplog, rng):
+    full = load_robot("panda", "panda_hand")
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="pp_pin.robot"):
+        robot = load_robot("panda", "panda_hand", PANDA_LOCKED)
+    assert caplog.records == []  # the mimic joint is locked: nothing to warn about
+    assert (robot.nq, robot.nv) == (7, 7)
+    assert robot.name == "panda"
+    assert tuple(robot.model.names)[1:] == PANDA_ARM_JOINTS
+    assert robot.locked_joints == (("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0))
+    assert robot.tip_frame == "panda_hand"
+    assert robot.model.existFrame("panda_leftfinger")
+    assert robot.model.existFrame("panda_hand_tcp")
+    np.testing.assert_array_equal(robot.joint_damping, full.joint_damping[:7])
+    np.testing.assert_array_equal(robot.effort_limit, full.effort_limit[:7])
+    # the fingers' mass moves with the last arm joint: the arm's dynamics are the 7 x 7 block
+    assert sum(i.mass for i in robot.model.inertias) == pytest.approx(
+        sum(i.mass for i in full.model.inertias), rel=1e-12
+    )
+    for q in random_configurations(robot.model, rng):
+        q_full = np.concatenate([q, [0.0, 0.0]])
+        mass = pin.crba(robot.model, robot.model.createData(), q)
+        mass_full = pin.crba(full.model, full.model.createData(), q_full)
+        np.testing.assert_allclose(np.triu(mass), np.triu(mass_full[:7, :7]), atol=1e-12)
+        gravity = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)
+        gravity_full = pin.computeGeneralizedGravity(full.model, full.model.createData(), q_full)
+        np.testing.assert_allclose(gravity, gravity_full[:7], atol=1e-10)
+        for frame in ("panda_hand", "panda_leftfinger", "panda_rightfinger"):
+            np.testing.assert_allclose(
+                frame_position(robot.model, q, frame),
+                frame_position(full.model, q_full, frame),
+                atol=1e-14,
+            )
+
+
+def test_locked_joints_sit_at_their_values(rng):
+    locked = {"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.03}
+    robot = load_robot("panda", "panda_hand", locked)
+    full = load_robot("panda", "panda_hand")
+    assert robot.locked_joints == tuple(locked.items())
+    for q in random_configurations(robot.model, rng, 3):
+        q_full = np.concatenate([q, [0.01, 0.03]])
+        for frame in ("panda_leftfinger", "panda_rightfinger"):
+            np.testing.assert_allclose(
+                frame_position(robot.model, q, frame),
+                frame_position(full.model, q_full, frame),
+                atol=1e-14,
+            )
+
+
+def test_locking_an_arm_joint_keeps_the_others_at_neutral():
+    robot = load_robot("paper_arm", "fingertip", {"elbow_joint": np.pi / 2})
+    assert tuple(robot.model.names) == ("universe", "turret_joint", "shoulder_joint")
+    np.testing.assert_allclose(frame_position(robot.model, np.zeros(2), "fingertip"), [0.8, 0, 0.8])
+
+
+def test_unknown_locked_joint_lists_the_joints():
+    with pytest.raises(RobotModelError) as info:
+        load_robot("panda", "panda_hand", {"panda_finger_joint3": 0.0})
+    assert str(info.value) == (
+        f"{resolve_urdf('panda')[0]}: cannot lock joint 'panda_finger_joint3': no such joint; "
+        f"the model has: {', '.join(PANDA_ARM_JOINTS + PANDA_FINGERS)}"
+    )
+
+
+@pytest.mark.parametrize(
+    ("joint", "value", "why"),
+    [
+        ("panda_finger_joint1", 0.05, " at 0.05: outside its limits [0.0, 0.04]"),
+        ("panda_finger_joint1", -1e-9, " at -1e-09: outside its limits [0.0, 0.04]"),
+        ("panda_finger_joint1", float("nan"), ": expected a finite number, got nan"),
+        ("panda_finger_joint1", "open", ": expected a finite number, got 'open'"),
+        ("panda_finger_joint1", True, ": expected a finite number, got True"),
+        (
+            "universe",
+            0.0,
+            ": no such joint; the model has: " + ", ".join(PANDA_ARM_JOINTS + PANDA_FINGERS),
+        ),
+    ],
+    ids=["above", "below", "nan", "text", "bool", "universe"],
+)
+def test_bad_locked_joint_value(joint, value, why):
+    with pytest.raises(RobotModelError) as info:
+        load_robot("panda", "panda_hand", {joint: value})
+    assert str(info.value) == f"{resolve_urdf('panda')[0]}: cannot lock joint {joint!r}{why}"
+
+
+def test_only_one_coordinate_joints_can_be_locked():
+    path, _ = resolve_urdf("double_pendulum_continuous")
+    with pytest.raises(RobotModelError) as info:
+        load_robot("double_pendulum_continuous", "link2", {"joint1": 0.0})
+    assert str(info.value) == (
+        f"{path}: cannot lock joint 'joint1': it has nq = 2, nv = 1; only a revolute or "
+        "prismatic joint is locked at a value"
+    )
+
+
+PROBE = """  <link name="probe" />
+  <joint name="probe_joint" type="prismatic">
+    <parent link="fingertip" />
+    <child link="probe" />
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0" />
+    <axis xyz="0.0 0.0 1.0" />
+    <limit effort="10.0" velocity="1.0" lower="-0.1" upper="0.1" />
+  </joint>
+</robot>"""
+
+
+def test_mass_matrix_is_checked_on_the_reduced_model(tmp_path):
+    # a massless probe joint makes M(q) singular; locked, it is gone and the arm loads
+    path = edited_copy(tmp_path, "</robot>", PROBE, "probe.urdf")
+    with pytest.raises(RobotModelError, match="joint-space inertia matrix is singular"):
+        load_robot(path, "fingertip")
+    robot = load_robot(path, "probe", {"probe_joint": 0.05})
+    assert robot.nq == 3
+    np.testing.assert_allclose(
+        frame_position(robot.model, np.zeros(3), "probe"), [0.0, 0.0, 1.65], atol=1e-15
+    )
+
+
+# --- a tip offset from a frame -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("source", "frame", "locked"),
+    [("ur5", "tool0", None), ("panda", "panda_hand", PANDA_LOCKED), ("panda", "panda_link7", None)],
+    ids=["ur5-tool0", "panda-hand", "panda-link7-unlocked"],
+)
+def test_tip_offset_frame_is_exact(source, frame, locked, rng):
+    offset = (0.013, -0.021, 0.087)
+    plain = load_robot(source, frame, locked)
+    robot = load_robot(source, frame, locked, tip_offset=offset)
+    assert robot.tip_frame == TIP_FRAME == "pp_pin_tip"
+    assert robot.tip_offset == offset
+    model = robot.model
+    tip, base = model.frames[robot.tip_frame_id], model.getFrameId(frame)
+    assert tip.type == pin.FrameType.OP_FRAME
+    assert tip.parentFrame == base
+    assert tip.parentJoint == model.frames[base].parentJoint
+    assert model.nframes == plain.model.nframes + 1
+    kinematics = KinematicModel(model, robot.tip_frame)
+    data = model.createData()
+    for q in random_configurations(model, rng):
+        pin.framesForwardKinematics(model, data, q)
+        expected = data.oMf[base].act(np.array(offset))
+        np.testing.assert_allclose(data.oMf[robot.tip_frame_id].translation, expected, atol=1e-15)
+        np.testing.assert_allclose(
+            data.oMf[robot.tip_frame_id].rotation, data.oMf[base].rotation, atol=1e-15
+        )
+        np.testing.assert_allclose(kinematics.tip_position(q), expected, atol=1e-15)
+
+
+def test_panda_tcp_is_the_hand_offset_by_its_urdf_origin(rng):
+    robot = load_robot("panda", "panda_hand", PANDA_LOCKED, tip_offset=[0.0, 0.0, 0.1034])
+    for q in random_configurations(robot.model, rng, 3):
+        np.testing.assert_allclose(
+            frame_position(robot.model, q, TIP_FRAME),
+            frame_position(robot.model, q, "panda_hand_tcp"),
+            atol=1e-15,
+        )
+
+
+@pytest.mark.parametrize(
+    "offset", [[0.0, 0.1], [0.0, "a", 0.0], [0.0, float("inf"), 0.0], 0.1], ids=repr
+)
+def test_malformed_tip_offset(offset):
+    with pytest.raises(RobotModelError) as info:
+        load_robot("ur5", "tool0", tip_offset=offset)
+    assert str(info.value) == f"tip_offset: expected 3 finite numbers [m], got {offset!r}"
+
+
+def test_tip_offset_from_an_unknown_frame_lists_the_frames():
+    with pytest.raises(FrameNotFoundError) as info:
+        load_robot("paper_arm", "tool0", tip_offset=[0.0, 0.0, 0.1])
+    assert ", ".join(info.value.frames) == PAPER_FRAMES
+
+
+def test_tip_offset_needs_a_free_frame_name(tmp_path):
+    path = tmp_path / "clash.urdf"
+    path.write_text(PAPER_URDF.read_text().replace('"fingertip"', f'"{TIP_FRAME}"'))
+    assert load_robot(path, TIP_FRAME).tip_offset is None
+    with pytest.raises(RobotModelError) as info:
+        load_robot(path, TIP_FRAME, tip_offset=[0.0, 0.0, 0.1])
+    assert str(info.value) == (
+        f"{path}: the model already has a frame 'pp_pin_tip'; it cannot add its tip frame"
     )
 
 

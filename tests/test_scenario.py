@@ -3,10 +3,13 @@ import math
 import sys
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
-from pp_pin.exceptions import ContactGuaranteeError, EnvelopeError, ScenarioError
+from pp_pin.exceptions import ContactGuaranteeError, EnvelopeError, RobotModelError, ScenarioError
+from pp_pin.robot import TIP_FRAME
 from pp_pin.scenario import build, list_scenarios, load_scenario, parse_scenario
+from pp_pin.trajectories import Line, SmoothStep
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -111,7 +114,61 @@ MALFORMED = [
     (
         "task.position.type",
         "spiral",
-        "task.position.type: 'spiral' is not one of circle, sinusoid, constant",
+        "task.position.type: 'spiral' is not one of circle, sinusoid, constant, line, smooth_step",
+    ),
+    (
+        "task.position.colour",
+        "blue",
+        "task.position.colour: unknown key (valid here: centre, frequency, phase, radius, type)",
+    ),
+    (
+        "task.force.radius",
+        0.2,
+        "task.force.radius: unknown key (valid here: amplitude, frequency, offset, phase, type)",
+    ),
+    ("robot.tip_offset", [0.0, 0.1], "robot.tip_offset: expected 3 numbers, got 2"),
+    (
+        "robot.tip_offset",
+        [0.0, 0.0, "0.1"],
+        "robot.tip_offset: expected a list of numbers, got [0.0, 0.0, '0.1']",
+    ),
+    (
+        "robot.locked_joints",
+        {"elbow_joint": "zero"},
+        "robot.locked_joints.elbow_joint: expected a number, got 'zero'",
+    ),
+    ("robot.locked_joints", [0.0], "robot.locked_joints: expected a table, got list"),
+    (
+        "task.position",
+        {"type": "line", "start": [0.9, 0.9, 0.0], "end": [0.7, 0.9, 0.0], "duration": 0.0},
+        "task.position.duration: must be > 0, got 0.0",
+    ),
+    (
+        "task.position",
+        {"type": "line", "start": [0.9, 0.9], "end": [0.7, 0.9, 0.0], "duration": 1.0},
+        "task.position.start: expected 3 numbers, got 2",
+    ),
+    (
+        "task.position",
+        {
+            "type": "line",
+            "start": [0.9, 0.9, 0.0],
+            "end": [0.7, 0.9, 0.0],
+            "duration": 1.0,
+            "start-time": 0.1,
+        },
+        "task.position.start-time: unknown key (valid here: duration, end, start, start_time, "
+        "type)",
+    ),
+    (
+        "task.force",
+        {"type": "smooth_step", "before": [1.0], "after": 3.0, "time": 0.2, "duration": 0.3},
+        "task.force.before: expected a number, got [1.0]",
+    ),
+    (
+        "task.force",
+        {"type": "smooth_step", "before": 1.0, "after": 3.0, "duration": 0.3},
+        "task.force.time: missing required key",
     ),
     ("task.position.radius", -0.2, "task.position.radius: must be > 0, got -0.2"),
     (
@@ -181,6 +238,102 @@ def test_ppc_without_a_task_is_an_error(paper_data):
         r"\[contact\]",
     ):
         parse_scenario(data)
+
+
+LINE = {"type": "line", "start": [0.9, 0.9, 0.0], "end": [0.7, 0.9, 0.0], "duration": 1.0}
+STEP = {"type": "smooth_step", "before": 1.0, "after": 3.0, "time": 0.2, "duration": 0.3}
+
+
+def test_line_and_smooth_step_references(paper_data):
+    data = _mutate(
+        _mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
+    )
+    task = parse_scenario(data).task
+    assert isinstance(task.position, Line) and isinstance(task.force, SmoothStep)
+    assert repr(task.position) == (
+        "Line(start=[0.9, 0.9, 0.0], end=[0.7, 0.9, 0.0], duration=1.0, start_time=0.1)"
+    )
+    assert repr(task.force) == "SmoothStep(before=[1.0], after=[3.0], time=0.2, duration=0.3)"
+    assert parse_scenario(_mutate(paper_data, "task.position", LINE)).task.position.start_time == 0
+    vector_step = dict(STEP, before=[0.9, 0.9, 0.0], after=[0.8, 0.8, 0.0])
+    assert parse_scenario(_mutate(paper_data, "task.position", vector_step)).task.position.dim == 3
+    line_force = {"type": "line", "start": 1.0, "end": 3.0, "duration": 0.5}
+    assert parse_scenario(_mutate(paper_data, "task.force", line_force)).task.force.dim == 1
+
+
+def test_ppc_tracks_a_line_and_a_force_step_inside_its_envelopes(paper_data):
+    data = _mutate(
+        _mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
+    )
+    data["simulation"]["horizon"] = 0.3
+    scenario = parse_scenario(data)
+    result = build(scenario).simulator.run(scenario.q0)
+    assert result.metrics["status"] == "finished", result.metrics["message"]
+    assert result.metrics["inside_envelope"] and not result.metrics["contact_lost"]
+    e, lower, upper = result["e"], result["lower"], result["upper"]
+    assert np.all((lower < e) & (e < upper)) and np.all(np.abs(result["step_xi"]) < 1)
+    # the references the loop saw are the line and the step
+    task = scenario.task
+    np.testing.assert_allclose(result["p_d"], task.position.sample(result["t"]), atol=1e-15)
+    np.testing.assert_allclose(result["f_d"].ravel(), task.force.sample(result["t"]).ravel())
+
+
+def test_locked_joints_and_tip_offset_reach_the_robot(paper_data):
+    data = copy.deepcopy(paper_data)
+    data["robot"].update(
+        urdf="panda",
+        tip_frame="panda_hand",
+        locked_joints={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0},
+        tip_offset=[0.0, 0.0, 0.1034],
+        q0=[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785],
+        dq0=[0.0] * 7,
+    )
+    del data["task"]
+    data["controller"] = {"type": "passive"}
+    scenario = parse_scenario(data)
+    assert scenario.locked_joints == (("panda_finger_joint1", 0.0), ("panda_finger_joint2", 0.0))
+    np.testing.assert_array_equal(scenario.tip_offset, [0.0, 0.0, 0.1034])
+    setup = build(scenario)
+    robot = setup.robot
+    assert (robot.nq, robot.tip_frame, robot.locked_joints) == (
+        7,
+        TIP_FRAME,
+        scenario.locked_joints,
+    )
+    assert setup.kinematics.tip_frame == TIP_FRAME
+    data_ = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, data_, scenario.q0)
+    tcp = data_.oMf[robot.model.getFrameId("panda_hand_tcp")].translation
+    np.testing.assert_allclose(setup.kinematics.tip_position(scenario.q0), tcp, atol=1e-15)
+    # the plane is placed under the offset tip, and the plant's contact acts there
+    state = setup.dynamics.contact_state(scenario.q0, scenario.dq0)
+    assert state.normal_force == pytest.approx(3.0, rel=1e-12)
+    np.testing.assert_allclose(setup.dynamics.tip_position(), tcp, atol=1e-15)
+
+
+def test_paper_tip_as_an_offset_from_the_forearm(paper_data, paper_setup, paper_scenario):
+    data = copy.deepcopy(paper_data)
+    data["robot"].update(tip_frame="forearm", tip_offset=[0.0, 0.0, 0.8])
+    setup = build(parse_scenario(data))
+    assert setup.robot.tip_frame == TIP_FRAME and setup.robot.tip_offset == (0.0, 0.0, 0.8)
+    q0 = paper_scenario.q0
+    np.testing.assert_allclose(
+        setup.kinematics.tip_position(q0), paper_setup.kinematics.tip_position(q0), atol=1e-15
+    )
+    np.testing.assert_allclose(setup.plane.point, paper_setup.plane.point, atol=1e-15)
+    assert setup.dynamics.contact_state(q0, paper_scenario.dq0).normal_force == pytest.approx(3.0)
+
+
+def test_an_unknown_locked_joint_is_reported_by_build(paper_data):
+    data = copy.deepcopy(paper_data)
+    data["robot"]["locked_joints"] = {"wrist_joint": 0.0}
+    scenario = parse_scenario(data)
+    with pytest.raises(RobotModelError) as info:
+        build(scenario)
+    assert str(info.value).endswith(
+        "paper_arm.urdf: cannot lock joint 'wrist_joint': no such joint; the model has: "
+        "turret_joint, shoulder_joint, elbow_joint"
+    )
 
 
 def test_free_motion_scenario_without_plane_runs(paper_data):

@@ -2,7 +2,9 @@
 
 from .circle import Circle
 from .constant import Constant
+from .line import Line
 from .sinusoid import Sinusoid
+from .smooth_step import SmoothStep
 from .trajectory import Trajectory
 
-__all__ = ["Circle", "Constant", "Sinusoid", "Trajectory"]
+__all__ = ["Circle", "Constant", "Line", "Sinusoid", "SmoothStep", "Trajectory"]
