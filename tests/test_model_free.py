@@ -240,3 +240,43 @@ def test_controller_holds_only_a_stripped_copy(paper_setup):
     assert all(i.mass == 0 for i in kin._model.inertias)
     assert all(i.mass == 0 for i in paper_setup.controller.kinematics._model.inertias)
     assert sum(i.mass for i in paper_setup.robot.model.inertias) == pytest.approx(1.1)
+
+
+def test_identical_torques_on_the_panda_with_other_inertias(rng):
+    """The same check on the 7-DoF Panda: every link's inertia scaled and shifted."""
+    from pp_pin import Envelope, ForcePositionTask, Plane, PPCGains, PrescribedPerformanceController
+    from pp_pin.trajectories import Circle, Sinusoid
+
+    fingers = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+    panda = load_robot("panda", "panda_hand", fingers, [0.0, 0.0, 0.12])
+    heavy_model = pin.Model(panda.model)
+    for i in range(1, heavy_model.njoints):
+        inertia = heavy_model.inertias[i]
+        heavy_model.inertias[i] = pin.Inertia(
+            2.5 * inertia.mass + 0.3,
+            inertia.lever + rng.normal(scale=0.02, size=3),
+            3.0 * inertia.inertia + 0.01 * np.eye(3),
+        )
+    assert heavy_model.inertias[4].mass != panda.model.inertias[4].mass
+    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    kinematics = [KinematicModel(m, panda.tip_frame) for m in (panda.model, heavy_model)]
+    p0 = kinematics[0].tip_position(q0)
+    plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])
+    wide = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
+    task = ForcePositionTask(
+        plane,
+        Circle(p0 + [0.05, 0, 0], 0.05, 2.0, np.pi),
+        Sinusoid(3.0, -1.0, 1.0),
+        (wide, wide),
+        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
+    )
+    controllers = [PrescribedPerformanceController(k, task, PPCGains.paper()) for k in kinematics]
+    for c in controllers:
+        c.reset(q0, np.zeros(7), 3.0, 4.0)
+    for _ in range(10):
+        t = float(rng.uniform(0, 1))
+        q, dq = q0 + rng.normal(scale=0.02, size=7), rng.normal(scale=0.3, size=7)
+        f = 3 - np.cos(t) + float(rng.uniform(0.2, 3.0))
+        torques = [c.torque(t, q, dq, f) for c in controllers]
+        np.testing.assert_array_equal(torques[0], torques[1])
+        assert np.abs(torques[0]).max() > 0

@@ -1,4 +1,5 @@
-"""Redundant arms: the pseudo-inverse, its exact derivative and q̈_rk on the UR5 (6-DoF)."""
+"""Redundant arms: the pseudo-inverse, its exact derivative and q̈_rk on the UR5 (6-DoF) and
+the Panda (7-DoF, fingers locked, a spherical tip 12 cm below the hand)."""
 
 import numpy as np
 import pytest
@@ -17,12 +18,17 @@ from pp_pin.exceptions import OutsideDomainError
 from pp_pin.trajectories import Circle, Sinusoid
 
 H = 1e-6
-ARMS = [("ur5", "tool0")]
+FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+ARMS = {
+    "ur5": ("ur5", "tool0", None, None),
+    "panda": ("panda", "panda_hand", FINGERS, [0.0, 0.0, 0.12]),
+}
 
 
-@pytest.fixture(scope="module", params=ARMS, ids=[a[0] for a in ARMS])
+@pytest.fixture(scope="module", params=sorted(ARMS))
 def arm(request):
-    robot = load_robot(*request.param)
+    robot = load_robot(*ARMS[request.param])
+    assert robot.nv == {"ur5": 6, "panda": 7}[request.param]
     return robot, KinematicModel(robot.model, robot.tip_frame)
 
 

@@ -1,0 +1,91 @@
+"""Every bundled scenario other than the paper's (tests/test_paper_scenario.py) holds."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pp_pin.scenario import list_scenarios
+
+OTHERS = [name for name in list_scenarios() if name != "paper"]
+
+
+@pytest.fixture(scope="module", params=OTHERS)
+def run(request, tmp_path_factory):
+    out = tmp_path_factory.mktemp(request.param)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pp_pin.cli",
+            "run",
+            request.param,
+            "--out",
+            str(out),
+            "--no-figures",
+        ],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr
+    with np.load(out / "result.npz") as data:
+        arrays = {k: data[k] for k in data.files}
+    return request.param, arrays, json.loads((out / "metrics.json").read_text())
+
+
+def test_there_are_bundled_scenarios_beyond_the_paper():
+    assert "ur5_line" in OTHERS
+
+
+def test_finishes_inside_every_envelope_and_keeps_contact(run):
+    name, arrays, metrics = run
+    assert metrics["status"] == "finished", metrics["message"]
+    assert metrics["t_end"] == pytest.approx(metrics["horizon"])
+    assert metrics["inside_envelope"] is True and metrics["contact_lost"] is False
+    assert np.all(arrays["lower"] < arrays["e"]) and np.all(arrays["e"] < arrays["upper"])
+    xi_lower = arrays["lower"][0] / arrays["rho"][0]  # the limits of ξ, per error
+    xi_upper = arrays["upper"][0] / arrays["rho"][0]
+    assert np.all(xi_lower < arrays["step_xi"]) and np.all(arrays["step_xi"] < xi_upper)
+    assert arrays["step_f"].min() > 0 and arrays["f"].min() > 0
+
+
+def test_torques_stay_within_the_urdf_effort_limits(run):
+    name, arrays, metrics = run
+    assert metrics["over_effort_limit"] == [False] * len(metrics["effort_limit"])
+    peak = np.abs(arrays["consistent_u"]).max(axis=0)
+    assert np.all(peak <= np.array(metrics["effort_limit"]))
+
+
+def test_writes_the_same_result_files_as_the_paper(run):
+    name, arrays, metrics = run
+    for key in (
+        "t",
+        "q",
+        "dq",
+        "u",
+        "p",
+        "f",
+        "p_d",
+        "f_d",
+        "e",
+        "rho",
+        "xi",
+        "step_xi",
+        "consistent_u",
+    ):
+        assert key in arrays, key
+    for key in (
+        "status",
+        "t_end",
+        "inside_envelope",
+        "first_violation",
+        "min_normal_force",
+        "contact_lost",
+        "peak_torque",
+        "steady_state_error",
+        "wall_time_s",
+        "n_rhs",
+    ):
+        assert key in metrics, key
