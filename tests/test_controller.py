@@ -91,7 +91,7 @@ def test_force_partial_is_the_unknown_direction(relaxed, paper_setup, rng):
             ctrl.signals(t, q, dq, f + h).reference_velocity
             - ctrl.signals(t, q, dq, f - h).reference_velocity
         ) / (2 * h)
-        assert n @ fd == pytest.approx(s.dpf_df, rel=1e-6)
+        assert fd[-1] == pytest.approx(s.dpf_df, rel=1e-6)  # v_r = [p_m; p_f]
         J = paper_setup.kinematics.evaluate(q, dq).jacobian[:3]
         np.testing.assert_allclose(
             (ctrl.signals(t, q, dq, f + h).dq_r - ctrl.signals(t, q, dq, f - h).dq_r) / (2 * h),
@@ -172,7 +172,7 @@ def test_reference_velocity_follows_the_papers_formulas(controller):
     eps_f = T_f(e_f / rho_f)
     f_r = dfd + drho_f / rho_f * e_f - 5 * eps_f / theta_f
     p_f = -0.5 * theta_f * f_r**2 * eps_f
-    np.testing.assert_allclose(s.reference_velocity, [p_m[0], p_m[1], -p_f], rtol=1e-6)
+    np.testing.assert_allclose(s.reference_velocity, [p_m[0], p_m[1], p_f], rtol=1e-6)
     assert s.force_rate == pytest.approx(f_r, rel=1e-6)
 
 
@@ -241,20 +241,20 @@ def test_gains_are_validated(kwargs, message):
 
 
 def test_p_m_and_p_f_derivatives_match_finite_differences(relaxed, paper_setup, rng):
-    """J q̈_rk + J̇ q̇_r = E ṗ_m + n ∂p_f/∂t (26): each part against its own difference quotient.
+    """A q̈_rk + Ȧ q̇_r = [ṗ_m; ∂p_f/∂t] (26), A = [E n]ᵀ J: each part against its own
+    difference quotient.
 
-    p_m = Eᵀ p_r (17) is differentiated along the motion (t, q(t)); p_f = nᵀ p_r (18) in t at
-    fixed q and f.
+    p_m (17) is differentiated along the motion (t, q(t)); p_f (18) in t at fixed q and f.
     """
     ctrl, h = relaxed, 1e-6
-    E, n = ctrl.task.plane.basis, ctrl.task.plane.normal
+    frame = np.column_stack([ctrl.task.plane.basis, ctrl.task.plane.normal])
     for t, q, dq, f in _states(rng, ctrl):
         s = ctrl.signals(t, q, dq, f)
         tip = paper_setup.kinematics.evaluate(q, dq)
-        combined = tip.jacobian[:3] @ s.ddq_rk + tip.jacobian_dot[:3] @ s.dq_r
+        combined = frame.T @ (tip.jacobian[:3] @ s.ddq_rk + tip.jacobian_dot[:3] @ s.dq_r)
         plus = ctrl.signals(t + h, q + h * dq, dq, f).reference_velocity
         minus = ctrl.signals(t - h, q - h * dq, dq, f).reference_velocity
-        np.testing.assert_allclose(E.T @ combined, E.T @ (plus - minus) / (2 * h), rtol=1e-6)
+        np.testing.assert_allclose(combined[:2], (plus - minus)[:2] / (2 * h), rtol=1e-6)
         later = ctrl.signals(t + h, q, dq, f).reference_velocity
         earlier = ctrl.signals(t - h, q, dq, f).reference_velocity
-        assert n @ combined == pytest.approx(n @ (later - earlier) / (2 * h), rel=1e-6)
+        assert combined[2] == pytest.approx((later - earlier)[2] / (2 * h), rel=1e-6)

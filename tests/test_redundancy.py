@@ -100,7 +100,8 @@ def test_reference_acceleration_of_a_redundant_arm(arm, rng):
         checked += 1
         np.testing.assert_allclose(s.ddq_rk, (plus - minus) / (2 * H), rtol=1e-5, atol=1e-6)
         J = kin.evaluate(q, dq).jacobian[:3]
-        np.testing.assert_allclose(J @ s.dq_r, s.reference_velocity, atol=1e-10)  # J J⁺ = I
+        frame = np.column_stack([controller.task.plane.basis, controller.task.plane.normal])
+        np.testing.assert_allclose(frame.T @ J @ s.dq_r, s.reference_velocity, atol=1e-10)
     assert checked >= 5
 
 

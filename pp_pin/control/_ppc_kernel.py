@@ -109,6 +109,9 @@ def ppc_kernel(
     force_ref,
     basis,
     normal,
+    orientation_error,
+    orientation_J,
+    orientation_dJ,
     envelope,
     gains,
     damping,
@@ -116,18 +119,23 @@ def ppc_kernel(
     rho,
     xi,
     eps,
-    p_r,
+    v_r,
     dq_r,
     ddq_rk,
     s_q,
     u,
 ):
-    """One evaluation of the controller.
+    """One evaluation of the controller, for m = 3 + k task rows.
+
+    The rows are the two tangent position errors, k orientation errors (k may be 0) and the
+    normal-force error. With A the m × nv task matrix [Eᵀ J_v; J_o; nᵀ J_v], the reference
+    is v_r = [p_m; o_m; p_f] in task coordinates and q̇_r = A⁺ v_r: for the paper's 3-DOF
+    arm A = [E n]ᵀ J and A⁻¹ v_r = J⁻¹ (E p_m + n p_f), Eqs. (16), (24).
 
     Args:
         t: Time [s].
-        J: Task Jacobian (3 × nv).
-        dJ: Its time derivative J̇.
+        J: Position Jacobian J_v (3 × nv).
+        dJ: Its time derivative J̇_v.
         p: Tip position [m].
         dq: Joint velocities [rad/s].
         f: Measured normal force [N].
@@ -135,14 +143,18 @@ def ppc_kernel(
         force_ref: Rows f_d, ḟ_d, f̈_d [N, N/s, N/s²] (shape (3, 1)).
         basis: Tangent basis E (3 × 2) of the plane.
         normal: Unit normal n of the plane.
+        orientation_error: The k orientation errors e_o [rad] (the desired orientation is
+            constant, so ė_o = J_o q̇).
+        orientation_J: J_o (k × nv).
+        orientation_dJ: J̇_o (k × nv).
         envelope: Rows ρ0, ρ∞, l, lower and upper limit of ξ, scale c; a column per error.
-        gains: α, β, ζ_f, ζ_r, and λ of the damped pseudo-inverse (0: J⁻¹ or J⁺).
+        gains: α, β, ζ_f, ζ_r, and λ of the damped pseudo-inverse (0: A⁻¹ or A⁺).
         damping: Diagonal of D [N m s/rad].
-        e: Output: the errors.
+        e: Output: the errors (m).
         rho: Output: ρ(t).
         xi: Output: ξ.
         eps: Output: ε.
-        p_r: Output: Eq. (16).
+        v_r: Output: the reference velocity in task coordinates, Eq. (16).
         dq_r: Output: Eq. (24).
         ddq_rk: Output: Eq. (26).
         s_q: Output: Eq. (25).
@@ -150,23 +162,47 @@ def ppc_kernel(
 
     Returns:
         (outside, f_r, dpf_df, robust_gain, condition); ``outside`` is the index of the
-        first error outside the domain of T, `SINGULAR` when J is singular, or −1. When it
-        is not −1, the outputs are incomplete. ``condition`` is σ_max/σ_min of J.
+        first error outside the domain of T, `SINGULAR` when A is singular, or −1. When it
+        is not −1, the outputs are incomplete. ``condition`` is σ_max/σ_min of A.
     """
     rho0, rho_inf, decay = envelope[0], envelope[1], envelope[2]
     lower, upper, scale = envelope[3], envelope[4], envelope[5]
     pd, vd, ad = position_ref[0], position_ref[1], position_ref[2]
     fd, dfd, ddfd = force_ref[0, 0], force_ref[1, 0], force_ref[2, 0]
-    gain = np.array([gains[0], gains[0], gains[1]])
-    zeta_f, zeta_r = gains[2], gains[3]
-    k = rho0.size
-    dp = _matvec(J, dq)
+    k = orientation_error.size
+    m = 3 + k  # task rows; the force is the last
+    nv = J.shape[1]
+    # the task matrix A and its derivative
+    A = np.empty((m, nv))
+    dA = np.empty((m, nv))
+    for j in range(nv):
+        for i in range(2):
+            A[i, j] = basis[0, i] * J[0, j] + basis[1, i] * J[1, j] + basis[2, i] * J[2, j]
+            dA[i, j] = basis[0, i] * dJ[0, j] + basis[1, i] * dJ[1, j] + basis[2, i] * dJ[2, j]
+        for i in range(k):
+            A[2 + i, j] = orientation_J[i, j]
+            dA[2 + i, j] = orientation_dJ[i, j]
+        A[m - 1, j] = normal[0] * J[0, j] + normal[1] * J[1, j] + normal[2] * J[2, j]
+        dA[m - 1, j] = normal[0] * dJ[0, j] + normal[1] * dJ[1, j] + normal[2] * dJ[2, j]
+    motion = _matvec(A, dq)  # Eᵀ ṗ, ė_o, χ̇ along the measured motion
+    ref_rate = np.zeros(m)  # desired rates and accelerations, task coordinates
+    ref_acc = np.zeros(m)
     tangent_error = _tmatvec(basis, p - pd)
-    e[0], e[1], e[2] = tangent_error[0], tangent_error[1], f - fd
+    tangent_vd, tangent_ad = _tmatvec(basis, vd), _tmatvec(basis, ad)
+    for i in range(2):
+        e[i] = tangent_error[i]
+        ref_rate[i], ref_acc[i] = tangent_vd[i], tangent_ad[i]
+    for i in range(k):
+        e[2 + i] = orientation_error[i]
+    e[m - 1] = f - fd
+    ref_rate[m - 1], ref_acc[m - 1] = dfd, ddfd
+    gain = np.full(m, gains[0])
+    gain[m - 1] = gains[1]
+    zeta_f, zeta_r = gains[2], gains[3]
     rho_t, drho, ddrho = performance(t, rho0, rho_inf, decay)
     rho[:] = rho_t
     xi[:] = e / rho
-    for i in range(k):
+    for i in range(m):
         if not (lower[i] < xi[i] < upper[i]):
             return i, 0.0, 0.0, 0.0, 0.0
     T, dT, ddT = transformation(xi, lower, upper, scale)  # T(ξ), T'(ξ), T''(ξ)
@@ -178,63 +214,60 @@ def ppc_kernel(
     feedback = rate * e - gain * rho * g  # (ρ̇/ρ) e − γ ϑ⁻¹ ε
     d_feedback_de = rate - gain * dg
     d_feedback_dt = (ddrho / rho - rate**2) * e - gain * drho * (g - xi * dg)
-    # Eq. (17) and its total derivative along the measured motion
-    p_m = _tmatvec(basis, vd)
-    p_m[0] += feedback[0]
-    p_m[1] += feedback[1]
-    tangent_rate = _tmatvec(basis, dp - vd)
-    dp_m = _tmatvec(basis, ad)
-    for i in range(2):
-        dp_m[i] += d_feedback_dt[i] + d_feedback_de[i] * tangent_rate[i]
+    # Eq. (17) for every motion row, and its total derivative along the measured motion
+    dv_r = np.empty(m)
+    for i in range(m - 1):
+        v_r[i] = ref_rate[i] + feedback[i]
+        dv_r[i] = ref_acc[i] + d_feedback_dt[i] + d_feedback_de[i] * (motion[i] - ref_rate[i])
     # Eqs. (19), (18) and their partial derivatives at fixed f and at fixed t
-    f_r = dfd + feedback[2]
-    df_r_dt = ddfd + d_feedback_dt[2] - d_feedback_de[2] * dfd
-    df_r_df = d_feedback_de[2]
-    th, ep, r_f = theta[2], eps[2], rho[2]
-    dxi_dt = -dfd / r_f - xi[2] * rate[2]
-    dth_dt = ddT[2] * dxi_dt / r_f - th * rate[2]
-    dth_df = ddT[2] / r_f**2
-    p_f = -zeta_f * th * f_r**2 * ep
-    dpf_dt = -zeta_f * (
-        dth_dt * f_r**2 * ep + 2.0 * th * f_r * df_r_dt * ep + th * f_r**2 * dT[2] * dxi_dt
+    i = m - 1
+    f_r = dfd + feedback[i]
+    df_r_dt = ddfd + d_feedback_dt[i] - d_feedback_de[i] * dfd
+    df_r_df = d_feedback_de[i]
+    th, ep, r_f = theta[i], eps[i], rho[i]
+    dxi_dt = -dfd / r_f - xi[i] * rate[i]
+    dth_dt = ddT[i] * dxi_dt / r_f - th * rate[i]
+    dth_df = ddT[i] / r_f**2
+    v_r[i] = -zeta_f * th * f_r**2 * ep  # p_f
+    dv_r[i] = -zeta_f * (  # ∂p_f/∂t
+        dth_dt * f_r**2 * ep + 2.0 * th * f_r * df_r_dt * ep + th * f_r**2 * dT[i] * dxi_dt
     )
     dpf_df = -zeta_f * (dth_df * f_r**2 * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * f_r**2)
-    # Eqs. (16), (24)–(26)
-    p_r[:] = _matvec(basis, p_m) + normal * p_f
-    JJt = _gram(J, J)
-    eigenvalues = np.linalg.eigvalsh(JJt)
-    norm_J_sq = eigenvalues[-1]  # ‖J‖₂²
+    # Eqs. (24)–(26)
+    AAt = _gram(A, A)
+    eigenvalues = np.linalg.eigvalsh(AAt)
+    norm_A_sq = eigenvalues[-1]  # ‖A‖₂² (= ‖J‖₂² for the paper's arm)
     condition = np.sqrt(eigenvalues[-1] / eigenvalues[0]) if eigenvalues[0] > 0 else np.inf
     lam = gains[4]
-    if J.shape[0] == J.shape[1] and lam == 0.0:
-        J_inv, invertible = _inverse(J)  # J⁻¹ (24)
+    if m == nv and lam == 0.0:
+        A_inv, invertible = _inverse(A)  # A⁻¹ (24)
         if not invertible:
             return SINGULAR, 0.0, 0.0, 0.0, condition
-        dq_r[:] = _matvec(J_inv, p_r)
-        dJ_inv_p_r = -_matvec(J_inv, _matvec(dJ, dq_r))  # −J⁻¹ J̇ J⁻¹ p_r (26)
+        dq_r[:] = _matvec(A_inv, v_r)
+        dA_inv_v_r = -_matvec(A_inv, _matvec(dA, dq_r))  # −A⁻¹ Ȧ A⁻¹ v_r (26)
     else:
-        J_inv, W, invertible = pseudo_inverse(J, lam)
+        A_inv, W, invertible = pseudo_inverse(A, lam)
         if not invertible:
             return SINGULAR, 0.0, 0.0, 0.0, condition
-        dq_r[:] = _matvec(J_inv, p_r)
-        dJ_inv_p_r = pseudo_inverse_rate(J, dJ, J_inv, W, p_r)
+        dq_r[:] = _matvec(A_inv, v_r)
+        dA_inv_v_r = pseudo_inverse_rate(A, dA, A_inv, W, v_r)
     s_q[:] = dq - dq_r
-    ddq_rk[:] = dJ_inv_p_r + _matvec(J_inv, _matvec(basis, dp_m) + normal * dpf_dt)
+    ddq_rk[:] = dA_inv_v_r + _matvec(A_inv, dv_r)
     # Eq. (28)
-    Jt_n = _tmatvec(J, normal)
-    chi_dot = normal @ dp
-    unknown = _matvec(J_inv, normal) * (dpf_df * chi_dot)
-    nn = Jt_n @ Jt_n
+    A_f = A[m - 1]  # Jᵀ n, the force row
+    chi_dot = motion[m - 1]
+    unknown = A_inv[:, m - 1] * (dpf_df * chi_dot)
+    nn = A_f @ A_f
     robust_gain = zeta_r * (
         nn * (th * ep) ** 2
         + ddq_rk @ ddq_rk
         + unknown @ unknown
         + (dq @ dq) * (dq_r @ dq_r + 1.0)
-        + nn * rho0[2] ** 2
-        + norm_J_sq
+        + nn * rho0[m - 1] ** 2
+        + norm_A_sq
         + 1.0
     )
     # Eq. (27)
-    position_force = _matvec(basis, theta[:2] * eps[:2])
-    u[:] = -_tmatvec(J, position_force) + Jt_n * fd - (damping + robust_gain) * s_q
+    motion_force = theta[: m - 1] * eps[: m - 1]
+    u[:] = -_tmatvec(A[: m - 1], motion_force) + A_f * fd - (damping + robust_gain) * s_q
     return -1, f_r, dpf_df, robust_gain, condition

@@ -24,7 +24,8 @@ class PPCSignals(NamedTuple):
         rho: ρ(t) [m, N].
         xi: ξ = e/ρ.
         epsilon: ε = T(ξ).
-        reference_velocity: p_r, Eq. (16) [m/s].
+        reference_velocity: v_r, Eq. (16), in task coordinates: the tangent components of
+            p_m [m/s] and p_f along the normal [m/s].
         force_rate: ḟ_r, Eq. (19) [N/s].
         dq_r: q̇_r, Eq. (24) [rad/s].
         ddq_rk: The computable reference acceleration q̈_rk, Eq. (26) [rad/s²].
@@ -82,8 +83,10 @@ class PrescribedPerformanceController(Controller):
         self._normal = np.array(task.plane.normal)
         self.envelopes: EnvelopeSet | None = None
         nv = kinematics.nv
-        # e, rho, xi, eps, p_r (one per task row), dq_r, ddq_rk, s_q, u (one per joint)
+        # e, rho, xi, eps, v_r (one per task row), dq_r, ddq_rk, s_q, u (one per joint)
         self._buffers = tuple(np.zeros(n) for n in (3, 3, 3, 3, 3, nv, nv, nv, nv))
+        self._no_orientation = np.zeros(0)
+        self._no_orientation_rows = np.zeros((0, nv))
         self._reference_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
@@ -128,6 +131,9 @@ class PrescribedPerformanceController(Controller):
             force_ref,
             self._basis,
             self._normal,
+            self._no_orientation,
+            self._no_orientation_rows,
+            self._no_orientation_rows,
             envelopes.parameters,
             self._gains,
             self._damping,
