@@ -71,6 +71,10 @@ class GroundTruthDynamics:
         """Tip position [m] at the state of the last `contact_state` call."""
         return pin.updateFramePlacement(self.model, self.data, self._frame_id).translation.copy()
 
+    def tip_rotation(self) -> np.ndarray:
+        """Tip orientation (world) at the state of the last `contact_state` call."""
+        return pin.updateFramePlacement(self.model, self.data, self._frame_id).rotation.copy()
+
     def external_forces(self, state: ContactState | None) -> pin.StdVec_Force:
         """The ``fext`` list of ABA/RNEA for ``state`` (from the last `contact_state` call).
 

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exceptions import ContactGuaranteeError, InfeasibleSpecificationError
+from .orientation import OrientationTarget
 from .performance import Envelope, EnvelopeSet
 from .plane import Plane
 from .trajectories import Trajectory
@@ -27,7 +28,9 @@ class ForcePositionTask:
 
     The position error is e_p = Eᵀ(p − p_d) with E = [o a] the plane's tangent basis (so
     every component is a real degree of freedom; for the paper's table it equals
-    Q(p − p_d)); the force error is e_f = f − f_d.
+    Q(p − p_d)); optionally the orientation error e_o = log3(R_dᵀ R) (selected components,
+    see `pp_pin.orientation`); the force error is e_f = f − f_d. The errors are ordered
+    [e_p; e_o; e_f].
 
     Attributes:
         plane: The contact surface.
@@ -35,6 +38,7 @@ class ForcePositionTask:
         force: Desired normal force f_d(t) [N] (dimension 1).
         position_envelopes: One `Envelope` per tangent axis (o, a) [m].
         force_envelope: The `Envelope` of the force error [N].
+        orientation: A constant desired orientation, or None for a position-only task.
     """
 
     plane: Plane
@@ -42,6 +46,7 @@ class ForcePositionTask:
     force: Trajectory
     position_envelopes: tuple[Envelope, Envelope]
     force_envelope: Envelope
+    orientation: OrientationTarget | None = None
 
     def __post_init__(self) -> None:
         if self.position.dim != 3:
@@ -61,22 +66,38 @@ class ForcePositionTask:
 
     @property
     def error_names(self) -> tuple[str, ...]:
-        """Names of the enveloped errors: the tangent axes (``x``/``y`` when aligned) and ``f``."""
+        """Names of the errors: tangent axes (``x``/``y`` if aligned), ``rx``…, and ``f``."""
         basis = self.plane.basis
-        return (_axis_name(basis[:, 0], "t1"), _axis_name(basis[:, 1], "t2"), "f")
+        turns = (
+            () if self.orientation is None else tuple(f"r{c}" for c in self.orientation.components)
+        )
+        return (_axis_name(basis[:, 0], "t1"), _axis_name(basis[:, 1], "t2"), *turns, "f")
 
     @property
     def envelopes(self) -> tuple[Envelope, ...]:
         """All envelopes, in the order of `error_names`."""
-        return (*self.position_envelopes, self.force_envelope)
+        turns = () if self.orientation is None else self.orientation.envelopes
+        return (*self.position_envelopes, *turns, self.force_envelope)
 
-    def errors(self, t: float, p: np.ndarray, f: float) -> np.ndarray:
-        """The error vector [e_p; e_f] at ``t`` [s], tip position ``p`` [m], force ``f`` [N]."""
+    def errors(
+        self, t: float, p: np.ndarray, f: float, rotation: np.ndarray | None = None
+    ) -> np.ndarray:
+        """The errors [e_p; e_o; e_f] at ``t`` [s].
+
+        Args:
+            t: Time [s].
+            p: Tip position [m].
+            f: Normal force [N].
+            rotation: Tip orientation (needed with an orientation target).
+        """
         pd = self.position.evaluate(t)[0]
         fd = self.force.evaluate(t)[0][0]
-        return np.append(self.plane.basis.T @ (p - pd), f - fd)
+        turns = [] if self.orientation is None else self.orientation.error(rotation)
+        return np.concatenate([self.plane.basis.T @ (p - pd), turns, [f - fd]])
 
-    def bind(self, p0: np.ndarray, f0: float, horizon: float) -> EnvelopeSet:
+    def bind(
+        self, p0: np.ndarray, f0: float, horizon: float, rotation0: np.ndarray | None = None
+    ) -> EnvelopeSet:
         """Choose each envelope's side from e(0) and check the whole specification.
 
         Time starts at t = 0, where ρ(0) = ρ0.
@@ -85,12 +106,15 @@ class ForcePositionTask:
             p0: Initial tip position [m].
             f0: Initial normal force [N].
             horizon: Length of the run [s], over which contact must be guaranteed.
+            rotation0: Initial tip orientation (with an orientation target).
 
         Raises:
             EnvelopeError: e(0) is not strictly inside its bounds.
             ContactGuaranteeError: The force envelope lets f reach 0 (cases A/B).
         """
-        envelopes = EnvelopeSet(self.envelopes, self.error_names, self.errors(0.0, p0, f0))
+        envelopes = EnvelopeSet(
+            self.envelopes, self.error_names, self.errors(0.0, p0, f0, rotation0)
+        )
         self.check_contact_guarantee(envelopes, horizon)
         return envelopes
 

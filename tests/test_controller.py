@@ -221,9 +221,7 @@ def test_a_task_larger_than_the_arm_is_an_error(paper_setup):
         PrescribedPerformanceController(
             KinematicModel(pendulum.model, "link2"), paper_setup.task, PPCGains.paper()
         )
-    assert str(info.value) == (
-        "the position-only task has dimension 3 but the arm has only 2 joints"
-    )
+    assert str(info.value) == ("the task has dimension 3 (x, y, f) but the arm has only 2 joints")
 
 
 @pytest.mark.parametrize(

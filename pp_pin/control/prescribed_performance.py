@@ -67,10 +67,11 @@ class PrescribedPerformanceController(Controller):
     """
 
     def __init__(self, kinematics: KinematicModel, task: ForcePositionTask, gains: PPCGains):
-        if kinematics.nv < 3:
+        m = len(task.error_names)
+        if kinematics.nv < m:
             raise InfeasibleSpecificationError(
-                f"the position-only task has dimension 3 but the arm has only "
-                f"{kinematics.nv} joints"
+                f"the task has dimension {m} ({', '.join(task.error_names)}) but the arm has "
+                f"only {kinematics.nv} joints"
             )
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
@@ -82,17 +83,17 @@ class PrescribedPerformanceController(Controller):
         self._basis = np.array(task.plane.basis)  # writable copies: numba's fast dispatch
         self._normal = np.array(task.plane.normal)
         self.envelopes: EnvelopeSet | None = None
-        nv = kinematics.nv
+        nv, m = kinematics.nv, len(task.error_names)
         # e, rho, xi, eps, v_r (one per task row), dq_r, ddq_rk, s_q, u (one per joint)
-        self._buffers = tuple(np.zeros(n) for n in (3, 3, 3, 3, 3, nv, nv, nv, nv))
+        self._buffers = tuple(np.zeros(n) for n in (m, m, m, m, m, nv, nv, nv, nv))
         self._no_orientation = np.zeros(0)
         self._no_orientation_rows = np.zeros((0, nv))
         self._reference_cache: dict[float, tuple[np.ndarray, np.ndarray]] = {}
 
     def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
         """Bind the envelopes to the sides of e(0) and check them (see `ForcePositionTask.bind`)."""
-        p0 = self.kinematics.evaluate(q, dq).position
-        self.envelopes = self.task.bind(p0, f, horizon)
+        tip = self.kinematics.evaluate(q, dq)
+        self.envelopes = self.task.bind(tip.position, f, horizon, tip.rotation)
         self._reference_cache.clear()
         self._evaluate(0.0, q, dq, f)  # compiles the kernel on a first run, before any timing
 
@@ -120,6 +121,16 @@ class PrescribedPerformanceController(Controller):
         kin = self.kinematics.evaluate(q, dq)
         t, f, dq = float(t), float(f), np.ascontiguousarray(dq, dtype=float)
         position_ref, force_ref = self._references(t)
+        if self.task.orientation is None:
+            e_o, J_o, dJ_o = (
+                self._no_orientation,
+                self._no_orientation_rows,
+                self._no_orientation_rows,
+            )
+        else:
+            e_o, J_o, dJ_o = self.task.orientation.jacobians(
+                kin.rotation, kin.jacobian[3:], kin.jacobian_dot[3:], dq
+            )
         outside, *scalars = ppc_kernel(
             t,
             kin.jacobian[:3],
@@ -131,9 +142,9 @@ class PrescribedPerformanceController(Controller):
             force_ref,
             self._basis,
             self._normal,
-            self._no_orientation,
-            self._no_orientation_rows,
-            self._no_orientation_rows,
+            e_o,
+            J_o,
+            dJ_o,
             envelopes.parameters,
             self._gains,
             self._damping,

@@ -54,9 +54,11 @@ class EnvelopeMonitor:
         self.max_xi = np.full(len(envelopes.names), -np.inf)
         self.min_xi = np.full(len(envelopes.names), np.inf)
 
-    def normalized_errors(self, t: float, p: np.ndarray, f: float) -> tuple[np.ndarray, ...]:
-        """e, ρ and ξ at one sample."""
-        e = self.task.errors(t, p, f)
+    def normalized_errors(
+        self, t: float, p: np.ndarray, f: float, rotation: np.ndarray | None = None
+    ) -> tuple[np.ndarray, ...]:
+        """e, ρ and ξ at one sample (tip position p [m], force f [N], tip orientation)."""
+        e = self.task.errors(t, p, f, rotation)
         rho = self.envelopes.rho(t)[0]
         return e, rho, e / rho
 

@@ -166,10 +166,11 @@ class Simulator:
             raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
         state0 = dyn.contact_state(q0, dq0)
         f0 = state0.normal_force if state0 is not None else 0.0
-        p0 = dyn.tip_position()
+        p0, rotation0 = dyn.tip_position(), dyn.tip_rotation()
         monitor = None
         if self.task is not None:
-            monitor = EnvelopeMonitor(self.task, self.task.bind(p0, f0, opts.horizon))
+            envelopes = self.task.bind(p0, f0, opts.horizon, rotation0)
+            monitor = EnvelopeMonitor(self.task, envelopes)
         self.controller.reset(q0, dq0, f0, opts.horizon)
 
         self.n_rhs = self.n_rejected = 0
@@ -273,20 +274,22 @@ class _Recorder:
         self.warnings: list[dict] = []
         self._ill_conditioned = False
 
-    def _measure(self, t: float, x: np.ndarray) -> tuple[float, np.ndarray, float]:
-        sim = self.sim
-        nv = sim.dynamics.robot.nv
-        state = sim.dynamics.contact_state(x[:nv], x[nv:])
-        p = sim.dynamics.tip_position()
-        return (state.normal_force if state else 0.0), p, (state.penetration if state else math.nan)
+    def _measure(self, t: float, x: np.ndarray) -> tuple:
+        """Normal force [N], tip position [m], penetration [m] and tip orientation at x."""
+        dyn = self.sim.dynamics
+        nv = dyn.robot.nv
+        state = dyn.contact_state(x[:nv], x[nv:])
+        force = state.normal_force if state else 0.0
+        chi = state.penetration if state else math.nan
+        return force, dyn.tip_position(), chi, dyn.tip_rotation()
 
     def check(self, t: float, x: np.ndarray) -> Violation | None:
         """ξ at an accepted step; the violation if it is outside (not yet recorded)."""
-        f, p, _ = self._measure(t, x)
+        f, p, _, rotation = self._measure(t, x)
         self._last_check = (t, f, None)
         if self.monitor is None:
             return None
-        e, rho, xi = self.monitor.normalized_errors(t, p, f)
+        e, rho, xi = self.monitor.normalized_errors(t, p, f, rotation)
         self._last_check = (t, f, xi)
         return self.monitor.violation(t, xi)
 
@@ -318,7 +321,7 @@ class _Recorder:
         sim = self.sim
         nv = sim.dynamics.robot.nv
         q, dq = x[:nv], x[nv:]
-        f, p, chi = self._measure(t, x)
+        f, p, chi, rotation = self._measure(t, x)
         try:
             u = sim.controller.torque(t, q, dq, f)
         except InadmissibleStateError:
@@ -337,7 +340,7 @@ class _Recorder:
             row["p_d"] = task.position.evaluate(t)[0]
             row["f_d"] = task.force.evaluate(t)[0][0]
         if self.monitor is not None:
-            e, rho, xi = self.monitor.normalized_errors(t, p, f)
+            e, rho, xi = self.monitor.normalized_errors(t, p, f, rotation)
             env = self.monitor.envelopes
             row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
             self.monitor.check(t, xi, interpolated=True)

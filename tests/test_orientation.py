@@ -1,0 +1,153 @@
+"""6-D tasks: the orientation error's Jacobian and its derivative, and q̈_rk with orientation,
+on the UR5 (6 rows, square) and the Panda (7-DoF, pseudo-inverse)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pp_pin import (
+    Envelope,
+    ForcePositionTask,
+    KinematicModel,
+    Plane,
+    PPCGains,
+    PrescribedPerformanceController,
+    load_robot,
+)
+from pp_pin.exceptions import InfeasibleSpecificationError, OutsideDomainError
+from pp_pin.orientation import OrientationTarget
+from pp_pin.trajectories import Circle, Sinusoid
+
+H = 1e-6
+FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+ARMS = {
+    "ur5": (("ur5", "tool0", None, [0.0, 0.0, 0.05]), [0.0, -1.3, 1.8, -2.07, -1.57, 0.0]),
+    "panda": (
+        ("panda", "panda_hand", FINGERS, [0.0, 0.0, 0.12]),
+        [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8],
+    ),
+}
+WIDE = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
+
+
+@pytest.fixture(scope="module", params=sorted(ARMS))
+def arm(request):
+    args, q0 = ARMS[request.param]
+    robot = load_robot(*args)
+    return robot, KinematicModel(robot.model, robot.tip_frame), np.array(q0)
+
+
+def _target(kin, q0, rng, components=("x", "y", "z")):
+    R0 = kin.evaluate(q0, np.zeros(kin.nv)).rotation
+    return OrientationTarget(
+        R0 @ pin.exp3(rng.normal(scale=0.2, size=3)),
+        components,
+        (Envelope(2.0, 1.0, 2.0, 1.0, 0.1),) * len(components),
+    )
+
+
+def test_orientation_jacobian_and_its_derivative(arm, rng):
+    robot, kin, q0 = arm
+    target = _target(kin, q0, rng)
+
+    def at(q, dq):
+        tip = kin.evaluate(q, dq)
+        return target.jacobians(tip.rotation, tip.jacobian[3:], tip.jacobian_dot[3:], dq)
+
+    for _ in range(5):
+        q, dq = q0 + rng.normal(scale=0.1, size=robot.nv), rng.normal(size=robot.nv)
+        e, J_o, dJ_o = at(q, dq)
+        np.testing.assert_allclose(e, target.error(kin.evaluate(q, dq).rotation))
+        plus, minus = at(q + H * dq, dq), at(q - H * dq, dq)
+        np.testing.assert_allclose(J_o @ dq, (plus[0] - minus[0]) / (2 * H), atol=1e-8)
+        np.testing.assert_allclose(dJ_o, (plus[1] - minus[1]) / (2 * H), atol=1e-7)
+
+
+def _controller(robot, kin, q0, target):
+    p0 = kin.tip_position(q0)
+    plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])
+    task = ForcePositionTask(
+        plane,
+        Circle(p0 + [0.05, 0, 0], 0.05, 2.0, np.pi),
+        Sinusoid(3.0, -1.0, 1.0),
+        (WIDE, WIDE),
+        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
+        target,
+    )
+    controller = PrescribedPerformanceController(kin, task, PPCGains.paper())
+    controller.reset(q0, np.zeros(robot.nv), 3.0, 4.0)
+    return controller
+
+
+def _samples(controller, robot, q0, rng, count=8):
+    for _ in range(40 * count):
+        t = float(rng.uniform(0.05, 1.0))
+        q, dq = q0 + rng.normal(scale=0.02, size=robot.nv), rng.normal(scale=0.3, size=robot.nv)
+        f = 3 - np.cos(t) + float(rng.uniform(0.2, 3.0))
+        try:
+            controller.signals(t, q, dq, f)
+        except OutsideDomainError:
+            continue
+        yield t, q, dq, f
+        count -= 1
+        if not count:
+            return
+    raise AssertionError(f"{count} admissible samples missing")
+
+
+def test_reference_acceleration_with_orientation(arm, rng):
+    robot, kin, q0 = arm
+    controller = _controller(robot, kin, q0, _target(kin, q0, rng))
+    assert controller.task.error_names == ("x", "y", "rx", "ry", "rz", "f")
+    for t, q, dq, f in _samples(controller, robot, q0, rng):
+        s = controller.signals(t, q, dq, f)
+        plus = controller.signals(t + H, q + H * dq, dq, f).dq_r
+        minus = controller.signals(t - H, q - H * dq, dq, f).dq_r
+        np.testing.assert_allclose(s.ddq_rk, (plus - minus) / (2 * H), rtol=1e-5, atol=1e-6)
+
+
+def test_orientation_error_equation(arm, rng):
+    """ε̇_o = ϑ_o J_o s_q − α ε_o, the orientation rows' version of Eq. (22)."""
+    robot, kin, q0 = arm
+    target = _target(kin, q0, rng, ("x", "y"))  # the tool axis only
+    controller = _controller(robot, kin, q0, target)
+    assert controller.task.error_names == ("x", "y", "rx", "ry", "f")
+    for t, q, dq, f in _samples(controller, robot, q0, rng):
+        s = controller.signals(t, q, dq, f)
+        eps_dot = (
+            controller.signals(t + H, q + H * dq, dq, f).epsilon
+            - controller.signals(t - H, q - H * dq, dq, f).epsilon
+        ) / (2 * H)
+        tip = kin.evaluate(q, dq)
+        _, J_o, _ = target.jacobians(tip.rotation, tip.jacobian[3:], tip.jacobian_dot[3:], dq)
+        theta = controller.envelopes.transform(s.xi)[1] / s.rho
+        np.testing.assert_allclose(
+            eps_dot[2:4], theta[2:4] * (J_o @ s.s_q) - 5.0 * s.epsilon[2:4], rtol=1e-5, atol=1e-6
+        )
+
+
+def test_task_larger_than_the_arm_is_an_error():
+    paper = load_robot("paper_arm", "fingertip")
+    kin = KinematicModel(paper.model, "fingertip")
+    q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
+    target = OrientationTarget(np.eye(3), ("x", "y", "z"), (WIDE,) * 3)
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        _controller(paper, kin, q0, target)
+    assert str(info.value) == (
+        "the task has dimension 6 (x, y, rx, ry, rz, f) but the arm has only 3 joints"
+    )
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"rotation": 2 * np.eye(3)}, "must be a 3 x 3 rotation matrix"),
+        ({"components": ("x", "w")}, r"must be distinct axes among x, y, z, got \('x', 'w'\)"),
+        ({"components": ("x", "x")}, "must be distinct axes"),
+        ({"envelopes": (WIDE,)}, "3 orientation components need as many envelopes, got 1"),
+    ],
+)
+def test_orientation_target_is_validated(kwargs, message):
+    values = {"rotation": np.eye(3), "components": ("x", "y", "z"), "envelopes": (WIDE,) * 3}
+    with pytest.raises(InfeasibleSpecificationError, match=message):
+        OrientationTarget(**(values | kwargs))
