@@ -6,7 +6,8 @@ body angular velocity ω_b = Rᵀ ω, Ṙ_e = R_e [ω_b]× for R_e = R_dᵀ R, s
     ė_o = Jlog3(R_e) ω_b = J_o q̇,  J_o = Jlog3(R_e) Rᵀ J_ω,
     J̇_o = (Hlog3(R_e, ω_b) − Jlog3(R_e) [ω_b]×) Rᵀ J_ω + Jlog3(R_e) Rᵀ J̇_ω,
 
-with Pinocchio's log3, Jlog3 and Hlog3 (the derivative of Jlog3). Theorem 1 holds on
+with Pinocchio's log3, Jlog3 and Hlog3 (the derivative of Jlog3; its small-angle limit is
+added here, see `jlog3_derivative`). Theorem 1 holds on
 these coordinates. They are defined for rotation errors below π.
 """
 
@@ -21,6 +22,28 @@ from .exceptions import InfeasibleSpecificationError
 from .performance import Envelope
 
 AXES = ("x", "y", "z")
+# [rad] below it the series is used: Pinocchio 4.1's Hlog3 is NaN below ~1e-5 rad and off by
+# ~1e-6 at 1e-4 rad; the series' truncation error is below 1e-12 up to here
+SMALL_ANGLE = 1e-2
+
+
+def jlog3_derivative(rotation: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """d/dε Jlog3(R Exp(ε v)) at ε = 0: Pinocchio's Hlog3, with its small-angle limit.
+
+    With r = log3(R), θ = ‖r‖ and Jlog3 = I + ½[r]× + β(θ)[r]×², the derivative is
+    ½[ṙ]× + (β′/θ)(rᵀṙ)[r]×² + β([ṙ]×[r]× + [r]×[ṙ]×) with ṙ = Jlog3 v; below
+    `SMALL_ANGLE` the series β = 1/12 + θ²/720 and β′/θ = 1/360 + θ²/7560 are used
+    (truncation O(θ⁴)).
+    """
+    r = pin.log3(rotation)
+    theta_sq = float(r @ r)
+    if theta_sq >= SMALL_ANGLE**2:
+        return pin.Hlog3(rotation, v)
+    r_dot = pin.Jlog3(rotation) @ v
+    R, R_dot = pin.skew(r), pin.skew(r_dot)
+    beta = 1.0 / 12.0 + theta_sq / 720.0
+    beta_rate = 1.0 / 360.0 + theta_sq / 7560.0
+    return 0.5 * R_dot + beta_rate * float(r @ r_dot) * (R @ R) + beta * (R_dot @ R + R @ R_dot)
 
 
 @dataclass(frozen=True)
@@ -98,7 +121,7 @@ class OrientationTarget:
         to_body = rotation.T @ jacobian_omega
         J_o = jlog @ to_body
         dJ_o = (
-            pin.Hlog3(error_rotation, body_omega) - jlog @ pin.skew(body_omega)
+            jlog3_derivative(error_rotation, body_omega) - jlog @ pin.skew(body_omega)
         ) @ to_body + jlog @ (rotation.T @ jacobian_omega_dot)
         rows = self.indices
         return (

@@ -21,6 +21,7 @@ from .control import Controller, PassiveController, PPCGains, PrescribedPerforma
 from .dynamics import GroundTruthDynamics
 from .exceptions import InfeasibleSpecificationError, ScenarioError
 from .kinematics import KinematicModel
+from .orientation import OrientationTarget
 from .performance import Envelope
 from .plane import Plane
 from .robot import Robot, load_robot
@@ -136,6 +137,15 @@ class ContactSpec:
 
 
 @dataclass(frozen=True)
+class OrientationSpec:
+    """A constant desired orientation: ``rotation``, or the tip's at q0 when it is None."""
+
+    rotation: np.ndarray | None
+    components: tuple[str, ...]
+    envelope: Envelope
+
+
+@dataclass(frozen=True)
 class TaskSpec:
     """The references and envelopes of a scenario."""
 
@@ -143,6 +153,7 @@ class TaskSpec:
     force: Trajectory
     position_envelopes: tuple[Envelope, Envelope]
     force_envelope: Envelope
+    orientation: OrientationSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -196,12 +207,19 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
     if kind == "circle":
         if dim != 3:
             raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
-        trajectory = Circle(
+        arguments = (
             table.vector("centre", 3),
             table.number("radius", positive=True),
             table.number("frequency"),
             table.number("phase", 0.0),
+            table.vector("u", 3, default=[1.0, 0.0, 0.0]),
+            table.vector("v", 3, default=[0.0, 1.0, 0.0]),
+            table.number("ramp_time", 0.0, minimum=0.0),
         )
+        try:
+            trajectory = Circle(*arguments)
+        except ValueError as exc:  # the axes u, v
+            raise ScenarioError(f"{table.path}: {exc}") from None
     elif kind == "sinusoid":
         trajectory = Sinusoid(
             value("offset"),
@@ -299,8 +317,27 @@ def _task(table: _Table) -> TaskSpec:
     )
     force_envelope = _envelope(envelope_t.table("force"))
     envelope_t.close()
+    orientation = _orientation(table.table("orientation", required=False))
     table.close()
-    return TaskSpec(position, force, position_envelopes, force_envelope)
+    return TaskSpec(position, force, position_envelopes, force_envelope, orientation)
+
+
+def _orientation(table: _Table | None) -> OrientationSpec | None:
+    if table is None:
+        return None
+    target = table.text("target", ("initial", "rotation"))
+    rotation = None
+    if target == "rotation":
+        rows = table.get("rotation")
+        if not (isinstance(rows, list) and len(rows) == 3):
+            raise ScenarioError(f"{table.path}.rotation: expected 3 rows of 3 numbers")
+        rotation = np.array([_Table({"row": r}, table.path).vector("row", 3) for r in rows])
+    components = table.get("components", ["x", "y", "z"])
+    if not (isinstance(components, list) and all(isinstance(c, str) for c in components)):
+        raise ScenarioError(f"{table.path}.components: expected a list of axes, got {components!r}")
+    envelope = _envelope(table.table("envelope"))
+    table.close()
+    return OrientationSpec(rotation, tuple(components), envelope)
 
 
 def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = None) -> Scenario:
@@ -448,7 +485,21 @@ def build(scenario: Scenario) -> Setup:
     task = None
     if scenario.task is not None and plane is not None:
         t = scenario.task
-        task = ForcePositionTask(plane, t.position, t.force, t.position_envelopes, t.force_envelope)
+        target = None
+        if t.orientation is not None:
+            spec = t.orientation
+            rotation = spec.rotation
+            if rotation is None:
+                rotation = kinematics.evaluate(scenario.q0, scenario.dq0).rotation
+            try:
+                target = OrientationTarget(
+                    rotation, spec.components, (spec.envelope,) * len(spec.components)
+                )
+            except InfeasibleSpecificationError as exc:
+                raise ScenarioError(f"task.orientation: {exc}") from None
+        task = ForcePositionTask(
+            plane, t.position, t.force, t.position_envelopes, t.force_envelope, target
+        )
     if scenario.controller == "ppc":
         controller: Controller = PrescribedPerformanceController(kinematics, task, scenario.gains)
     else:

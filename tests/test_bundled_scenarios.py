@@ -36,7 +36,7 @@ def run(request, tmp_path_factory):
 
 
 def test_there_are_bundled_scenarios_beyond_the_paper():
-    assert "ur5_line" in OTHERS
+    assert {"ur5_line", "panda_tilted_circle"} <= set(OTHERS)
 
 
 def test_finishes_inside_every_envelope_and_keeps_contact(run):

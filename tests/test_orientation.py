@@ -151,3 +151,17 @@ def test_orientation_target_is_validated(kwargs, message):
     values = {"rotation": np.eye(3), "components": ("x", "y", "z"), "envelopes": (WIDE,) * 3}
     with pytest.raises(InfeasibleSpecificationError, match=message):
         OrientationTarget(**(values | kwargs))
+
+
+@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-6, 5e-5, 9e-3, 1.1e-2, 1.0])
+def test_jlog3_derivative_matches_finite_differences_down_to_identity(angle, rng):
+    from pp_pin.orientation import jlog3_derivative
+
+    axis = rng.normal(size=3)
+    R = pin.exp3(angle * axis / np.linalg.norm(axis))
+    v = rng.normal(size=3)
+    h = 1e-6
+    fd = (pin.Jlog3(R @ pin.exp3(h * v)) - pin.Jlog3(R @ pin.exp3(-h * v))) / (2 * h)
+    np.testing.assert_allclose(jlog3_derivative(R, v), fd, atol=1e-8)
+    if angle > 1e-3:  # where Pinocchio's Hlog3 is accurate, the series agrees with it
+        np.testing.assert_allclose(jlog3_derivative(R, v), pin.Hlog3(R, v), atol=1e-9)

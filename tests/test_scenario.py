@@ -119,7 +119,8 @@ MALFORMED = [
     (
         "task.position.colour",
         "blue",
-        "task.position.colour: unknown key (valid here: centre, frequency, phase, radius, type)",
+        "task.position.colour: unknown key "
+        "(valid here: centre, frequency, phase, radius, type, u, v)",
     ),
     (
         "task.force.radius",

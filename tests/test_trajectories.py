@@ -11,6 +11,7 @@ TRAJECTORIES = [
     Sinusoid([1.0, 2.0], [0.5, -0.25], 3.0, phase=0.4),
     Circle([0.8, 0.8, 0.0], 0.2, 2 * np.pi, np.pi / 4),
     Circle([0.1, 0.2, 0.3], 0.15, -1.7, 0.9, u=[0, 1, 0], v=[0, 0, 1]),
+    Circle([0.5, 0.0, 0.4], 0.05, 1.6, np.pi, ramp_time=1.5),
     # ramps inside [0, 5] s: the random times fall before, on and after them
     Line([0.8, 0.8, 0.0], [0.6, 1.0, -0.01], 2.0, start_time=1.0),
     Line([0.3, -0.2], [-0.1, 0.4], 0.7, start_time=2.5),
@@ -194,3 +195,15 @@ def test_circle_stays_on_its_circle_and_sample_stacks_values():
     np.testing.assert_allclose(points[:, 0], 0.1)
     with pytest.raises(ValueError, match="must be orthonormal"):
         Circle([0, 0, 0], 1.0, 1.0, u=[1, 0, 0], v=[1, 1, 0])
+
+
+def test_a_ramped_circle_starts_at_rest_and_joins_the_plain_one():
+    ramped = Circle([0.5, 0.0, 0.4], 0.05, 1.6, np.pi, ramp_time=1.5)
+    plain = Circle([0.5, 0.0, 0.4], 0.05, 1.6, np.pi - 1.6 * 0.75)  # θ = φ + ω (t − T/2)
+    start = ramped.evaluate(0.0)
+    np.testing.assert_allclose(start[0], [0.45, 0.0, 0.4], atol=1e-15)
+    np.testing.assert_array_equal(start[1:], np.zeros((2, 3)))
+    for t in (1.5, 2.0, 3.7):
+        np.testing.assert_allclose(ramped.evaluate(t), plain.evaluate(t), atol=1e-12)
+    with pytest.raises(ValueError, match="circle ramp_time must be finite and >= 0 s, got -1"):
+        Circle([0, 0, 0], 1.0, 1.0, ramp_time=-1)

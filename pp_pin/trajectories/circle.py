@@ -6,13 +6,16 @@ import math
 
 import numpy as np
 
+from ._quintic import minimum_jerk
 from .trajectory import Trajectory
 
 
 class Circle(Trajectory):
-    """p(t) = centre + radius (cos(ω t + φ) u + sin(ω t + φ) v).
+    """p(t) = centre + radius (cos θ(t) u + sin θ(t) v), θ = ω t + φ.
 
-    The paper's path is ``Circle([0.8, 0.8, 0], 0.2, 2π, π/4)`` with u = x, v = y.
+    The paper's path is ``Circle([0.8, 0.8, 0], 0.2, 2π, π/4)`` with u = x, v = y. With a
+    ``ramp_time`` T the angular speed rises from 0 to ω over [0, T] with the minimum-jerk
+    law s: θ = φ + ω ∫₀ᵗ s, so the path starts at rest (then θ = φ + ω (t − T/2)).
 
     Args:
         centre: Centre [m] (world frame).
@@ -21,6 +24,7 @@ class Circle(Trajectory):
         phase: Phase φ [rad].
         u: First in-plane axis (unit vector). Default: world x.
         v: Second in-plane axis (unit vector, orthogonal to u). Default: world y.
+        ramp_time: T ≥ 0 [s], the time to reach the angular speed ω (0: from the start).
     """
 
     dim = 3
@@ -33,7 +37,11 @@ class Circle(Trajectory):
         phase: float = 0.0,
         u=(1.0, 0.0, 0.0),
         v=(0.0, 1.0, 0.0),
+        ramp_time: float = 0.0,
     ):
+        if not (math.isfinite(ramp_time) and ramp_time >= 0):
+            raise ValueError(f"circle ramp_time must be finite and >= 0 s, got {ramp_time!r}")
+        self.ramp_time = float(ramp_time)
         self.centre = np.asarray(centre, dtype=float).reshape(3).copy()
         self.radius, self.frequency, self.phase = float(radius), float(frequency), float(phase)
         self.u = np.asarray(u, dtype=float).reshape(3).copy()
@@ -52,10 +60,18 @@ class Circle(Trajectory):
 
     def evaluate(self, t: float) -> np.ndarray:
         """See `Trajectory.evaluate`."""
-        angle = self.frequency * t + self.phase
-        r, w = self.radius, self.frequency
+        r, w, ramp = self.radius, self.frequency, self.ramp_time
+        if ramp > 0 and t < ramp:
+            tau = max(t, 0.0) / ramp
+            speed, rate, _ = minimum_jerk(t, 0.0, ramp)
+            travelled = ramp * tau**4 * (2.5 + tau * (-3.0 + tau))  # ∫₀ᵗ s
+            angle, omega, alpha = self.phase + w * travelled, w * speed, w * rate
+        else:
+            angle, omega, alpha = self.phase + w * (t - 0.5 * ramp), w, 0.0
         c, s = r * math.cos(angle), r * math.sin(angle)
-        coefficients = np.array(((c, s), (-w * s, w * c), (-w * w * c, -w * w * s)))
+        coefficients = np.array(
+            ((c, s), (-omega * s, omega * c), (-alpha * s - omega**2 * c, alpha * c - omega**2 * s))
+        )
         return self._offsets + coefficients @ self._axes
 
     def __repr__(self) -> str:
