@@ -120,7 +120,7 @@ MALFORMED = [
         "task.position.colour",
         "blue",
         "task.position.colour: unknown key "
-        "(valid here: centre, frequency, phase, radius, type, u, v)",
+        "(valid here: centre, frequency, phase, radius, ramp_time, type, u, v)",
     ),
     (
         "task.force.radius",
@@ -385,7 +385,7 @@ def test_unknown_scenario_and_bad_toml(tmp_path):
     with pytest.raises(
         ScenarioError,
         match=r"scenario 'nope' is neither a file nor a bundled "
-        r"scenario \(paper",
+        r"scenario \(panda_tilted_circle, paper, ur5_line\)",
     ):
         load_scenario("nope")
     bad = tmp_path / "bad.toml"
