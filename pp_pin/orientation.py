@@ -27,19 +27,21 @@ AXES = ("x", "y", "z")
 SMALL_ANGLE = 1e-2
 
 
-def jlog3_derivative(rotation: np.ndarray, v: np.ndarray) -> np.ndarray:
+def jlog3_derivative(
+    rotation: np.ndarray, v: np.ndarray, r: np.ndarray | None = None, jlog: np.ndarray | None = None
+) -> np.ndarray:
     """d/dε Jlog3(R Exp(ε v)) at ε = 0: Pinocchio's Hlog3, with its small-angle limit.
 
     With r = log3(R), θ = ‖r‖ and Jlog3 = I + ½[r]× + β(θ)[r]×², the derivative is
     ½[ṙ]× + (β′/θ)(rᵀṙ)[r]×² + β([ṙ]×[r]× + [r]×[ṙ]×) with ṙ = Jlog3 v; below
     `SMALL_ANGLE` the series β = 1/12 + θ²/720 and β′/θ = 1/360 + θ²/7560 are used
-    (truncation O(θ⁴)).
+    (truncation O(θ⁴)). ``r`` = log3(R) and ``jlog`` = Jlog3(R) may be passed if known.
     """
-    r = pin.log3(rotation)
+    r = pin.log3(rotation) if r is None else r
     theta_sq = float(r @ r)
     if theta_sq >= SMALL_ANGLE**2:
         return pin.Hlog3(rotation, v)
-    r_dot = pin.Jlog3(rotation) @ v
+    r_dot = (pin.Jlog3(rotation) if jlog is None else jlog) @ v
     R, R_dot = pin.skew(r), pin.skew(r_dot)
     beta = 1.0 / 12.0 + theta_sq / 720.0
     beta_rate = 1.0 / 360.0 + theta_sq / 7560.0
@@ -90,15 +92,11 @@ class OrientationTarget:
         object.__setattr__(self, "rotation", rotation)
         object.__setattr__(self, "components", components)
         object.__setattr__(self, "envelopes", tuple(self.envelopes))
-
-    @property
-    def indices(self) -> list[int]:
-        """The controlled components as indices into log3's vector."""
-        return [AXES.index(c) for c in self.components]
+        object.__setattr__(self, "_rows", np.array([AXES.index(c) for c in components]))
 
     def error(self, rotation: np.ndarray) -> np.ndarray:
         """e_o = log3(R_dᵀ R), the controlled components [rad]."""
-        return pin.log3(self.rotation.T @ rotation)[self.indices]
+        return pin.log3(self.rotation.T @ rotation)[self._rows]
 
     def jacobians(
         self,
@@ -116,16 +114,14 @@ class OrientationTarget:
             dq: Joint velocities [rad/s].
         """
         error_rotation = self.rotation.T @ rotation
+        r = pin.log3(error_rotation)
         jlog = pin.Jlog3(error_rotation)
-        body_omega = rotation.T @ (jacobian_omega @ dq)
         to_body = rotation.T @ jacobian_omega
-        J_o = jlog @ to_body
+        body_omega = to_body @ dq
+        rows = self._rows
+        jlog_rows = jlog[rows]
         dJ_o = (
-            jlog3_derivative(error_rotation, body_omega) - jlog @ pin.skew(body_omega)
-        ) @ to_body + jlog @ (rotation.T @ jacobian_omega_dot)
-        rows = self.indices
-        return (
-            pin.log3(error_rotation)[rows],
-            np.ascontiguousarray(J_o[rows]),
-            np.ascontiguousarray(dJ_o[rows]),
-        )
+            jlog3_derivative(error_rotation, body_omega, r, jlog)[rows]
+            - jlog_rows @ pin.skew(body_omega)
+        ) @ to_body + jlog_rows @ (rotation.T @ jacobian_omega_dot)
+        return r[rows], jlog_rows @ to_body, dJ_o

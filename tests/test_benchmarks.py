@@ -14,10 +14,12 @@ def test_bench_prints_costs_next_to_their_floors():
         timeout=300,
     ).stdout
     lines = out.strip().splitlines()
-    assert [line.split("  ")[0] for line in lines[:3]] == [
-        "controller step (Eqs. 16-28)",
-        "closed-loop right-hand side",
-        "controller kernel, compiled",
+    assert [line.split("  ")[0] for line in lines[:5]] == [
+        "paper arm: controller step (Eqs. 16-28)",
+        "paper arm: closed-loop right-hand side",
+        "paper arm: controller kernel, compiled",
+        "Panda 6-D task: controller step (Eqs. 16-28)",
+        "Panda 6-D task: closed-loop right-hand side",
     ]
-    assert all(" us | " in line and "ratio" in line for line in lines[:3])
-    assert lines[3].startswith("paper run 0-0.2 s:") and "status finished" in lines[3]
+    assert all(" us | " in line and "ratio" in line for line in lines[:5])
+    assert lines[5].startswith("paper run 0-0.2 s:") and "status finished" in lines[5]

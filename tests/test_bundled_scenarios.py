@@ -89,3 +89,27 @@ def test_writes_the_same_result_files_as_the_paper(run):
         "n_rhs",
     ):
         assert key in metrics, key
+
+
+@pytest.mark.parametrize(("robot", "tip"), [("ur10", "tool0"), ("ur3", "tool0")])
+def test_an_arm_no_other_test_uses_runs_without_code_changes(robot, tip):
+    """The UR5 scenario on another example-robot-data arm: only the file changes."""
+    import copy
+
+    import tomllib
+
+    from pp_pin import KinematicModel, load_robot
+    from pp_pin._resources import scenario_dir
+    from pp_pin.scenario import parse_scenario, run_scenario
+
+    data = tomllib.loads((scenario_dir() / "ur5_line.toml").read_text())
+    data = copy.deepcopy(data)
+    data["robot"]["urdf"] = robot
+    arm = load_robot(robot, tip, None, data["robot"]["tip_offset"])
+    start = KinematicModel(arm.model, arm.tip_frame).tip_position(np.array(data["robot"]["q0"]))
+    data["task"]["position"]["start"] = start.tolist()
+    data["task"]["position"]["end"] = (start + [0.05, 0.02, 0.0]).tolist()
+    data["simulation"]["horizon"] = 1.0
+    metrics = run_scenario(parse_scenario(data, robot)).metrics
+    assert metrics["status"] == "finished", metrics["message"]
+    assert metrics["inside_envelope"] is True and metrics["contact_lost"] is False

@@ -6,7 +6,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pp_pin.exceptions import ContactGuaranteeError, EnvelopeError, RobotModelError, ScenarioError
+from pp_pin.exceptions import (
+    ContactGuaranteeError,
+    EnvelopeError,
+    InfeasibleSpecificationError,
+    RobotModelError,
+    ScenarioError,
+)
 from pp_pin.robot import TIP_FRAME
 from pp_pin.scenario import build, list_scenarios, load_scenario, parse_scenario
 from pp_pin.trajectories import Line, SmoothStep
@@ -422,3 +428,24 @@ def test_a_task_needs_a_contact(paper_data):
     with pytest.raises(ScenarioError) as info:
         parse_scenario(data)
     assert str(info.value) == "task: a [task] tracks a force on a plane and needs a [contact]"
+
+
+def test_a_tip_that_is_not_in_contact_at_the_start_is_an_error(paper_data, paper_setup):
+    data = copy.deepcopy(paper_data)
+    point = paper_setup.plane.point + [0.0, 0.0, -0.01]  # the table 1 cm lower
+    data["contact"]["plane"] = {"normal": [0.0, 0.0, -1.0], "point": point.tolist()}
+    scenario = parse_scenario(data)
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        build(scenario).simulator.run(scenario.q0)
+    assert str(info.value).startswith(
+        "the tip is not in contact at t = 0: penetration chi(0) = -0.00288"
+    )
+
+
+def test_a_singular_start_is_an_error(paper_setup):
+    from pp_pin.exceptions import SingularJacobianError
+
+    q = np.array([np.pi / 4, 0.7849, 0.0])  # the elbow straight: J_v loses rank
+    with pytest.raises(SingularJacobianError) as info:
+        paper_setup.controller.reset(q, np.zeros(3), 3.0, 1.0)
+    assert str(info.value).startswith("task Jacobian is singular at t = 0 s, q = [0.785398")

@@ -14,7 +14,7 @@ from scipy.linalg import lapack
 
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
-from ..exceptions import InadmissibleStateError
+from ..exceptions import InadmissibleStateError, InfeasibleSpecificationError
 from ..task import ForcePositionTask
 from .monitor import EnvelopeMonitor, Violation
 from .options import SimulationOptions
@@ -168,6 +168,12 @@ class Simulator:
         f0 = state0.normal_force if state0 is not None else 0.0
         p0, rotation0 = dyn.tip_position(), dyn.tip_rotation()
         monitor = None
+        if self.task is not None and state0 is not None and state0.penetration <= 0:
+            raise InfeasibleSpecificationError(
+                f"the tip is not in contact at t = 0: penetration chi(0) = "
+                f"{state0.penetration:.6g} m <= 0; the controller needs an established "
+                "compliant contact (paper Sec. III): move the plane or q0"
+            )
         if self.task is not None:
             envelopes = self.task.bind(p0, f0, opts.horizon, rotation0)
             monitor = EnvelopeMonitor(self.task, envelopes)
