@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from numba import njit
 
 from .exceptions import InfeasibleSpecificationError
 from .performance import Envelope
@@ -38,14 +39,40 @@ def jlog3_derivative(
     (truncation O(θ⁴)). ``r`` = log3(R) and ``jlog`` = Jlog3(R) may be passed if known.
     """
     r = pin.log3(rotation) if r is None else r
-    theta_sq = float(r @ r)
-    if theta_sq >= SMALL_ANGLE**2:
+    if float(r @ r) >= SMALL_ANGLE**2:
         return pin.Hlog3(rotation, v)
-    r_dot = (pin.Jlog3(rotation) if jlog is None else jlog) @ v
-    R, R_dot = pin.skew(r), pin.skew(r_dot)
+    return _small_angle_jlog3_derivative(r, (pin.Jlog3(rotation) if jlog is None else jlog) @ v)
+
+
+@njit(cache=True)
+def _small_angle_jlog3_derivative(r, r_dot):
+    theta_sq = r @ r
     beta = 1.0 / 12.0 + theta_sq / 720.0
     beta_rate = 1.0 / 360.0 + theta_sq / 7560.0
-    return 0.5 * R_dot + beta_rate * float(r @ r_dot) * (R @ R) + beta * (R_dot @ R + R @ R_dot)
+    R, R_dot = _skew(r), _skew(r_dot)
+    return 0.5 * R_dot + beta_rate * (r @ r_dot) * (R @ R) + beta * (R_dot @ R + R @ R_dot)
+
+
+@njit(cache=True)
+def _skew(v):
+    return np.array(((0.0, -v[2], v[1]), (v[2], 0.0, -v[0]), (-v[1], v[0], 0.0)))
+
+
+@njit(cache=True)
+def _orientation_rows(jlog, dlog, rotation, jacobian_omega, jacobian_omega_dot, dq, rows):
+    """J_o and J̇_o (the selected rows), see the module docstring."""
+    to_body = np.ascontiguousarray(rotation.T) @ jacobian_omega
+    body_omega = to_body @ dq
+    jlog_rows = np.empty((rows.size, 3))
+    dlog_rows = np.empty((rows.size, 3))
+    for i in range(rows.size):
+        jlog_rows[i] = jlog[rows[i]]
+        dlog_rows[i] = dlog[rows[i]]
+    J_o = jlog_rows @ to_body
+    dJ_o = (dlog_rows - jlog_rows @ _skew(body_omega)) @ to_body + jlog_rows @ (
+        np.ascontiguousarray(rotation.T) @ jacobian_omega_dot
+    )
+    return J_o, dJ_o
 
 
 @dataclass(frozen=True)
@@ -116,12 +143,9 @@ class OrientationTarget:
         error_rotation = self.rotation.T @ rotation
         r = pin.log3(error_rotation)
         jlog = pin.Jlog3(error_rotation)
-        to_body = rotation.T @ jacobian_omega
-        body_omega = to_body @ dq
-        rows = self._rows
-        jlog_rows = jlog[rows]
-        dJ_o = (
-            jlog3_derivative(error_rotation, body_omega, r, jlog)[rows]
-            - jlog_rows @ pin.skew(body_omega)
-        ) @ to_body + jlog_rows @ (rotation.T @ jacobian_omega_dot)
-        return r[rows], jlog_rows @ to_body, dJ_o
+        body_omega = rotation.T @ (jacobian_omega @ dq)
+        dlog = jlog3_derivative(error_rotation, body_omega, r, jlog)
+        J_o, dJ_o = _orientation_rows(
+            jlog, dlog, rotation, jacobian_omega, jacobian_omega_dot, dq, self._rows
+        )
+        return r[self._rows], J_o, dJ_o
