@@ -73,7 +73,11 @@ class GroundTruthDynamics:
 
     def tip_rotation(self) -> np.ndarray:
         """Tip orientation (world) at the state of the last `contact_state` call."""
-        return pin.updateFramePlacement(self.model, self.data, self._frame_id).rotation.copy()
+        return self.tip_placement().rotation.copy()
+
+    def tip_placement(self) -> pin.SE3:
+        """Tip placement (world) at the state of the last `contact_state` call."""
+        return pin.updateFramePlacement(self.model, self.data, self._frame_id)
 
     def external_forces(self, state: ContactState | None) -> pin.StdVec_Force:
         """The ``fext`` list of ABA/RNEA for ``state`` (from the last `contact_state` call).

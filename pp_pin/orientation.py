@@ -23,9 +23,24 @@ from .exceptions import InfeasibleSpecificationError
 from .performance import Envelope
 
 AXES = ("x", "y", "z")
-# [rad] below it the series is used: Pinocchio 4.1's Hlog3 is NaN below ~1e-5 rad and off by
-# ~1e-6 at 1e-4 rad; the series' truncation error is below 1e-12 up to here
+# [rad] below it Jlog3 and its derivative come from their series: Pinocchio 4.1's Hlog3 is
+# NaN below ~1e-5 rad and off by ~1e-6 at 1e-4 rad, its Jlog3 jumps by ~1e-9 near 1.5e-4 rad;
+# the series' truncation errors (O(θ⁴)) stay below 1e-12 up to here
 SMALL_ANGLE = 1e-2
+
+
+def jlog3(rotation: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:
+    """Jlog3(R): Pinocchio's, or below `SMALL_ANGLE` I + ½[r]× + (1/12 + θ²/720)[r]×²."""
+    r = pin.log3(rotation) if r is None else r
+    if float(r @ r) >= SMALL_ANGLE**2:
+        return pin.Jlog3(rotation)
+    return _small_angle_jlog3(r)
+
+
+@njit(cache=True)
+def _small_angle_jlog3(r):
+    R = _skew(r)
+    return np.eye(3) + 0.5 * R + (1.0 / 12.0 + (r @ r) / 720.0) * (R @ R)
 
 
 def jlog3_derivative(
@@ -41,7 +56,7 @@ def jlog3_derivative(
     r = pin.log3(rotation) if r is None else r
     if float(r @ r) >= SMALL_ANGLE**2:
         return pin.Hlog3(rotation, v)
-    return _small_angle_jlog3_derivative(r, (pin.Jlog3(rotation) if jlog is None else jlog) @ v)
+    return _small_angle_jlog3_derivative(r, (jlog3(rotation, r) if jlog is None else jlog) @ v)
 
 
 @njit(cache=True)
@@ -142,7 +157,7 @@ class OrientationTarget:
         """
         error_rotation = self.rotation.T @ rotation
         r = pin.log3(error_rotation)
-        jlog = pin.Jlog3(error_rotation)
+        jlog = jlog3(error_rotation, r)
         body_omega = rotation.T @ (jacobian_omega @ dq)
         dlog = jlog3_derivative(error_rotation, body_omega, r, jlog)
         J_o, dJ_o = _orientation_rows(

@@ -27,7 +27,7 @@ from .plane import Plane
 from .robot import Robot, load_robot
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
-from .trajectories import Circle, Constant, Line, Sinusoid, SmoothStep, Trajectory
+from .trajectories import Circle, Constant, Line, Shifted, Sinusoid, SmoothStep, Trajectory
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -154,6 +154,7 @@ class TaskSpec:
     position_envelopes: tuple[Envelope, Envelope]
     force_envelope: Envelope
     orientation: OrientationSpec | None = None
+    relative_position: bool = False  # the path is given relative to the tip at q0
 
 
 @dataclass(frozen=True)
@@ -305,7 +306,9 @@ def _contact(table: _Table) -> ContactSpec:
 
 
 def _task(table: _Table) -> TaskSpec:
-    position = _trajectory(table.table("position"), 3)
+    position_t = table.table("position")
+    origin = position_t.text("origin", ("world", "initial_tip"), default="world")
+    position = _trajectory(position_t, 3)
     force = _trajectory(table.table("force"), 1)
     envelope_t = table.table("envelope")
     pos = envelope_t.get("position")
@@ -319,7 +322,9 @@ def _task(table: _Table) -> TaskSpec:
     envelope_t.close()
     orientation = _orientation(table.table("orientation", required=False))
     table.close()
-    return TaskSpec(position, force, position_envelopes, force_envelope, orientation)
+    return TaskSpec(
+        position, force, position_envelopes, force_envelope, orientation, origin == "initial_tip"
+    )
 
 
 def _orientation(table: _Table | None) -> OrientationSpec | None:
@@ -497,8 +502,11 @@ def build(scenario: Scenario) -> Setup:
                 )
             except InfeasibleSpecificationError as exc:
                 raise ScenarioError(f"task.orientation: {exc}") from None
+        position = t.position
+        if t.relative_position:
+            position = Shifted(position, kinematics.tip_position(scenario.q0))
         task = ForcePositionTask(
-            plane, t.position, t.force, t.position_envelopes, t.force_envelope, target
+            plane, position, t.force, t.position_envelopes, t.force_envelope, target
         )
     if scenario.controller == "ppc":
         controller: Controller = PrescribedPerformanceController(kinematics, task, scenario.gains)

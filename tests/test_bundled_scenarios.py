@@ -28,6 +28,7 @@ def run(request, tmp_path_factory):
         ],
         capture_output=True,
         text=True,
+        timeout=600,
     )
     assert done.returncode == 0, done.stderr
     with np.load(out / "result.npz") as data:
@@ -54,8 +55,9 @@ def test_finishes_inside_every_envelope_and_keeps_contact(run):
 def test_torques_stay_within_the_urdf_effort_limits(run):
     name, arrays, metrics = run
     assert metrics["over_effort_limit"] == [False] * len(metrics["effort_limit"])
-    peak = np.abs(arrays["consistent_u"]).max(axis=0)
-    assert np.all(peak <= np.array(metrics["effort_limit"]))
+    limit = np.array(metrics["effort_limit"])
+    assert np.all(np.abs(arrays["consistent_u"]).max(axis=0) <= limit)  # the motion's torque
+    assert np.all(np.abs(arrays["u"]).max(axis=0) <= limit)  # and the commanded one
 
 
 def test_writes_the_same_result_files_as_the_paper(run):
@@ -91,24 +93,19 @@ def test_writes_the_same_result_files_as_the_paper(run):
         assert key in metrics, key
 
 
-@pytest.mark.parametrize(("robot", "tip"), [("ur10", "tool0"), ("ur3", "tool0")])
-def test_an_arm_no_other_test_uses_runs_without_code_changes(robot, tip):
+@pytest.mark.parametrize("robot", ["ur10", "ur3"])
+def test_an_arm_no_other_test_uses_runs_without_code_changes(robot):
     """The UR5 scenario on another example-robot-data arm: only the file changes."""
     import copy
 
     import tomllib
 
-    from pp_pin import KinematicModel, load_robot
     from pp_pin._resources import scenario_dir
     from pp_pin.scenario import parse_scenario, run_scenario
 
     data = tomllib.loads((scenario_dir() / "ur5_line.toml").read_text())
     data = copy.deepcopy(data)
-    data["robot"]["urdf"] = robot
-    arm = load_robot(robot, tip, None, data["robot"]["tip_offset"])
-    start = KinematicModel(arm.model, arm.tip_frame).tip_position(np.array(data["robot"]["q0"]))
-    data["task"]["position"]["start"] = start.tolist()
-    data["task"]["position"]["end"] = (start + [0.05, 0.02, 0.0]).tolist()
+    data["robot"]["urdf"] = robot  # the only change: the path is relative to the tip at q0
     data["simulation"]["horizon"] = 1.0
     metrics = run_scenario(parse_scenario(data, robot)).metrics
     assert metrics["status"] == "finished", metrics["message"]

@@ -37,10 +37,15 @@ def arm(request):
     return robot, KinematicModel(robot.model, robot.tip_frame), np.array(q0)
 
 
-def _target(kin, q0, rng, components=("x", "y", "z")):
+GAINS = PPCGains(alpha=3.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0)  # α ≠ β
+
+
+def _target(kin, q0, rng, components=("x", "y", "z"), spread=0.2):
+    """A constant target near the orientation at q0 (``spread`` 0: exactly it, where the
+    small-angle series are used)."""
     R0 = kin.evaluate(q0, np.zeros(kin.nv)).rotation
     return OrientationTarget(
-        R0 @ pin.exp3(rng.normal(scale=0.2, size=3)),
+        R0 @ pin.exp3(rng.normal(scale=spread, size=3)),
         components,
         (Envelope(2.0, 1.0, 2.0, 1.0, 0.1),) * len(components),
     )
@@ -63,7 +68,7 @@ def test_orientation_jacobian_and_its_derivative(arm, rng):
         np.testing.assert_allclose(dJ_o, (plus[1] - minus[1]) / (2 * H), atol=1e-7)
 
 
-def _controller(robot, kin, q0, target):
+def _controller(robot, kin, q0, target, gains=GAINS):
     p0 = kin.tip_position(q0)
     plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])
     task = ForcePositionTask(
@@ -74,7 +79,7 @@ def _controller(robot, kin, q0, target):
         Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
         target,
     )
-    controller = PrescribedPerformanceController(kin, task, PPCGains.paper())
+    controller = PrescribedPerformanceController(kin, task, gains)
     controller.reset(q0, np.zeros(robot.nv), 3.0, 4.0)
     return controller
 
@@ -95,9 +100,13 @@ def _samples(controller, robot, q0, rng, count=8):
     raise AssertionError(f"{count} admissible samples missing")
 
 
-def test_reference_acceleration_with_orientation(arm, rng):
+@pytest.mark.parametrize(("spread", "lam"), [(0.2, 0.0), (0.0, 0.0), (0.2, 0.05)])
+def test_reference_acceleration_with_orientation(arm, rng, spread, lam):
+    """q̈_rk by finite differences: away from the target, at it (small-angle series), and
+    with the damped pseudo-inverse."""
     robot, kin, q0 = arm
-    controller = _controller(robot, kin, q0, _target(kin, q0, rng))
+    gains = PPCGains(alpha=3.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0, jacobian_damping=lam)
+    controller = _controller(robot, kin, q0, _target(kin, q0, rng, spread=spread), gains)
     assert controller.task.error_names == ("x", "y", "rx", "ry", "rz", "f")
     for t, q, dq, f in _samples(controller, robot, q0, rng):
         s = controller.signals(t, q, dq, f)
@@ -121,9 +130,38 @@ def test_orientation_error_equation(arm, rng):
         tip = kin.evaluate(q, dq)
         _, J_o, _ = target.jacobians(tip.rotation, tip.jacobian[3:], tip.jacobian_dot[3:], dq)
         theta = controller.envelopes.transform(s.xi)[1] / s.rho
+        alpha = controller.gains.alpha
         np.testing.assert_allclose(
-            eps_dot[2:4], theta[2:4] * (J_o @ s.s_q) - 5.0 * s.epsilon[2:4], rtol=1e-5, atol=1e-6
+            eps_dot[2:4], theta[2:4] * (J_o @ s.s_q) - alpha * s.epsilon[2:4], rtol=1e-5, atol=1e-6
         )
+
+
+def test_torque_is_equation_27_with_gain_28_on_six_rows(arm, rng):
+    """u = −A_mᵀ(ϑε)_m + Jᵀn f_d − (D + gain) s_q with A = [Eᵀ J_v; J_o; nᵀ J_v]."""
+    robot, kin, q0 = arm
+    target = _target(kin, q0, rng)
+    controller = _controller(robot, kin, q0, target)
+    E, n = controller.task.plane.basis, controller.task.plane.normal
+    for t, q, dq, f in _samples(controller, robot, q0, rng, count=3):
+        s = controller.signals(t, q, dq, f)
+        tip = kin.evaluate(q, dq)
+        _, J_o, _ = target.jacobians(tip.rotation, tip.jacobian[3:], tip.jacobian_dot[3:], dq)
+        J = tip.jacobian[:3]
+        A = np.vstack([E.T @ J, J_o, n @ J])
+        theta = controller.envelopes.transform(s.xi)[1] / s.rho
+        fd = 3 - np.cos(t)
+        bracket = (
+            np.linalg.norm(J.T @ n * theta[-1] * s.epsilon[-1]) ** 2
+            + s.ddq_rk @ s.ddq_rk
+            + np.linalg.norm(np.linalg.pinv(A)[:, -1] * s.dpf_df * (n @ J @ dq)) ** 2
+            + (dq @ dq) * (s.dq_r @ s.dq_r + 1)
+            + (np.linalg.norm(J.T @ n) * 20.0) ** 2
+            + np.linalg.svd(A)[1][0] ** 2
+            + 1
+        )
+        assert s.robust_gain == pytest.approx(bracket, rel=1e-10)
+        u = -A[:-1].T @ (theta[:-1] * s.epsilon[:-1]) + J.T @ n * fd - (5.0 + bracket) * s.s_q
+        np.testing.assert_allclose(s.torque, u, rtol=1e-9, atol=1e-9)
 
 
 def test_task_larger_than_the_arm_is_an_error():
@@ -153,9 +191,9 @@ def test_orientation_target_is_validated(kwargs, message):
         OrientationTarget(**(values | kwargs))
 
 
-@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-6, 5e-5, 9e-3, 1.1e-2, 1.0])
+@pytest.mark.parametrize("angle", [0.0, 1e-9, 1e-6, 5e-5, 3e-3, 9e-3, 1.1e-2, 1.0])
 def test_jlog3_derivative_matches_finite_differences_down_to_identity(angle, rng):
-    from pp_pin.orientation import jlog3_derivative
+    from pp_pin.orientation import jlog3, jlog3_derivative
 
     axis = rng.normal(size=3)
     R = pin.exp3(angle * axis / np.linalg.norm(axis))
@@ -163,5 +201,6 @@ def test_jlog3_derivative_matches_finite_differences_down_to_identity(angle, rng
     h = 1e-6
     fd = (pin.Jlog3(R @ pin.exp3(h * v)) - pin.Jlog3(R @ pin.exp3(-h * v))) / (2 * h)
     np.testing.assert_allclose(jlog3_derivative(R, v), fd, atol=1e-8)
-    if angle > 1e-3:  # where Pinocchio's Hlog3 is accurate, the series agrees with it
-        np.testing.assert_allclose(jlog3_derivative(R, v), pin.Hlog3(R, v), atol=1e-9)
+    if angle > 1e-3:  # where Pinocchio's Jlog3/Hlog3 are accurate, the series agree with them
+        np.testing.assert_allclose(jlog3_derivative(R, v), pin.Hlog3(R, v), atol=1e-11)
+        np.testing.assert_allclose(jlog3(R), pin.Jlog3(R), atol=1e-13)

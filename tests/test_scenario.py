@@ -126,7 +126,7 @@ MALFORMED = [
         "task.position.colour",
         "blue",
         "task.position.colour: unknown key "
-        "(valid here: centre, frequency, phase, radius, ramp_time, type, u, v)",
+        "(valid here: centre, frequency, origin, phase, radius, ramp_time, type, u, v)",
     ),
     (
         "task.force.radius",
@@ -164,8 +164,8 @@ MALFORMED = [
             "duration": 1.0,
             "start-time": 0.1,
         },
-        "task.position.start-time: unknown key (valid here: duration, end, start, start_time, "
-        "type)",
+        "task.position.start-time: unknown key "
+        "(valid here: duration, end, origin, start, start_time, type)",
     ),
     (
         "task.force",

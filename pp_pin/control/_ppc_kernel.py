@@ -80,9 +80,13 @@ def _inverse(a):
 
 
 @njit(cache=True)
-def pseudo_inverse(J, lam):
-    """J⁺ = Jᵀ W with W = (J Jᵀ + λ² I)⁻¹ (damped for λ > 0), W, and whether W exists."""
-    W, invertible = _inverse(_gram(J, J) + lam * lam * np.eye(J.shape[0]))
+def pseudo_inverse(J, lam, JJt):
+    """J⁺ = Jᵀ W with W = (J Jᵀ + λ² I)⁻¹ (damped for λ > 0), W, and whether W exists.
+
+    ``JJt`` is J Jᵀ. For λ > 0, J J⁺ ≠ I: the error equations (22), (23) then hold only
+    approximately (λ² weighs the metre and radian rows alike).
+    """
+    W, invertible = _inverse(JJt + lam * lam * np.eye(J.shape[0]))
     return np.ascontiguousarray(J.T) @ W, W, invertible
 
 
@@ -246,7 +250,7 @@ def ppc_kernel(
         dq_r[:] = _matvec(A_inv, v_r)
         dA_inv_v_r = -_matvec(A_inv, _matvec(dA, dq_r))  # −A⁻¹ Ȧ A⁻¹ v_r (26)
     else:
-        A_inv, W, invertible = pseudo_inverse(A, lam)
+        A_inv, W, invertible = pseudo_inverse(A, lam, AAt)
         if not invertible:
             return SINGULAR, 0.0, 0.0, 0.0, condition
         dq_r[:] = _matvec(A_inv, v_r)

@@ -22,7 +22,10 @@ class PPCGains:
         zeta_r: ζ_r > 0, robustifying gain in (28).
         damping: D ≻ 0 in (27), a scalar (D = d I) or one entry per joint [N m s/rad].
         jacobian_damping: λ ≥ 0 of the damped pseudo-inverse Jᵀ(JJᵀ + λ²I)⁻¹ that replaces
-            J⁻¹ in (24)–(28) near singularities [m]; 0 (default) is the paper's J⁻¹ or J⁺.
+            J⁻¹ in (24)–(28) near singularities; 0 (default) is the paper's J⁻¹ or J⁺. With
+            λ > 0, J J⁺ ≠ I and the error equations (22), (23) hold only approximately, so
+            the envelope guarantee is traded for robustness to the singularity; λ² weighs
+            the position [m] and orientation [rad] rows alike.
     """
 
     alpha: float

@@ -17,10 +17,10 @@ from .ppc_gains import PPCGains
 
 
 class PPCSignals(NamedTuple):
-    """Every intermediate quantity of one controller evaluation (one entry per error: x, y, f).
+    """Every intermediate quantity of one controller evaluation (one entry per task error).
 
     Attributes:
-        error: e = [e_p; e_f] [m, N].
+        error: e = [e_p; e_o; e_f] [m, rad, N].
         rho: ρ(t) [m, N].
         xi: ξ = e/ρ.
         epsilon: ε = T(ξ).
@@ -52,7 +52,7 @@ class PPCSignals(NamedTuple):
 
 
 class PrescribedPerformanceController(Controller):
-    """The controller of Bechlioulis, Doulgeri & Rovithakis (2010), position-only task.
+    """The controller of Bechlioulis, Doulgeri & Rovithakis (2010), for any arm.
 
     It is model-free by construction: it holds a `KinematicModel` (a Pinocchio model with
     every inertia zeroed), the task and the gains, and reads q, q̇ and the measured normal

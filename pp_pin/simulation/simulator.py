@@ -287,7 +287,8 @@ class _Recorder:
         state = dyn.contact_state(x[:nv], x[nv:])
         force = state.normal_force if state else 0.0
         chi = state.penetration if state else math.nan
-        return force, dyn.tip_position(), chi, dyn.tip_rotation()
+        placement = dyn.tip_placement()
+        return force, placement.translation.copy(), chi, placement.rotation.copy()
 
     def check(self, t: float, x: np.ndarray) -> Violation | None:
         """ξ at an accepted step; the violation if it is outside (not yet recorded)."""

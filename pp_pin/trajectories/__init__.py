@@ -3,8 +3,9 @@
 from .circle import Circle
 from .constant import Constant
 from .line import Line
+from .shifted import Shifted
 from .sinusoid import Sinusoid
 from .smooth_step import SmoothStep
 from .trajectory import Trajectory
 
-__all__ = ["Circle", "Constant", "Line", "Sinusoid", "SmoothStep", "Trajectory"]
+__all__ = ["Circle", "Constant", "Line", "Shifted", "Sinusoid", "SmoothStep", "Trajectory"]

@@ -1,4 +1,4 @@
-"""A circle traced at constant speed."""
+"""A circle traced at constant angular speed, optionally after a smooth start."""
 
 from __future__ import annotations
 
@@ -77,5 +77,5 @@ class Circle(Trajectory):
     def __repr__(self) -> str:
         return (
             f"Circle(centre={self.centre.tolist()}, radius={self.radius}, "
-            f"frequency={self.frequency}, phase={self.phase})"
+            f"frequency={self.frequency}, phase={self.phase}, ramp_time={self.ramp_time})"
         )
