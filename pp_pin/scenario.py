@@ -390,6 +390,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
             damping_gain = tuple(controller_t.vector("damping", q0.size))
         else:
             damping_gain = controller_t.number("damping", positive=True)
+        values["jacobian_damping"] = controller_t.number("jacobian_damping", 0.0, minimum=0.0)
         gains = PPCGains(damping=damping_gain, **values)
     controller_t.close()
     sim_t = top.table("simulation", required=False) or _Table({}, "simulation")

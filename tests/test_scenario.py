@@ -449,3 +449,15 @@ def test_a_singular_start_is_an_error(paper_setup):
     with pytest.raises(SingularJacobianError) as info:
         paper_setup.controller.reset(q, np.zeros(3), 3.0, 1.0)
     assert str(info.value).startswith("task Jacobian is singular at t = 0 s, q = [0.785398")
+
+
+def test_jacobian_damping_is_an_optional_controller_key(paper_data):
+    assert parse_scenario(paper_data).gains.jacobian_damping == 0.0
+    data = _mutate(paper_data, "controller.jacobian_damping", 0.02)
+    assert parse_scenario(data).gains.jacobian_damping == 0.02
+    with pytest.raises(
+        ScenarioError,
+        match=r"^controller.jacobian_damping: must be >= 0.0, "
+        r"got -1.0$",
+    ):
+        parse_scenario(_mutate(paper_data, "controller.jacobian_damping", -1.0))
