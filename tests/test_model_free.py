@@ -16,6 +16,8 @@ from pp_pin import (
     GroundTruthDynamics,
     KinematicModel,
     PowerLaw,
+    PPCGains,
+    PrescribedPerformanceController,
     load_robot,
 )
 from pp_pin._resources import scenario_dir
@@ -244,11 +246,9 @@ def test_controller_holds_only_a_stripped_copy(paper_setup):
 
 def test_identical_torques_on_the_panda_with_other_inertias(rng):
     """The same check on the 7-DoF Panda: every link's inertia scaled and shifted."""
-    from pp_pin import Envelope, ForcePositionTask, Plane, PPCGains, PrescribedPerformanceController
-    from pp_pin.trajectories import Circle, Sinusoid
+    from arms import load_arm, wide_task
 
-    fingers = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-    panda = load_robot("panda", "panda_hand", fingers, [0.0, 0.0, 0.12])
+    panda, _, q0 = load_arm("panda")
     heavy_model = pin.Model(panda.model)
     for i in range(1, heavy_model.njoints):
         inertia = heavy_model.inertias[i]
@@ -258,18 +258,8 @@ def test_identical_torques_on_the_panda_with_other_inertias(rng):
             3.0 * inertia.inertia + 0.01 * np.eye(3),
         )
     assert heavy_model.inertias[4].mass != panda.model.inertias[4].mass
-    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
     kinematics = [KinematicModel(m, panda.tip_frame) for m in (panda.model, heavy_model)]
-    p0 = kinematics[0].tip_position(q0)
-    plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])
-    wide = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
-    task = ForcePositionTask(
-        plane,
-        Circle(p0 + [0.05, 0, 0], 0.05, 2.0, np.pi),
-        Sinusoid(3.0, -1.0, 1.0),
-        (wide, wide),
-        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
-    )
+    task = wide_task(kinematics[0], q0)
     controllers = [PrescribedPerformanceController(k, task, PPCGains.paper()) for k in kinematics]
     for c in controllers:
         c.reset(q0, np.zeros(7), 3.0, 4.0)

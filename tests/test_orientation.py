@@ -4,37 +4,18 @@ on the UR5 (6 rows, square) and the Panda (7-DoF, pseudo-inverse)."""
 import numpy as np
 import pinocchio as pin
 import pytest
+from arms import ARMS, WIDE, load_arm, wide_controller
 
-from pp_pin import (
-    Envelope,
-    ForcePositionTask,
-    KinematicModel,
-    Plane,
-    PPCGains,
-    PrescribedPerformanceController,
-    load_robot,
-)
+from pp_pin import Envelope, KinematicModel, PPCGains, load_robot
 from pp_pin.exceptions import InfeasibleSpecificationError, OutsideDomainError
 from pp_pin.orientation import OrientationTarget
-from pp_pin.trajectories import Circle, Sinusoid
 
 H = 1e-6
-FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-ARMS = {
-    "ur5": (("ur5", "tool0", None, [0.0, 0.0, 0.05]), [0.0, -1.3, 1.8, -2.07, -1.57, 0.0]),
-    "panda": (
-        ("panda", "panda_hand", FINGERS, [0.0, 0.0, 0.12]),
-        [0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8],
-    ),
-}
-WIDE = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
 
 
 @pytest.fixture(scope="module", params=sorted(ARMS))
 def arm(request):
-    args, q0 = ARMS[request.param]
-    robot = load_robot(*args)
-    return robot, KinematicModel(robot.model, robot.tip_frame), np.array(q0)
+    return load_arm(request.param)
 
 
 GAINS = PPCGains(alpha=3.0, beta=5.0, zeta_f=0.5, zeta_r=1.0, damping=5.0)  # α ≠ β
@@ -69,19 +50,7 @@ def test_orientation_jacobian_and_its_derivative(arm, rng):
 
 
 def _controller(robot, kin, q0, target, gains=GAINS):
-    p0 = kin.tip_position(q0)
-    plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])
-    task = ForcePositionTask(
-        plane,
-        Circle(p0 + [0.05, 0, 0], 0.05, 2.0, np.pi),
-        Sinusoid(3.0, -1.0, 1.0),
-        (WIDE, WIDE),
-        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
-        target,
-    )
-    controller = PrescribedPerformanceController(kin, task, gains)
-    controller.reset(q0, np.zeros(robot.nv), 3.0, 4.0)
-    return controller
+    return wide_controller(kin, q0, target, gains)
 
 
 def _samples(controller, robot, q0, rng, count=8):

@@ -3,33 +3,20 @@ the Panda (7-DoF, fingers locked, a spherical tip 12 cm below the hand)."""
 
 import numpy as np
 import pytest
+from arms import ARMS, load_arm, wide_controller
 
-from pp_pin import (
-    Envelope,
-    ForcePositionTask,
-    KinematicModel,
-    Plane,
-    PPCGains,
-    PrescribedPerformanceController,
-    load_robot,
-)
+from pp_pin import KinematicModel
 from pp_pin.control._ppc_kernel import pseudo_inverse, pseudo_inverse_rate
 from pp_pin.exceptions import OutsideDomainError
-from pp_pin.trajectories import Circle, Sinusoid
 
 H = 1e-6
-FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
-ARMS = {
-    "ur5": ("ur5", "tool0", None, None),
-    "panda": ("panda", "panda_hand", FINGERS, [0.0, 0.0, 0.12]),
-}
 
 
 @pytest.fixture(scope="module", params=sorted(ARMS))
 def arm(request):
-    robot = load_robot(*ARMS[request.param])
+    robot, kinematics, _ = load_arm(request.param)
     assert robot.nv == {"ur5": 6, "panda": 7}[request.param]
-    return robot, KinematicModel(robot.model, robot.tip_frame)
+    return robot, kinematics
 
 
 def _configuration(robot, rng):
@@ -67,19 +54,7 @@ def test_pseudo_inverse_and_its_derivative(arm, rng, lam):
 
 def _controller(robot, kin, rng):
     q0 = _configuration(robot, rng)
-    p0 = kin.tip_position(q0)
-    plane = Plane(p0 + [0, 0, 0.05 - 0.004], [0, 0, -1])  # the tip 4 mm into the table
-    wide = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
-    task = ForcePositionTask(
-        plane,
-        Circle(p0 + [0.05, 0, 0], 0.05, 2.0, np.pi),
-        Sinusoid(3.0, -1.0, 1.0),
-        (wide, wide),
-        Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
-    )
-    controller = PrescribedPerformanceController(kin, task, PPCGains.paper())
-    controller.reset(q0, np.zeros(robot.nv), 3.0, 4.0)
-    return controller, q0
+    return wide_controller(kin, q0), q0
 
 
 def test_reference_acceleration_of_a_redundant_arm(arm, rng):
