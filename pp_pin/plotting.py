@@ -64,7 +64,10 @@ def _padded(lo: float, hi: float, pad: float = 0.1) -> tuple[float, float]:
 
 
 def _unit(name: str) -> str:
-    return "N" if name == "f" else "m"
+    """The unit of an error by its name: f in N, orientation rx, ry, rz in rad, else m."""
+    if name == "f":
+        return "N"
+    return "rad" if name in ("rx", "ry", "rz") else "m"
 
 
 def figure_tracking(result: SimulationResult) -> Figure:
@@ -114,7 +117,7 @@ def figure_errors(result: SimulationResult) -> Figure:
         result: The simulation result; without a task the figure only says so.
 
     Returns:
-        The figure (one row per error, position errors in [m], force error in [N]).
+        The figure (one row per error: position [m], orientation [rad], force [N]).
     """
     a, names = result.arrays, result.metrics.get("errors") or []
     if not names or "e" not in a:

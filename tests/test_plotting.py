@@ -149,3 +149,9 @@ def test_torque_panel_is_limited_to_the_settled_values():
     assert -5 < lo < -2 and 2 < hi < 5  # the 450 N m start-up samples are off-axis
     assert "peak |u| = 450 N m" in fig.axes[0].texts[0].get_text()
     assert fig.axes[1].get_yscale() == "log"
+
+
+def test_error_units_follow_the_error_names():
+    from pp_pin.plotting import _unit
+
+    assert [_unit(n) for n in ("x", "t1", "rx", "rz", "f")] == ["m", "m", "rad", "rad", "N"]
