@@ -361,11 +361,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         robot = str((folder / robot).resolve())
     tip = robot_t.text("tip_frame")
     q0 = robot_t.vector("q0")
-    dq0 = robot_t.vector("dq0", default=[0.0] * q0.size)
-    if dq0.size != q0.size:
-        raise ScenarioError(
-            f"robot.dq0: expected {q0.size} numbers (as many as robot.q0), got {dq0.size}"
-        )
+    dq0 = robot_t.vector("dq0", default=[0.0] * q0.size)  # sizes are checked in build()
     damping = robot_t.number("joint_damping", None, minimum=0.0)
     locked = _locked_joints(robot_t.table("locked_joints", required=False))
     tip_offset = robot_t.vector("tip_offset", 3, default=None)
@@ -467,25 +463,38 @@ def build(scenario: Scenario) -> Setup:
     robot = load_robot(
         scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
     )
-    if scenario.q0.size != robot.nq:
-        raise ScenarioError(
-            f"robot.q0: expected {robot.nq} numbers for {robot.name}, got {scenario.q0.size}"
-        )
+    joints = ", ".join(robot.model.names[1:])
+    for key, value in (("q0", scenario.q0), ("dq0", scenario.dq0)):
+        if value.size != robot.nq:
+            raise ScenarioError(
+                f"robot.{key}: expected {robot.nq} numbers for {scenario.robot} (joints "
+                f"{joints}), got {value.size}"
+            )
+    lower, upper = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    for i, name in enumerate(robot.model.names[1:]):
+        if not lower[i] <= scenario.q0[i] <= upper[i]:
+            raise ScenarioError(
+                f"robot.q0: joint {name!r} = {scenario.q0[i]:g} is outside its limits "
+                f"[{lower[i]:g}, {upper[i]:g}]"
+            )
     kinematics = KinematicModel(robot.model, robot.tip_frame)
     plane = contact = None
     if scenario.contact is not None:
         spec = scenario.contact
-        if spec.plane.point is not None:
-            plane = Plane(spec.plane.point, spec.plane.normal, spec.plane.tangent)
-        else:
-            placed = plane_under_tip(
-                kinematics.tip_position(scenario.q0),
-                spec.plane.normal,
-                spec.tip_radius,
-                spec.normal_law,
-                spec.plane.initial_force,
-            )
-            plane = Plane(placed.point, placed.normal, spec.plane.tangent)
+        try:
+            if spec.plane.point is not None:
+                plane = Plane(spec.plane.point, spec.plane.normal, spec.plane.tangent)
+            else:
+                placed = plane_under_tip(
+                    kinematics.tip_position(scenario.q0),
+                    spec.plane.normal,
+                    spec.tip_radius,
+                    spec.normal_law,
+                    spec.plane.initial_force,
+                )
+                plane = Plane(placed.point, placed.normal, spec.plane.tangent)
+        except InfeasibleSpecificationError as exc:
+            raise ScenarioError(f"contact.plane: {exc}") from None
         contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
     dynamics = GroundTruthDynamics(robot, contact, scenario.joint_damping)
     task = None
@@ -510,7 +519,12 @@ def build(scenario: Scenario) -> Setup:
             plane, position, t.force, t.position_envelopes, t.force_envelope, target
         )
     if scenario.controller == "ppc":
-        controller: Controller = PrescribedPerformanceController(kinematics, task, scenario.gains)
+        try:
+            controller: Controller = PrescribedPerformanceController(
+                kinematics, task, scenario.gains
+            )
+        except InfeasibleSpecificationError as exc:
+            raise ScenarioError(f"task: {exc}") from None
     else:
         controller = PassiveController(robot.nv)
     simulator = Simulator(dynamics, controller, task, scenario.simulation)

@@ -96,7 +96,6 @@ MALFORMED = [
     ("robot.urdf", 3, "robot.urdf: expected a string, got 3"),
     ("robot.tip_frame", KeyError, "robot.tip_frame: missing required key"),
     ("robot.q0", [0.1, "a", 0.2], "robot.q0: expected a list of numbers, got [0.1, 'a', 0.2]"),
-    ("robot.dq0", [0.0, 0.0], "robot.dq0: expected 3 numbers (as many as robot.q0), got 2"),
     ("robot.joint_damping", -1.0, "robot.joint_damping: must be >= 0.0, got -1.0"),
     ("contact.tip_radius", True, "contact.tip_radius: expected a number, got True"),
     (
@@ -461,3 +460,63 @@ def test_jacobian_damping_is_an_optional_controller_key(paper_data):
         r"got -1.0$",
     ):
         parse_scenario(_mutate(paper_data, "controller.jacobian_damping", -1.0))
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        (
+            "robot.q0",
+            [0.1, 0.2],
+            "robot.q0: expected 3 numbers for paper_arm (joints turret_joint, "
+            "shoulder_joint, elbow_joint), got 2",
+        ),
+        (
+            "robot.dq0",
+            [0.0, 0.0],
+            "robot.dq0: expected 3 numbers for paper_arm (joints "
+            "turret_joint, shoulder_joint, elbow_joint), got 2",
+        ),
+        (
+            "robot.q0",
+            [0.7, 0.7, 3.5],
+            "robot.q0: joint 'elbow_joint' = 3.5 is outside its limits [-3.14159, 3.14159]",
+        ),
+        (
+            "contact.plane.normal",
+            [0.0, 0.0, 0.0],
+            "contact.plane: plane normal must be 3 finite numbers, not zero, got [0.0, 0.0, 0.0]",
+        ),
+    ],
+)
+def test_inputs_checked_against_the_robot_name_the_key(paper_data, key, value, message):
+    with pytest.raises(ScenarioError) as info:
+        build(parse_scenario(_mutate(paper_data, key, value)))
+    assert str(info.value) == message
+
+
+def test_a_task_larger_than_the_arm_names_the_task(paper_data):
+    data = copy.deepcopy(paper_data)
+    data["task"]["orientation"] = {
+        "target": "initial",
+        "components": ["x", "y"],
+        "envelope": data["task"]["envelope"]["force"],
+    }
+    with pytest.raises(ScenarioError) as info:
+        build(parse_scenario(data))
+    assert str(info.value) == (
+        "task: the task has dimension 5 (x, y, rx, ry, f) but the arm has only 3 joints"
+    )
+
+
+def test_a_tip_deep_in_the_surface_is_an_error(paper_data, paper_setup):
+    data = copy.deepcopy(paper_data)
+    point = paper_setup.plane.point + [0.0, 0.0, 0.2]  # the table 20 cm higher
+    data["contact"]["plane"] = {"normal": [0.0, 0.0, -1.0], "point": point.tolist()}
+    scenario = parse_scenario(data)
+    with pytest.raises(
+        InfeasibleSpecificationError,
+        match=r"^the tip starts inside the surface: "
+        r"penetration chi\(0\) = 0.20711\d* m exceeds the tip radius 0.05 m",
+    ):
+        build(scenario).simulator.run(scenario.q0)

@@ -97,6 +97,11 @@ def plane_under_tip(
     the surface and the tip is the sphere of radius ``tip_radius`` [m] at ``tip_position``.
     """
     n = np.asarray(normal, dtype=float)
-    n = n / np.linalg.norm(n)
+    length = float(np.linalg.norm(n)) if n.shape == (3,) else 0.0
+    if not (np.isfinite(length) and length > 1e-12):
+        raise InfeasibleSpecificationError(
+            f"plane normal must be 3 finite numbers, not zero, got {np.asarray(normal).tolist()}"
+        )
+    n = n / length
     chi = law.penetration(initial_force)
     return Plane(np.asarray(tip_position, dtype=float) + (tip_radius - chi) * n, n)

@@ -168,6 +168,13 @@ class Simulator:
         f0 = state0.normal_force if state0 is not None else 0.0
         p0, rotation0 = dyn.tip_position(), dyn.tip_rotation()
         monitor = None
+        radius = dyn.contact.tip_radius if dyn.contact is not None else 0.0
+        if self.task is not None and state0 is not None and 0 < radius < state0.penetration:
+            raise InfeasibleSpecificationError(
+                f"the tip starts inside the surface: penetration chi(0) = "
+                f"{state0.penetration:.6g} m exceeds the tip radius {radius:g} m "
+                f"(f(0) = {state0.normal_force:.6g} N): move the plane or q0"
+            )
         if self.task is not None and state0 is not None and state0.penetration <= 0:
             raise InfeasibleSpecificationError(
                 f"the tip is not in contact at t = 0: penetration chi(0) = "
