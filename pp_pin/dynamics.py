@@ -71,10 +71,6 @@ class GroundTruthDynamics:
         """Tip position [m] at the state of the last `contact_state` call."""
         return pin.updateFramePlacement(self.model, self.data, self._frame_id).translation.copy()
 
-    def tip_rotation(self) -> np.ndarray:
-        """Tip orientation (world) at the state of the last `contact_state` call."""
-        return self.tip_placement().rotation.copy()
-
     def tip_placement(self) -> pin.SE3:
         """Tip placement (world) at the state of the last `contact_state` call."""
         return pin.updateFramePlacement(self.model, self.data, self._frame_id)

@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 import pytest
+from result_files import ARRAYS, METRICS
 
 from pp_pin.scenario import list_scenarios
 
@@ -62,34 +63,9 @@ def test_torques_stay_within_the_urdf_effort_limits(run):
 
 def test_writes_the_same_result_files_as_the_paper(run):
     name, arrays, metrics = run
-    for key in (
-        "t",
-        "q",
-        "dq",
-        "u",
-        "p",
-        "f",
-        "p_d",
-        "f_d",
-        "e",
-        "rho",
-        "xi",
-        "step_xi",
-        "consistent_u",
-    ):
+    for key in (*ARRAYS, "step_xi", "consistent_u"):
         assert key in arrays, key
-    for key in (
-        "status",
-        "t_end",
-        "inside_envelope",
-        "first_violation",
-        "min_normal_force",
-        "contact_lost",
-        "peak_torque",
-        "steady_state_error",
-        "wall_time_s",
-        "n_rhs",
-    ):
+    for key in METRICS:
         assert key in metrics, key
 
 

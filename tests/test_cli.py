@@ -11,25 +11,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from result_files import ARRAYS, METRICS
 
 from pp_pin._resources import scenario_dir
 from pp_pin.cli import parser
 from pp_pin.scenario import list_scenarios
 
 HORIZON = 0.05  # [s]
-ARRAYS = ("t", "q", "dq", "u", "p", "f", "p_d", "f_d", "e", "rho", "xi")
-METRICS = (
-    "status",
-    "t_end",
-    "inside_envelope",
-    "first_violation",
-    "min_normal_force",
-    "contact_lost",
-    "peak_torque",
-    "steady_state_error",
-    "wall_time_s",
-    "n_rhs",
-)
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 CONSOLE_SCRIPT = Path(sys.executable).parent / "pp-pin"
 

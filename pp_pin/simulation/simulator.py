@@ -166,7 +166,8 @@ class Simulator:
             raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
         state0 = dyn.contact_state(q0, dq0)
         f0 = state0.normal_force if state0 is not None else 0.0
-        p0, rotation0 = dyn.tip_position(), dyn.tip_rotation()
+        placement0 = dyn.tip_placement()
+        p0, rotation0 = placement0.translation.copy(), placement0.rotation.copy()
         monitor = None
         radius = dyn.contact.tip_radius if dyn.contact is not None else 0.0
         if self.task is not None and state0 is not None and 0 < radius < state0.penetration:
