@@ -13,6 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._resources import scenario_dir
+from .actuators import Actuators
 from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
 from .contact.contact_model import plane_under_tip
 from .contact.friction_law import FrictionLaw
@@ -25,7 +26,15 @@ from .orientation import OrientationTarget
 from .performance import Envelope
 from .plane import Plane
 from .robot import Robot, load_robot
-from .simulation import SimulationOptions, SimulationResult, Simulator
+from .sensors import DROPOUT_POLICIES, VELOCITY_SOURCES, ForceSensor, JointEncoders, Sensors
+from .simulation import (
+    SampledSimulator,
+    SamplingOptions,
+    SimulationOptions,
+    SimulationResult,
+    Simulator,
+)
+from .simulation.options import ENVELOPE_POLICIES
 from .task import ForcePositionTask
 from .trajectories import Circle, Constant, Line, Shifted, Sinusoid, SmoothStep, Trajectory
 
@@ -75,6 +84,14 @@ class _Table:
         if minimum is not None and value < minimum:
             raise ScenarioError(f"{self._key(key)}: must be >= {minimum}, got {value!r}")
         return float(value)
+
+    def integer(self, key: str, default=_REQUIRED, minimum: int = 0) -> int:
+        value = self.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ScenarioError(f"{self._key(key)}: expected a whole number, got {value!r}")
+        if value < minimum:
+            raise ScenarioError(f"{self._key(key)}: must be >= {minimum}, got {value!r}")
+        return value
 
     def vector(self, key: str, size: int | None = None, default=_REQUIRED) -> np.ndarray:
         value = self.get(key, default)
@@ -176,6 +193,9 @@ class Scenario:
         simulation: Integration settings.
         locked_joints: URDF joints fixed at a value [rad or m], as (name, value) pairs.
         tip_offset: The tip centre in the tip frame [m], or None for its origin.
+        sampling: The sampled-data loop, or None for the paper's continuous time.
+        sensors: Measurement models of the sampled loop (None: exact).
+        actuators: Torque limits of the sampled loop (None: the URDF's).
     """
 
     name: str
@@ -192,6 +212,9 @@ class Scenario:
     simulation: SimulationOptions
     locked_joints: tuple[tuple[str, float], ...] = ()
     tip_offset: np.ndarray | None = None
+    sampling: SamplingOptions | None = None
+    sensors: Sensors | None = None
+    actuators: Actuators | None = None
 
 
 _TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step")
@@ -387,6 +410,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         else:
             damping_gain = controller_t.number("damping", positive=True)
         values["jacobian_damping"] = controller_t.number("jacobian_damping", 0.0, minimum=0.0)
+        values["force_rate_floor"] = controller_t.number("force_rate_floor", 0.0, minimum=0.0)
         gains = PPCGains(damping=damping_gain, **values)
     controller_t.close()
     sim_t = top.table("simulation", required=False) or _Table({}, "simulation")
@@ -402,7 +426,18 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         )
     except InfeasibleSpecificationError as exc:
         raise ScenarioError(f"simulation: {exc}") from None
+    sampling = _sampling(sim_t)
     sim_t.close()
+    sensors_t = top.table("sensors", required=False)
+    actuators_t = top.table("actuators", required=False)
+    if sampling is None and (sensors_t is not None or actuators_t is not None):
+        which = "sensors" if sensors_t is not None else "actuators"
+        raise ScenarioError(
+            f'{which}: measurement and actuator models need simulation.mode = "sampled" '
+            "(the continuous-time loop is the paper's: exact measurements, any torque)"
+        )
+    sensors = _sensors(sensors_t) if sensors_t is not None else None
+    actuators = _actuators(actuators_t) if actuators_t is not None else None
     description = top.text("description", default="")
     top.close()
     return Scenario(
@@ -420,7 +455,91 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         simulation,
         locked,
         tip_offset,
+        sampling,
+        sensors,
+        actuators,
     )
+
+
+def _sampling(table: _Table) -> SamplingOptions | None:
+    """The sampled-data settings of [simulation], or None for the continuous-time loop."""
+    mode = table.text("mode", ("continuous", "sampled"), "continuous")
+    if mode == "continuous":
+        return None
+    d = SamplingOptions()
+    try:
+        return SamplingOptions(
+            control_period=table.number("control_period", d.control_period, positive=True),
+            physics_dt=table.number("physics_dt", None, positive=True),
+            envelope_policy=table.text("envelope_policy", ENVELOPE_POLICIES, d.envelope_policy),
+            saturation_margin=table.number("saturation_margin", d.saturation_margin, positive=True),
+        )
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"simulation: {exc}") from None
+
+
+def _sensors(table: _Table) -> Sensors:
+    """[sensors]: a sub-table present (even empty) is a typical sensor; absent, exact."""
+    force_t = table.table("force", required=False)
+    encoders_t = table.table("encoders", required=False)
+    table.close()
+    try:
+        force = ForceSensor.ideal()
+        if force_t is not None:
+            d = ForceSensor()
+            force = ForceSensor(
+                noise_std=force_t.number("noise_std", d.noise_std, minimum=0.0),
+                bias=force_t.number("bias", d.bias),
+                range=force_t.number("range", d.range, positive=True),
+                cutoff_frequency=force_t.number(
+                    "cutoff_frequency", d.cutoff_frequency, positive=True
+                ),
+                latency=force_t.integer("latency", d.latency),
+                dropout_probability=force_t.number("dropout_probability", 0.0, minimum=0.0),
+                dropout_policy=force_t.text("dropout_policy", DROPOUT_POLICIES, d.dropout_policy),
+                seed=force_t.integer("seed", d.seed),
+            )
+            force_t.close()
+        encoders = JointEncoders.ideal()
+        if encoders_t is not None:
+            d = JointEncoders()
+            encoders = JointEncoders(
+                resolution=encoders_t.number("resolution", d.resolution, minimum=0.0),
+                noise_std=encoders_t.number("noise_std", d.noise_std, minimum=0.0),
+                velocity_noise_std=encoders_t.number(
+                    "velocity_noise_std", d.velocity_noise_std, minimum=0.0
+                ),
+                velocity=encoders_t.text("velocity", VELOCITY_SOURCES, d.velocity),
+                seed=encoders_t.integer("seed", d.seed),
+            )
+            encoders_t.close()
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"sensors: {exc}") from None
+    return Sensors(force, encoders)
+
+
+def _actuators(table: _Table) -> Actuators:
+    """[actuators]: effort_limit = "urdf" (default), "none", a number or one per joint [N m]."""
+    effort = table.get("effort_limit", "urdf")
+    if effort == "none":
+        effort = math.inf
+    elif effort == "urdf":
+        effort = None
+    elif isinstance(effort, list):
+        effort = tuple(table.vector("effort_limit"))
+    else:
+        effort = table.number("effort_limit", positive=True)
+    rate = table.get("rate_limit", math.inf)
+    rate = (
+        tuple(table.vector("rate_limit"))
+        if isinstance(rate, list)
+        else table.number("rate_limit", math.inf, positive=True)
+    )
+    table.close()
+    try:
+        return Actuators(effort, rate)
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"actuators: {exc}") from None
 
 
 def list_scenarios() -> list[str]:
@@ -455,7 +574,7 @@ class Setup(NamedTuple):
     dynamics: GroundTruthDynamics
     task: ForcePositionTask | None
     controller: Controller
-    simulator: Simulator
+    simulator: Simulator | SampledSimulator
 
 
 def build(scenario: Scenario) -> Setup:
@@ -518,16 +637,31 @@ def build(scenario: Scenario) -> Setup:
         task = ForcePositionTask(
             plane, position, t.force, t.position_envelopes, t.force_envelope, target
         )
+    sampling = scenario.sampling
     if scenario.controller == "ppc":
+        margin = 0.0
+        if sampling is not None and sampling.envelope_policy == "saturate":
+            margin = sampling.saturation_margin
         try:
             controller: Controller = PrescribedPerformanceController(
-                kinematics, task, scenario.gains
+                kinematics, task, scenario.gains, margin
             )
         except InfeasibleSpecificationError as exc:
             raise ScenarioError(f"task: {exc}") from None
     else:
         controller = PassiveController(robot.nv)
-    simulator = Simulator(dynamics, controller, task, scenario.simulation)
+    if sampling is None:
+        simulator = Simulator(dynamics, controller, task, scenario.simulation)
+    else:
+        simulator = SampledSimulator(
+            dynamics,
+            controller,
+            task,
+            scenario.simulation,
+            sampling,
+            scenario.sensors,
+            scenario.actuators,
+        )
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
 
 

@@ -44,3 +44,7 @@ class CoulombFriction(FrictionLaw):
         # tanh(s/vs)/s -> 1/vs as s -> 0: no division by zero at rest
         factor = math.tanh(speed / vs) / speed if speed > 1e-9 * vs else 1.0 / vs
         return (-self.mu * normal_force * factor) * slip_velocity
+
+    def slope(self, normal_force: float) -> float:
+        """See `FrictionLaw.slope`: μ f / v_s."""
+        return self.mu * normal_force / self.slip_velocity

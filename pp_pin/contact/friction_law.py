@@ -18,3 +18,7 @@ class FrictionLaw(ABC):
             normal_force: f ≥ 0 [N].
             slip_velocity: Tangential velocity of the contact point [m/s] (world).
         """
+
+    @abstractmethod
+    def slope(self, normal_force: float) -> float:
+        """‖∂F_t/∂v‖ at zero slip [N s/m]: the friction's damping of slow sliding."""

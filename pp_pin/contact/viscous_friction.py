@@ -29,3 +29,7 @@ class ViscousFriction(FrictionLaw):
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""
         return -self.coefficient * slip_velocity
+
+    def slope(self, normal_force: float) -> float:
+        """See `FrictionLaw.slope`: b."""
+        return self.coefficient

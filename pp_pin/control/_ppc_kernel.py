@@ -152,7 +152,10 @@ def ppc_kernel(
         orientation_J: J_o (k × nv).
         orientation_dJ: J̇_o (k × nv).
         envelope: Rows ρ0, ρ∞, l, lower and upper limit of ξ, scale c; a column per error.
-        gains: α, β, ζ_f, ζ_r, and λ of the damped pseudo-inverse (0: A⁻¹ or A⁺).
+        gains: α, β, ζ_f, ζ_r, λ of the damped pseudo-inverse (0: A⁻¹ or A⁺), the force-rate
+            floor c [N/s] of the sampled-data-safe variant (0: the paper's (18)) and the
+            saturation margin δ (0: stop when ξ leaves the domain; > 0: evaluate T at ξ
+            clipped to δ inside the domain's width).
         damping: Diagonal of D [N m s/rad].
         e: Output: the errors (m).
         rho: Output: ρ(t).
@@ -165,9 +168,10 @@ def ppc_kernel(
         u: Output: Eq. (27).
 
     Returns:
-        (outside, f_r, dpf_df, robust_gain, condition); ``outside`` is the index of the
-        first error outside the domain of T, `SINGULAR` when A is singular, or −1. When it
-        is not −1, the outputs are incomplete. ``condition`` is σ_max/σ_min of A.
+        (outside, f_r, dpf_df, robust_gain, condition, clipped); ``outside`` is the index of
+        the first error outside the domain of T, `SINGULAR` when A is singular, or −1. When
+        it is not −1, the outputs are incomplete. ``condition`` is σ_max/σ_min of A;
+        ``clipped`` has bit i set when ξ_i was saturated (δ > 0 only).
     """
     rho0, rho_inf, decay = envelope[0], envelope[1], envelope[2]
     lower, upper, scale = envelope[3], envelope[4], envelope[5]
@@ -202,13 +206,19 @@ def ppc_kernel(
     ref_rate[m - 1], ref_acc[m - 1] = dfd, ddfd
     gain = np.full(m, gains[0])
     gain[m - 1] = gains[1]
-    zeta_f, zeta_r = gains[2], gains[3]
+    zeta_f, zeta_r, floor_sq = gains[2], gains[3], gains[5] ** 2
     rho_t, drho, ddrho = performance(t, rho0, rho_inf, decay)
     rho[:] = rho_t
     xi[:] = e / rho
+    margin, clipped = gains[6], 0
     for i in range(m):
         if not (lower[i] < xi[i] < upper[i]):
-            return i, 0.0, 0.0, 0.0, 0.0
+            if margin == 0.0 or not np.isfinite(xi[i]):
+                return i, 0.0, 0.0, 0.0, 0.0, 0
+        width = margin * (upper[i] - lower[i])
+        if margin > 0.0 and not (lower[i] + width <= xi[i] <= upper[i] - width):
+            xi[i] = min(max(xi[i], lower[i] + width), upper[i] - width)
+            clipped |= 1 << i
     T, dT, ddT = transformation(xi, lower, upper, scale)  # T(ξ), T'(ξ), T''(ξ)
     eps[:] = T
     theta = dT / rho  # ϑ_T, Eq. (4)
@@ -232,11 +242,12 @@ def ppc_kernel(
     dxi_dt = -dfd / r_f - xi[i] * rate[i]
     dth_dt = ddT[i] * dxi_dt / r_f - th * rate[i]
     dth_df = ddT[i] / r_f**2
-    v_r[i] = -zeta_f * th * f_r**2 * ep  # p_f
+    rate_sq = f_r**2 + floor_sq  # ḟ_r² (18), or ḟ_r² + c² (sampled-data-safe variant)
+    v_r[i] = -zeta_f * th * rate_sq * ep  # p_f
     dv_r[i] = -zeta_f * (  # ∂p_f/∂t
-        dth_dt * f_r**2 * ep + 2.0 * th * f_r * df_r_dt * ep + th * f_r**2 * dT[i] * dxi_dt
+        dth_dt * rate_sq * ep + 2.0 * th * f_r * df_r_dt * ep + th * rate_sq * dT[i] * dxi_dt
     )
-    dpf_df = -zeta_f * (dth_df * f_r**2 * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * f_r**2)
+    dpf_df = -zeta_f * (dth_df * rate_sq * ep + 2.0 * th * f_r * df_r_df * ep + th**2 * rate_sq)
     # Eqs. (24)–(26)
     AAt = _gram(A, A)
     eigenvalues = np.linalg.eigvalsh(AAt)
@@ -246,13 +257,13 @@ def ppc_kernel(
     if m == nv and lam == 0.0:
         A_inv, invertible = _inverse(A)  # A⁻¹ (24)
         if not invertible:
-            return SINGULAR, 0.0, 0.0, 0.0, condition
+            return SINGULAR, 0.0, 0.0, 0.0, condition, clipped
         dq_r[:] = _matvec(A_inv, v_r)
         dA_inv_v_r = -_matvec(A_inv, _matvec(dA, dq_r))  # −A⁻¹ Ȧ A⁻¹ v_r (26)
     else:
         A_inv, W, invertible = pseudo_inverse(A, lam, AAt)
         if not invertible:
-            return SINGULAR, 0.0, 0.0, 0.0, condition
+            return SINGULAR, 0.0, 0.0, 0.0, condition, clipped
         dq_r[:] = _matvec(A_inv, v_r)
         dA_inv_v_r = pseudo_inverse_rate(A, dA, A_inv, W, v_r)
     s_q[:] = dq - dq_r
@@ -274,4 +285,4 @@ def ppc_kernel(
     # Eq. (27)
     motion_force = theta[: m - 1] * eps[: m - 1]
     u[:] = -_tmatvec(A[: m - 1], motion_force) + A_f * fd - (damping + robust_gain) * s_q
-    return -1, f_r, dpf_df, robust_gain, condition
+    return -1, f_r, dpf_df, robust_gain, condition, clipped

@@ -26,6 +26,11 @@ class PPCGains:
             λ > 0, J J⁺ ≠ I and the error equations (22), (23) hold only approximately, so
             the envelope guarantee is traded for robustness to the singularity; λ² weighs
             the position [m] and orientation [rad] rows alike.
+        force_rate_floor: c ≥ 0 [N/s] of the sampled-data-safe variant, which replaces ḟ_r²
+            by ḟ_r² + c² in (18) so that the force loop's gain ζ_f ϑ_f (ḟ_r² + c²) cannot
+            vanish when ḟ_r crosses zero; 0 (default) is the paper's law. In the proof of
+            Section IV it adds −ζ_f ∂f ϑ_f² c² ε_f² ≤ 0 to V̇_f, so the continuous-time
+            guarantee is unchanged (see README, "Sampled-data control").
     """
 
     alpha: float
@@ -34,6 +39,7 @@ class PPCGains:
     zeta_r: float
     damping: float | tuple[float, ...]
     jacobian_damping: float = 0.0
+    force_rate_floor: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "zeta_f", "zeta_r"):
@@ -50,11 +56,12 @@ class PPCGains:
             raise InfeasibleSpecificationError(
                 f"gain damping D must be positive (scalar or per joint), got {self.damping!r}"
             )
-        lam = self.jacobian_damping
-        if not (isinstance(lam, numbers.Real) and math.isfinite(lam) and lam >= 0):
-            raise InfeasibleSpecificationError(
-                f"gain jacobian_damping must be finite and >= 0, got {lam!r}"
-            )
+        for name in ("jacobian_damping", "force_rate_floor"):
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Real) and math.isfinite(value) and value >= 0):
+                raise InfeasibleSpecificationError(
+                    f"gain {name} must be finite and >= 0, got {value!r}"
+                )
 
     @classmethod
     def paper(cls) -> PPCGains:

@@ -64,9 +64,23 @@ class PrescribedPerformanceController(Controller):
         kinematics: The kinematics view of the arm.
         task: The force/position task.
         gains: The controller gains.
+        saturation_margin: 0 (default): `torque` raises `OutsideDomainError` when a
+            measured ξ leaves the domain of T (the ``stop`` policy). δ in (0, 0.5): the
+            ``saturate`` policy of a sampled loop: T is evaluated at ξ clipped to δ times
+            the domain's width inside it, and `diagnostics` counts the saturated errors.
     """
 
-    def __init__(self, kinematics: KinematicModel, task: ForcePositionTask, gains: PPCGains):
+    def __init__(
+        self,
+        kinematics: KinematicModel,
+        task: ForcePositionTask,
+        gains: PPCGains,
+        saturation_margin: float = 0.0,
+    ):
+        if not 0.0 <= saturation_margin < 0.5:
+            raise InfeasibleSpecificationError(
+                f"saturation_margin must be in [0, 0.5), got {saturation_margin!r}"
+            )
         m = len(task.error_names)
         if kinematics.nv < m:
             raise InfeasibleSpecificationError(
@@ -76,10 +90,25 @@ class PrescribedPerformanceController(Controller):
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
         self._damping = damping.astype(float).copy()
+        self._max_damping = float(self._damping.max())
         self._gains = np.array(
-            [gains.alpha, gains.beta, gains.zeta_f, gains.zeta_r, gains.jacobian_damping]
+            [
+                gains.alpha,
+                gains.beta,
+                gains.zeta_f,
+                gains.zeta_r,
+                gains.jacobian_damping,
+                gains.force_rate_floor,
+                saturation_margin,
+            ]
         )
-        self._diagnostics = {"robust_gain": math.nan, "condition_number": math.nan}
+        self.saturation_margin = saturation_margin
+        self._diagnostics = {
+            "robust_gain": math.nan,
+            "condition_number": math.nan,
+            "velocity_gain": math.nan,
+            "saturated": 0.0,
+        }
         self._basis = np.array(task.plane.basis)  # writable copies: numba's fast dispatch
         self._normal = np.array(task.plane.normal)
         self.envelopes: EnvelopeSet | None = None
@@ -111,7 +140,12 @@ class PrescribedPerformanceController(Controller):
         )
 
     def diagnostics(self) -> dict[str, float]:
-        """Of the last evaluation: the robustifying gain of (28) and σ_max/σ_min of J."""
+        """Of the last evaluation.
+
+        ``robust_gain`` (the bracket of (28) times ζ_r), ``condition_number`` (σ_max/σ_min of
+        the task Jacobian), ``velocity_gain`` (max D + robust_gain: the gain on s_q [N m s/rad])
+        and ``saturated`` (how many ξ the ``saturate`` policy clipped).
+        """
         return dict(self._diagnostics)
 
     def _evaluate(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> tuple:
@@ -131,7 +165,7 @@ class PrescribedPerformanceController(Controller):
             e_o, J_o, dJ_o = self.task.orientation.jacobians(
                 kin.rotation, kin.jacobian[3:], kin.jacobian_dot[3:], dq
             )
-        outside, *scalars = ppc_kernel(
+        outside, f_r, dpf_df, robust_gain, condition, clipped = ppc_kernel(
             t,
             kin.jacobian[:3],
             kin.jacobian_dot[:3],
@@ -154,8 +188,11 @@ class PrescribedPerformanceController(Controller):
             raise SingularJacobianError(t, q)
         if outside >= 0:
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
-        self._diagnostics["robust_gain"], self._diagnostics["condition_number"] = scalars[2:]
-        return scalars
+        diagnostics = self._diagnostics
+        diagnostics["robust_gain"], diagnostics["condition_number"] = robust_gain, condition
+        diagnostics["velocity_gain"] = self._max_damping + robust_gain
+        diagnostics["saturated"] = float(bin(clipped).count("1"))
+        return f_r, dpf_df, robust_gain, condition
 
     def _references(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """p_d, f_d and their derivatives at ``t``, kept for the last few times.

@@ -66,3 +66,52 @@ class SimulationOptions:
             raise InfeasibleSpecificationError(
                 f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s"
             )
+
+
+ENVELOPE_POLICIES = ("stop", "saturate")
+
+
+@dataclass(frozen=True)
+class SamplingOptions:
+    """A sampled-data loop: the controller runs every ``control_period`` with a zero-order hold.
+
+    Attributes:
+        control_period: T_s [s].
+        physics_dt: Step of the plant's RK4 integration between samples [s], rounded down
+            to T_s / n; None: the step-size advice at t = 0 (`advise_step`), at most T_s.
+        envelope_policy: ``"stop"`` (default): a measured or true ξ outside the domain ends
+            the run with a violation event. ``"saturate"``: the controller evaluates T at ξ
+            clipped ``saturation_margin`` inside the domain; every such sample is counted,
+            true violations are reported, and the run goes on.
+        saturation_margin: δ of the ``saturate`` policy, a fraction of the domain's width.
+    """
+
+    control_period: float = 1e-3
+    physics_dt: float | None = None
+    envelope_policy: str = "stop"
+    saturation_margin: float = 1e-3
+
+    def __post_init__(self) -> None:
+        for name in ("control_period", "physics_dt"):
+            value = getattr(self, name)
+            if value is None and name == "physics_dt":
+                continue
+            real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+            if not (real and math.isfinite(value) and value > 0):
+                raise InfeasibleSpecificationError(
+                    f"sampling {name} must be finite and > 0 s, got {value!r}"
+                )
+        if self.physics_dt is not None and self.physics_dt > self.control_period:
+            raise InfeasibleSpecificationError(
+                f"sampling physics_dt = {self.physics_dt} s exceeds control_period = "
+                f"{self.control_period} s: the plant must be integrated at least once per sample"
+            )
+        if self.envelope_policy not in ENVELOPE_POLICIES:
+            raise InfeasibleSpecificationError(
+                f"sampling envelope_policy must be one of {', '.join(ENVELOPE_POLICIES)}, "
+                f"got {self.envelope_policy!r}"
+            )
+        if not 0 < self.saturation_margin < 0.5:
+            raise InfeasibleSpecificationError(
+                f"sampling saturation_margin must be in (0, 0.5), got {self.saturation_margin!r}"
+            )

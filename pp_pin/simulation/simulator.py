@@ -58,6 +58,52 @@ def _snapshot(solver) -> dict:
     return {k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in vars(solver).items()}
 
 
+def initial_state(nv: int, q0, dq0) -> tuple[np.ndarray, np.ndarray]:
+    """Copies of (q0, q̇0) as float arrays of ``nv`` entries (q̇0 = 0 if None), checked."""
+    q0 = np.asarray(q0, dtype=float).copy()
+    dq0 = np.zeros(nv) if dq0 is None else np.asarray(dq0, dtype=float).copy()
+    if q0.shape != (nv,) or dq0.shape != (nv,):
+        raise ValueError(f"q0 and dq0 must have shape ({nv},), got {q0.shape}, {dq0.shape}")
+    if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(dq0))):
+        raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
+    return q0, dq0
+
+
+def initial_checks(
+    dyn: GroundTruthDynamics,
+    task: ForcePositionTask | None,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    horizon: float,
+) -> tuple[float, EnvelopeMonitor | None]:
+    """f(0) [N] and the envelope monitor; raises before a run that cannot start.
+
+    Raises:
+        InfeasibleSpecificationError: The tip is not in contact or is deeper than its
+            radius at t = 0, or the task's envelopes cannot hold.
+    """
+    state0 = dyn.contact_state(q0, dq0)
+    f0 = state0.normal_force if state0 is not None else 0.0
+    placement0 = dyn.tip_placement()
+    p0, rotation0 = placement0.translation.copy(), placement0.rotation.copy()
+    radius = dyn.contact.tip_radius if dyn.contact is not None else 0.0
+    if task is not None and state0 is not None and 0 < radius < state0.penetration:
+        raise InfeasibleSpecificationError(
+            f"the tip starts inside the surface: penetration chi(0) = "
+            f"{state0.penetration:.6g} m exceeds the tip radius {radius:g} m "
+            f"(f(0) = {state0.normal_force:.6g} N): move the plane or q0"
+        )
+    if task is not None and state0 is not None and state0.penetration <= 0:
+        raise InfeasibleSpecificationError(
+            f"the tip is not in contact at t = 0: penetration chi(0) = "
+            f"{state0.penetration:.6g} m <= 0; the controller needs an established "
+            "compliant contact (paper Sec. III): move the plane or q0"
+        )
+    if task is None:
+        return f0, None
+    return f0, EnvelopeMonitor(task, task.bind(p0, f0, horizon, rotation0))
+
+
 class Simulator:
     """Integrates M q̈ + C q̇ + B q̇ + g = u(t, q, q̇, f) + J_cᵀ F_c from rest or any state.
 
@@ -132,6 +178,11 @@ class Simulator:
         self._last_jacobian = jac
         return jac
 
+    def solver_description(self) -> dict:
+        """The integration settings, for the metrics."""
+        o = self.options
+        return {"method": o.method, "rtol": o.rtol, "atol": o.atol, "output_dt": o.output_dt}
+
     def _rhs_columns(self, t: float, states: np.ndarray) -> np.ndarray:
         return np.column_stack([self._rhs(t, states[:, i]) for i in range(states.shape[1])])
 
@@ -158,33 +209,8 @@ class Simulator:
         """
         opts, dyn = self.options, self.dynamics
         nv = dyn.robot.nv
-        q0 = np.asarray(q0, dtype=float).copy()
-        dq0 = np.zeros(nv) if dq0 is None else np.asarray(dq0, dtype=float).copy()
-        if q0.shape != (nv,) or dq0.shape != (nv,):
-            raise ValueError(f"q0 and dq0 must have shape ({nv},), got {q0.shape}, {dq0.shape}")
-        if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(dq0))):
-            raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
-        state0 = dyn.contact_state(q0, dq0)
-        f0 = state0.normal_force if state0 is not None else 0.0
-        placement0 = dyn.tip_placement()
-        p0, rotation0 = placement0.translation.copy(), placement0.rotation.copy()
-        monitor = None
-        radius = dyn.contact.tip_radius if dyn.contact is not None else 0.0
-        if self.task is not None and state0 is not None and 0 < radius < state0.penetration:
-            raise InfeasibleSpecificationError(
-                f"the tip starts inside the surface: penetration chi(0) = "
-                f"{state0.penetration:.6g} m exceeds the tip radius {radius:g} m "
-                f"(f(0) = {state0.normal_force:.6g} N): move the plane or q0"
-            )
-        if self.task is not None and state0 is not None and state0.penetration <= 0:
-            raise InfeasibleSpecificationError(
-                f"the tip is not in contact at t = 0: penetration chi(0) = "
-                f"{state0.penetration:.6g} m <= 0; the controller needs an established "
-                "compliant contact (paper Sec. III): move the plane or q0"
-            )
-        if self.task is not None:
-            envelopes = self.task.bind(p0, f0, opts.horizon, rotation0)
-            monitor = EnvelopeMonitor(self.task, envelopes)
+        q0, dq0 = initial_state(nv, q0, dq0)
+        f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
         self.controller.reset(q0, dq0, f0, opts.horizon)
 
         self.n_rhs = self.n_rejected = 0
@@ -332,17 +358,35 @@ class _Recorder:
             self.contact_lost_at = t
 
     def sample(self, t: float, x: np.ndarray) -> None:
-        """Record an output-grid sample (full signals)."""
+        """Record an output-grid sample (full signals), the controller at the true state."""
+        sim = self.sim
+        nv = sim.dynamics.robot.nv
+        measurement = self._measure(t, x)
+        try:
+            u = sim.controller.torque(t, x[:nv], x[nv:], measurement[0])
+        except InadmissibleStateError:
+            u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
+        self.record(t, x, u, sim.controller.diagnostics(), measurement)
+
+    def record(
+        self,
+        t: float,
+        x: np.ndarray,
+        u: np.ndarray,
+        diagnostics: dict,
+        measurement: tuple | None = None,
+        extra: dict | None = None,
+        interpolated: bool = True,
+    ) -> None:
+        """Record one output sample with the controller output ``u`` [N m] given.
+
+        ``interpolated``: the state comes from the solver's dense output, not a step.
+        """
         sim = self.sim
         nv = sim.dynamics.robot.nv
         q, dq = x[:nv], x[nv:]
-        f, p, chi, rotation = self._measure(t, x)
-        try:
-            u = sim.controller.torque(t, q, dq, f)
-        except InadmissibleStateError:
-            u = np.full(nv, np.nan)  # reported: metrics["n_samples_outside_domain"]
-        row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f}
-        diagnostics = sim.controller.diagnostics()
+        f, p, chi, rotation = measurement or self._measure(t, x)
+        row = {"t": t, "q": q.copy(), "dq": dq.copy(), "u": u, "p": p, "f": f, **(extra or {})}
         if np.all(np.isfinite(u)):
             self._watch_condition(t, diagnostics.get("condition_number"))
         else:  # the values are those of an earlier evaluation: not this sample's
@@ -358,7 +402,7 @@ class _Recorder:
             e, rho, xi = self.monitor.normalized_errors(t, p, f, rotation)
             env = self.monitor.envelopes
             row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
-            self.monitor.check(t, xi, interpolated=True)
+            self.monitor.check(t, xi, interpolated=interpolated)
         self._contact(t, f)
         for key, value in row.items():
             self.rows.setdefault(key, []).append(value)
@@ -411,13 +455,24 @@ class _Recorder:
     def result(self, status: str, message: str, t_end: float, wall: float) -> SimulationResult:
         arrays = {k: np.asarray(v, dtype=float) for k, v in self.rows.items()}
         arrays.update({k: np.asarray(v, dtype=float) for k, v in self.steps.items()})
+        arrays.update(self.consistent_torques(arrays))
+        return SimulationResult(arrays, self.metrics(arrays, status, message, t_end, wall))
+
+    def consistent_torques(self, arrays: dict) -> dict:
+        """u_consistent on the output grid and (consistent_t, consistent_u) at the steps."""
         grid_u = self._consistent_torque(arrays["t"], arrays["q"], arrays["dq"])
-        arrays["u_consistent"] = grid_u if len(grid_u) else arrays["u"].copy()
         kept = self._thinned_steps(arrays)
-        arrays["consistent_t"] = arrays["step_t"][kept]
-        arrays["consistent_u"] = self._consistent_torque(
-            arrays["consistent_t"], arrays["step_q"][kept], arrays["step_dq"][kept]
-        )
+        consistent_t = arrays["step_t"][kept]
+        return {
+            "u_consistent": grid_u if len(grid_u) else arrays["u"].copy(),
+            "consistent_t": consistent_t,
+            "consistent_u": self._consistent_torque(
+                consistent_t, arrays["step_q"][kept], arrays["step_dq"][kept]
+            ),
+        }
+
+    def metrics(self, arrays: dict, status: str, message: str, t_end: float, wall: float) -> dict:
+        """The metrics of a run from its arrays."""
         sim, monitor = self.sim, self.monitor
         t = arrays["t"]
 
@@ -469,12 +524,7 @@ class _Recorder:
             if np.isfinite(arrays.get("condition_number", [np.nan])).any()
             else None,
             "warnings": self.warnings,
-            "solver": {
-                "method": sim.options.method,
-                "rtol": sim.options.rtol,
-                "atol": sim.options.atol,
-                "output_dt": sim.options.output_dt,
-            },
+            "solver": sim.solver_description(),
         }
         if monitor is not None:
             names = list(monitor.envelopes.names)
@@ -490,4 +540,4 @@ class _Recorder:
                 steady_state_error=dict(zip(names, np.abs(arrays["e"][final]).max(0).tolist())),
                 steady_state_window=[float(t[final][0]), float(t[-1])],
             )
-        return SimulationResult(arrays, metrics)
+        return metrics

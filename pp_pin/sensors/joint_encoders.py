@@ -1,0 +1,77 @@
+"""Joint position encoders and the velocity the controller receives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import InfeasibleSpecificationError
+from ._checks import check_number
+
+VELOCITY_SOURCES = ("measured", "difference")
+
+
+@dataclass(frozen=True)
+class JointEncoders:
+    """Quantised, noisy joint positions and velocities.
+
+    q_m = resolution · round((q + noise) / resolution). The velocity is either ``"measured"``
+    (q̇ + white noise, a velocity sensor or the drive's own estimate) or ``"difference"``
+    ((q_m,k − q_m,k−1) / T_s, from the quantised positions; the first sample is q̇(0)).
+
+    Attributes:
+        resolution: Quantisation step [rad] (0: none). 2π/2¹⁸ ≈ 2.4e-5 rad by default.
+        noise_std: Position noise [rad].
+        velocity_noise_std: Velocity noise [rad/s] (``"measured"`` only).
+        velocity: ``"measured"`` or ``"difference"``.
+        seed: Seed of the noise draws.
+    """
+
+    resolution: float = 2 * np.pi / 2**18
+    noise_std: float = 0.0
+    velocity_noise_std: float = 1e-3
+    velocity: str = "measured"
+    seed: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("resolution", "noise_std", "velocity_noise_std"):
+            check_number("joint encoders", name, getattr(self, name))
+        if self.velocity not in VELOCITY_SOURCES:
+            raise InfeasibleSpecificationError(
+                f"joint encoders velocity must be one of {', '.join(VELOCITY_SOURCES)}, "
+                f"got {self.velocity!r}"
+            )
+
+    @classmethod
+    def ideal(cls) -> JointEncoders:
+        """Exact positions and velocities."""
+        return cls(resolution=0.0, velocity_noise_std=0.0)
+
+    def channel(self, period: float) -> EncoderChannel:
+        """A reader for one run sampled every ``period`` [s]."""
+        return EncoderChannel(self, period)
+
+
+class EncoderChannel:
+    """The state of `JointEncoders` during one run."""
+
+    def __init__(self, encoders: JointEncoders, period: float):
+        self.encoders, self.period = encoders, period
+        self._rng = np.random.default_rng(encoders.seed)
+        self._previous: np.ndarray | None = None
+
+    def read(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The measured (q [rad], q̇ [rad/s]) of the true state."""
+        e = self.encoders
+        q_m = q + e.noise_std * self._rng.standard_normal(q.size) if e.noise_std else q.copy()
+        if e.resolution:
+            q_m = e.resolution * np.round(q_m / e.resolution)
+        if e.velocity == "difference":
+            dq_m = dq.copy() if self._previous is None else (q_m - self._previous) / self.period
+        elif e.velocity_noise_std:
+            dq_m = dq + e.velocity_noise_std * self._rng.standard_normal(dq.size)
+        else:
+            dq_m = dq.copy()
+        self._previous = q_m
+        return q_m, dq_m

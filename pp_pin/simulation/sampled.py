@@ -1,0 +1,314 @@
+"""The sampled-data closed loop: sensors, a zero-order hold, actuator limits, an RK4 plant."""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from ..actuators import Actuators
+from ..control import Controller
+from ..dynamics import GroundTruthDynamics
+from ..exceptions import OutsideDomainError, SingularJacobianError
+from ..sensors import Sensors
+from ..task import ForcePositionTask
+from .options import SamplingOptions, SimulationOptions
+from .result import SimulationResult
+from .simulator import _Recorder, initial_checks, initial_state
+from .step_size import StepSizeAdvice, advise_step
+
+logger = logging.getLogger(__name__)
+
+# (velocity gain) T_s / λ_min(M) above which the discrete velocity loop diverges at once
+LOOP_GAIN_LIMIT = 2.0
+LOOP_GAIN_WARNING = 1.0  # warn at half the limit
+INERTIA_REFRESH = 10  # λ_min(M(q)) is recomputed every this many samples
+
+
+class SampledSimulator:
+    """The controller every T_s on sensor readings, its torque held through actuator limits.
+
+    Per sample t_k = k T_s: the true state is read through the sensors; the controller's
+    command (or, on a force dropout, the policy of `ForceSensor`) passes the actuator limits
+    and is held while the plant is integrated over [t_k, t_k+1] with fixed-step RK4. The true
+    errors are checked at every physics step. Output samples are the control samples.
+
+    Args:
+        dynamics: The ground-truth plant.
+        controller: Any `Controller` (for the ``saturate`` policy a controller built with a
+            ``saturation_margin``; `build` in `pp_pin.scenario` does that).
+        task: The task to monitor, or None.
+        options: Horizon, divergence speed and condition warning (its integrator settings
+            are not used).
+        sampling: Control period, physics step and envelope policy.
+        sensors: The measurement models (default: exact).
+        actuators: The torque limits (default: the URDF's effort limits).
+    """
+
+    def __init__(
+        self,
+        dynamics: GroundTruthDynamics,
+        controller: Controller,
+        task: ForcePositionTask | None = None,
+        options: SimulationOptions | None = None,
+        sampling: SamplingOptions | None = None,
+        sensors: Sensors | None = None,
+        actuators: Actuators | None = None,
+    ):
+        self.dynamics, self.controller, self.task = dynamics, controller, task
+        self.options = options or SimulationOptions()
+        self.sampling = sampling or SamplingOptions()
+        self.sensors = sensors or Sensors.ideal()
+        self.actuators = actuators or Actuators()
+        self.n_rhs = 0
+        self.n_rejected = 0
+        self.physics_dt = math.nan
+        self.advice: StepSizeAdvice | None = None
+
+    def solver_description(self) -> dict:
+        """The loop's settings, for the metrics."""
+        s = self.sampling
+        return {
+            "method": "sampled (zero-order hold, RK4 plant)",
+            "control_period": s.control_period,
+            "physics_dt": self.physics_dt,
+            "envelope_policy": s.envelope_policy,
+            "step_advice": None if self.advice is None else self.advice._asdict(),
+            "sensors": dataclasses.asdict(self.sensors),
+            "actuators": dataclasses.asdict(self.actuators),
+        }
+
+    def _physics_step(self, q0: np.ndarray, f0: float) -> float:
+        ts = self.sampling.control_period
+        h = self.sampling.physics_dt
+        if self.dynamics.contact is not None:
+            peak = f0
+            if self.task is not None:
+                times = np.linspace(0.0, self.options.horizon, 201)
+                peak = max(f0, max(float(self.task.force.evaluate(t)[0][0]) for t in times))
+            self.advice = advise_step(self.dynamics, q0, peak)
+            if h is None:
+                h = self.advice.step
+            elif h > self.advice.stable_step:
+                logger.warning(
+                    "physics_dt = %g s exceeds RK4's stable step: %s", h, self.advice.describe()
+                )
+        h = ts if h is None else min(h, ts)
+        return ts / math.ceil(ts / h - 1e-9)
+
+    def _rk4(self, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
+        dyn, nv = self.dynamics, self.dynamics.robot.nv
+
+        def acceleration(q, dq):
+            return dyn.acceleration(q, dq, u, dyn.contact_state(q, dq))
+
+        q, dq = x[:nv], x[nv:]
+        a1 = acceleration(q, dq)
+        dq2 = dq + 0.5 * h * a1
+        a2 = acceleration(q + 0.5 * h * dq, dq2)
+        dq3 = dq + 0.5 * h * a2
+        a3 = acceleration(q + 0.5 * h * dq2, dq3)
+        dq4 = dq + h * a3
+        a4 = acceleration(q + h * dq3, dq4)
+        self.n_rhs += 4
+        out = np.empty_like(x)
+        out[:nv] = q + (h / 6.0) * (dq + 2.0 * dq2 + 2.0 * dq3 + dq4)
+        out[nv:] = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return out
+
+    def _smallest_inertia(self, q: np.ndarray) -> float:
+        model, data = self.dynamics.model, self.dynamics.data
+        mass = pin.crba(model, data, q)
+        return float(np.linalg.eigvalsh(np.triu(mass) + np.triu(mass, 1).T)[0])
+
+    def run(
+        self,
+        q0: np.ndarray,
+        dq0: np.ndarray | None = None,
+        progress: Callable[[float], None] | None = None,
+    ) -> SimulationResult:
+        """Simulate from (q0, q̇0) at t = 0 over the horizon (a whole number of periods).
+
+        Returns:
+            The result; ``metrics["status"]`` is ``"finished"``, ``"envelope_violated"``,
+            ``"sensor_dropout"``, ``"singular_jacobian"`` or ``"diverged"``;
+            ``metrics["event"]`` says when and why a run ended early.
+
+        Raises:
+            InfeasibleSpecificationError: Before the run, as `Simulator.run`.
+        """
+        dyn, opts, sampling = self.dynamics, self.options, self.sampling
+        nv = dyn.robot.nv
+        q0, dq0 = initial_state(nv, q0, dq0)
+        f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
+        ts = sampling.control_period
+        self.physics_dt = h = self._physics_step(q0, f0)
+        substeps = round(ts / h)
+        n_samples = int(math.floor(opts.horizon / ts + 1e-9))
+        force_channel = self.sensors.force.channel(ts, f0)
+        encoder_channel = self.sensors.encoders.channel(ts)
+        drive = self.actuators.drive(dyn.robot.effort_limit, ts)
+        stop_at_envelope = sampling.envelope_policy == "stop"
+        dropout_policy = self.sensors.force.dropout_policy
+
+        self.n_rhs = 0
+        recorder = _SampledRecorder(self, monitor)
+        counts = dict.fromkeys(
+            ("dropouts", "effort_limited", "rate_limited", "saturated", "skipped"), 0
+        )
+        loop_gain = {"max": 0.0, "t": 0.0, "warned": False}
+        x = np.concatenate([q0, dq0])
+        recorder.step(0.0, x)
+        status, message, event = "finished", "", None
+        command = output = None
+        inertia = math.nan
+        start = time.perf_counter()
+        for k in range(n_samples + 1):
+            t = k * ts
+            q, dq = x[:nv], x[nv:]
+            measurement = recorder._measure(t, x)
+            reading = force_channel.read(measurement[0])
+            q_m, dq_m = encoder_channel.read(q, dq)
+            if k == 0:
+                self.controller.reset(q_m, dq_m, reading.value, opts.horizon)
+            skip = False
+            if not reading.valid:
+                counts["dropouts"] += 1
+                if dropout_policy == "stop":
+                    status = "sensor_dropout"
+                    event = {"kind": "sensor_dropout", "t": t}
+                    message = f"force sample missing at t = {t:.6g} s (dropout_policy = stop)"
+                    break
+                skip = dropout_policy == "skip" and command is not None
+            if skip:
+                counts["skipped"] += 1
+            else:
+                try:
+                    command = self.controller.torque(t, q_m, dq_m, reading.value)
+                except OutsideDomainError as exc:
+                    status = "envelope_violated"
+                    event = self._event("measured_envelope", t, output, exc.signal, exc.xi)
+                    message = (
+                        f"measured xi_{exc.signal} = {exc.xi:.6g} left the domain of T at "
+                        f"t = {t:.6g} s{self._saturation_note(output)}"
+                    )
+                    break
+                except SingularJacobianError as exc:
+                    status, message = "singular_jacobian", str(exc)
+                    event = {"kind": "singular_jacobian", "t": t}
+                    break
+            diagnostics = self.controller.diagnostics()
+            output = drive.apply(command)
+            counts["effort_limited"] += output.effort_limited
+            counts["rate_limited"] += output.rate_limited
+            counts["saturated"] += diagnostics.get("saturated", 0.0) > 0
+            gain = diagnostics.get("velocity_gain")
+            if gain is not None and math.isfinite(gain):
+                if k % INERTIA_REFRESH == 0:
+                    inertia = self._smallest_inertia(q)
+                self._watch_loop_gain(loop_gain, t, gain * ts / inertia, recorder)
+            extra = {
+                "u_applied": output.torque,
+                "f_measured": reading.value,
+                "force_valid": float(reading.valid),
+                "force_saturated": float(reading.saturated),
+                "effort_limited": float(output.effort_limited),
+                "rate_limited": float(output.rate_limited),
+            }
+            recorder.record(t, x, command, diagnostics, measurement, extra, interpolated=False)
+            if k == n_samples:
+                break
+            for j in range(1, substeps + 1):
+                x = self._rk4(x, output.torque, h)
+                t_j = t + j * h
+                if not np.all(np.isfinite(x)) or np.abs(x[nv:]).max() > opts.max_speed:
+                    status = "diverged"
+                    message = (
+                        f"state diverged at t = {t_j:.6g} s (max joint speed "
+                        f"{np.abs(x[nv:]).max():.3g} rad/s){self._saturation_note(output)}"
+                    )
+                    event = {"kind": "diverged", "t": t_j}
+                    break
+                violation = recorder.check(t_j, x)
+                recorder.step(t_j, x)
+                if violation is not None and stop_at_envelope:
+                    status = "envelope_violated"
+                    event = self._event("envelope", t_j, output, violation.signal, violation.xi)
+                    message = violation.describe() + self._saturation_note(output)
+                    break
+            if status != "finished":
+                break
+            if progress is not None:
+                progress(t + ts)
+        wall = time.perf_counter() - start
+        if status != "finished":
+            logger.warning("simulation ended early: %s", message)
+        result = recorder.result(status, message, recorder.last_step_time, wall)
+        result.metrics.update(
+            mode="sampled",
+            event=event,
+            n_samples=len(recorder.rows.get("t", [])),
+            n_force_dropouts=counts["dropouts"],
+            n_controller_skipped=counts["skipped"],
+            n_effort_limited=counts["effort_limited"],
+            n_rate_limited=counts["rate_limited"],
+            n_xi_saturated=counts["saturated"],
+            max_loop_gain_ratio=loop_gain["max"],
+            max_loop_gain_ratio_t=loop_gain["t"],
+        )
+        return result
+
+    @staticmethod
+    def _saturation_note(output) -> str:
+        if output is None or not (output.effort_limited or output.rate_limited):
+            return " (no actuator limit active)"
+        active = [
+            n for n, a in (("torque", output.effort_limited), ("rate", output.rate_limited)) if a
+        ]
+        return f" (actuator {' and '.join(active)} limit active)"
+
+    def _event(self, kind: str, t: float, output, signal: str, xi: float) -> dict:
+        return {
+            "kind": kind,
+            "t": float(t),
+            "signal": signal,
+            "xi": float(xi),
+            "effort_limited": bool(output is not None and output.effort_limited),
+            "rate_limited": bool(output is not None and output.rate_limited),
+        }
+
+    def _watch_loop_gain(self, state: dict, t: float, ratio: float, recorder: _Recorder) -> None:
+        """Track (velocity gain) T_s / λ_min(M); one warning event when it nears the limit."""
+        if ratio > state["max"]:
+            state["max"], state["t"] = ratio, t
+        if ratio > LOOP_GAIN_WARNING and not state["warned"]:
+            state["warned"] = True
+            recorder.warnings.append(
+                {
+                    "t": float(t),
+                    "kind": "loop_gain",
+                    "ratio": float(ratio),
+                    "limit": LOOP_GAIN_LIMIT,
+                }
+            )
+            logger.warning(
+                "at t = %.6g s (velocity gain) T_s / lambda_min(M) = %.3g: the sampled loop "
+                "breaks near %g; shorten the control period or lower zeta_r / D",
+                t,
+                ratio,
+                LOOP_GAIN_LIMIT,
+            )
+
+
+class _SampledRecorder(_Recorder):
+    """The torque consistent with the motion is known exactly: the applied, held torque."""
+
+    def consistent_torques(self, arrays: dict) -> dict:
+        """The applied torque at the samples (it is constant over each period)."""
+        applied = arrays["u_applied"]
+        return {"u_consistent": applied, "consistent_t": arrays["t"], "consistent_u": applied}

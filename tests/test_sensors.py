@@ -1,0 +1,117 @@
+"""The measurement models, with seeded noise: statistics, filter, latency, range, dropouts."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pp_pin.exceptions import InfeasibleSpecificationError
+from pp_pin.sensors import ForceSensor, JointEncoders
+
+PERIOD = 1e-3
+
+
+def readings(sensor: ForceSensor, signal) -> list:
+    channel = sensor.channel(PERIOD, float(signal[0]))
+    return [channel.read(float(f)) for f in signal]
+
+
+def test_white_noise_has_the_set_deviation_and_bias():
+    sensor = ForceSensor(noise_std=0.05, bias=0.3, seed=3)
+    values = np.array([r.value for r in readings(sensor, np.full(20000, 2.0))])
+    assert values.mean() == pytest.approx(2.3, abs=3 * 0.05 / math.sqrt(20000))
+    assert values.std() == pytest.approx(0.05, rel=0.02)
+
+
+def test_low_pass_noise_variance_is_that_of_a_first_order_filter():
+    cutoff, sigma = 50.0, 0.1
+    a = -math.expm1(-2 * math.pi * cutoff * PERIOD)
+    sensor = ForceSensor(noise_std=sigma, cutoff_frequency=cutoff, seed=11)
+    values = np.array([r.value for r in readings(sensor, np.full(40000, 1.0))])[200:]
+    expected = sigma**2 * a / (2 - a)  # stationary variance of y_k = y_k-1 + a (x_k - y_k-1)
+    assert values.var() == pytest.approx(expected, rel=0.05)
+    assert values.var() < 0.2 * sigma**2
+
+
+def test_low_pass_step_response_is_exponential():
+    cutoff = 20.0
+    sensor = ForceSensor(noise_std=0.0, cutoff_frequency=cutoff)
+    signal = np.r_[0.0, np.ones(50)]
+    values = np.array([r.value for r in readings(sensor, signal)])
+    a = -math.expm1(-2 * math.pi * cutoff * PERIOD)
+    k = np.arange(1, 51)
+    np.testing.assert_allclose(values[1:], 1 - (1 - a) ** k, rtol=1e-12)
+
+
+@pytest.mark.parametrize("latency", [1, 3])
+def test_latency_shifts_the_signal_by_k_samples(latency):
+    signal = np.sin(np.arange(100) * 0.1) + 2.0
+    values = np.array([r.value for r in readings(ForceSensor(0.0, latency=latency), signal)])
+    np.testing.assert_array_equal(values[latency:], signal[:-latency])
+    np.testing.assert_array_equal(values[:latency], signal[0])  # the sensor starts settled
+
+
+def test_saturation_clips_and_flags():
+    signal = np.array([1.0, 4.0, 6.0, 4.9, -7.0])
+    out = readings(ForceSensor(0.0, range=5.0), signal)
+    assert [r.value for r in out] == [1.0, 4.0, 5.0, 4.9, -5.0]
+    assert [r.saturated for r in out] == [False, False, True, False, True]
+
+
+def test_dropouts_hold_the_last_delivered_value_and_are_reported():
+    signal = np.arange(2000, dtype=float)
+    sensor = ForceSensor(0.0, dropout_probability=0.2, seed=5)
+    out = readings(sensor, signal)
+    valid = np.array([r.valid for r in out])
+    assert 0.17 < 1 - valid.mean() < 0.23
+    values = np.array([r.value for r in out])
+    last = 0.0
+    for value, ok, true in zip(values, valid, signal):
+        assert value == (true if ok else last)
+        last = value
+    again = readings(sensor, signal)  # seeded: the same samples drop
+    assert [r.valid for r in again] == valid.tolist()
+
+
+def test_encoders_quantise_and_differentiate():
+    resolution = 1e-3
+    encoders = JointEncoders(resolution=resolution, velocity="difference", seed=0)
+    channel = encoders.channel(PERIOD)
+    q0 = np.array([0.10004, -0.2])
+    q_m, dq_m = channel.read(q0, np.array([0.5, 0.0]))
+    np.testing.assert_allclose(q_m, [0.1, -0.2])
+    np.testing.assert_array_equal(dq_m, [0.5, 0.0])  # the first sample reports q̇(0)
+    q_m, dq_m = channel.read(q0 + [0.0021, 0.0], np.zeros(2))
+    np.testing.assert_allclose(q_m, [0.102, -0.2])
+    np.testing.assert_allclose(dq_m, [2.0, 0.0])  # 2 counts in 1 ms
+
+
+def test_encoder_velocity_noise_is_seeded():
+    encoders = JointEncoders(resolution=0.0, velocity_noise_std=0.01, seed=4)
+    draws = [encoders.channel(PERIOD).read(np.zeros(3), np.ones(3))[1] for _ in range(2)]
+    np.testing.assert_array_equal(draws[0], draws[1])
+    assert not np.array_equal(draws[0], np.ones(3))
+    other = JointEncoders(resolution=0.0, velocity_noise_std=0.01, seed=5)
+    assert not np.array_equal(other.channel(PERIOD).read(np.zeros(3), np.ones(3))[1], draws[0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"noise_std": -1.0}, "force sensor noise_std must be a finite number >= 0, got -1.0"),
+        ({"latency": 1.5}, "force sensor latency must be a whole number of samples >= 0, got 1.5"),
+        (
+            {"dropout_probability": 1.0},
+            "force sensor dropout_probability must be in [0, 1), got 1.0",
+        ),
+        (
+            {"dropout_policy": "guess"},
+            "force sensor dropout_policy must be one of hold, skip, stop, got 'guess'",
+        ),
+        ({"range": 0.0}, "force sensor range must be a number > 0, got 0.0"),
+    ],
+)
+def test_bad_sensor_settings_are_named(kwargs, message):
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        ForceSensor(**kwargs)
+    assert str(info.value) == message
