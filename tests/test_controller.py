@@ -1,5 +1,7 @@
 """Finite-difference and closed-loop-equation checks of the controller, Eqs. (16)–(28)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -49,12 +51,16 @@ def _inside(ctrl, t, q, dq, f):
 TILT = np.deg2rad(20.0)
 
 
-@pytest.fixture(params=["table", "tilted"])
+@pytest.fixture(params=["table", "tilted", "table, c = 2 N/s"])
 def relaxed(request, paper_setup):
     """The paper's controller with wide envelopes (position overshoot M = 0.3, so the side
-    matters), on the paper's table or on a plane tilted by 20° about y."""
+    matters), on the paper's table or on a plane tilted by 20° about y; and the
+    sampled-data-safe variant (ḟ_r² + c² in (18))."""
     task = paper_setup.task
     plane = task.plane
+    gains = PPCGains.paper()
+    if request.param.endswith("c = 2 N/s"):
+        gains = dataclasses.replace(gains, force_rate_floor=2.0)
     if request.param == "tilted":
         normal = np.array([np.sin(TILT), 0.0, -np.cos(TILT)])
         plane = Plane(task.plane.point, normal, tangent=[0.0, 1.0, 0.0])
@@ -66,7 +72,7 @@ def relaxed(request, paper_setup):
         (position, position),
         Envelope(20.0, 10.0, 2.0, 0.0, 0.1),
     )
-    ctrl = PrescribedPerformanceController(paper_setup.kinematics, wide, PPCGains.paper())
+    ctrl = PrescribedPerformanceController(paper_setup.kinematics, wide, gains)
     ctrl.reset(Q0, np.zeros(3), 3.0, 4.0)
     return ctrl
 
@@ -136,7 +142,11 @@ def test_closed_loop_error_equations_22_and_23(relaxed, paper_setup, rng):
         expected_f = (
             theta[2] * stiffness * (plane.normal @ s_p)
             - g.beta * s.epsilon[2]
-            - g.zeta_f * stiffness * theta[2] ** 2 * s.force_rate**2 * s.epsilon[2]
+            - g.zeta_f
+            * stiffness
+            * theta[2] ** 2
+            * (s.force_rate**2 + g.force_rate_floor**2)
+            * s.epsilon[2]
             - theta[2] * s.force_rate
         )
         assert eps_dot[2] == pytest.approx(expected_f, rel=1e-5, abs=1e-5)

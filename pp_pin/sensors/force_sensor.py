@@ -35,7 +35,8 @@ class ForceSensor:
 
     The true normal force passes, in this order: + bias + noise → clipped to ±``range``
     (flagged) → low-pass y_k = y_{k−1} + a (x_k − y_{k−1}), a = 1 − exp(−2π f_c T_s) → delayed
-    by ``latency`` samples → dropped with probability ``dropout_probability``. A dropped
+    by ``latency`` samples → dropped with probability ``dropout_probability`` (never the
+    first sample: a loop starts on a delivered measurement). A dropped
     sample is reported as invalid and the loop applies ``dropout_policy``: ``"hold"`` gives the
     controller the last delivered value, ``"skip"`` does not run the controller (the previous
     torque is held another period), ``"stop"`` ends the run with a ``sensor_dropout`` event.
@@ -111,6 +112,7 @@ class ForceChannel:
         self._delay = [start] * (sensor.latency + 1)
         self._head = 0
         self._held = start
+        self._first = True
 
     def read(self, f: float) -> ForceReading:
         """The sample of the true normal force ``f`` [N] taken now."""
@@ -125,7 +127,8 @@ class ForceChannel:
         self._head = (self._head + 1) % len(delay)
         delivered = delay[self._head]  # the oldest entry: `latency` samples ago
         dropped = s.dropout_probability > 0 and self._rng.random() < s.dropout_probability
-        if dropped:
+        if dropped and not self._first:
             return ForceReading(self._held, False, saturated)
+        self._first = False
         self._held = delivered
         return ForceReading(delivered, True, saturated)

@@ -101,14 +101,16 @@ class SampledSimulator:
         h = ts if h is None else min(h, ts)
         return ts / math.ceil(ts / h - 1e-9)
 
-    def _rk4(self, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
+    def _rk4(self, x: np.ndarray, u: np.ndarray, h: float, state) -> np.ndarray:
+        """One RK4 step of the plant under torque u; ``state``: the contact at x, whose
+        kinematics ``dynamics.data`` still holds."""
         dyn, nv = self.dynamics, self.dynamics.robot.nv
 
         def acceleration(q, dq):
             return dyn.acceleration(q, dq, u, dyn.contact_state(q, dq))
 
         q, dq = x[:nv], x[nv:]
-        a1 = acceleration(q, dq)
+        a1 = dyn.acceleration(q, dq, u, state)
         dq2 = dq + 0.5 * h * a1
         a2 = acceleration(q + 0.5 * h * dq, dq2)
         dq3 = dq + 0.5 * h * a2
@@ -224,7 +226,7 @@ class SampledSimulator:
             if k == n_samples:
                 break
             for j in range(1, substeps + 1):
-                x = self._rk4(x, output.torque, h)
+                x = self._rk4(x, output.torque, h, recorder.state)
                 t_j = t + j * h
                 if not np.all(np.isfinite(x)) or np.abs(x[nv:]).max() > opts.max_speed:
                     status = "diverged"

@@ -313,12 +313,13 @@ class _Recorder:
         self._last_check: tuple | None = None
         self.warnings: list[dict] = []
         self._ill_conditioned = False
+        self.state = None  # the contact state of the last measurement
 
     def _measure(self, t: float, x: np.ndarray) -> tuple:
         """Normal force [N], tip position [m], penetration [m] and tip orientation at x."""
         dyn = self.sim.dynamics
         nv = dyn.robot.nv
-        state = dyn.contact_state(x[:nv], x[nv:])
+        state = self.state = dyn.contact_state(x[:nv], x[nv:])
         force = state.normal_force if state else 0.0
         chi = state.penetration if state else math.nan
         placement = dyn.tip_placement()

@@ -1,0 +1,192 @@
+"""The sampled-data loop: zero-order hold, sensors, actuators and the envelope policies."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pp_pin.actuators import Actuators
+from pp_pin.control import PassiveController
+from pp_pin.exceptions import ScenarioError
+from pp_pin.scenario import build, load_scenario, parse_scenario
+from pp_pin.sensors import ForceSensor, JointEncoders, Sensors
+from pp_pin.simulation import SampledSimulator, SamplingOptions, advise_step
+
+SAMPLED = load_scenario("paper_sampled")
+
+
+def scenario(horizon: float, **sampling):
+    """The bundled 1 kHz scenario over a shorter horizon, with sampling settings changed."""
+    return dataclasses.replace(
+        SAMPLED,
+        simulation=dataclasses.replace(SAMPLED.simulation, horizon=horizon),
+        sampling=dataclasses.replace(SAMPLED.sampling, **sampling),
+    )
+
+
+def run(sc, **simulator):
+    setup = build(sc)
+    sim = setup.simulator
+    for key, value in simulator.items():
+        setattr(sim, key, value)
+    return sim, sim.run(sc.q0, sc.dq0)
+
+
+def test_the_papers_envelopes_stop_with_a_violation_event_not_a_nan():
+    """The paper's values (ρ∞ = 1e-6 m, 1e-3 N, ζ_r = 1, (18) as written) at 1 kHz."""
+    paper = load_scenario("paper")
+    sc = dataclasses.replace(
+        paper,
+        simulation=dataclasses.replace(paper.simulation, horizon=1.0),
+        sampling=SamplingOptions(1e-3),
+        sensors=Sensors(),
+    )
+    sim, result = run(sc)
+    m, a = result.metrics, result.arrays
+    assert m["status"] == "envelope_violated"
+    event = m["event"]
+    assert event["kind"] in ("envelope", "measured_envelope") and event["signal"] == "f"
+    assert 0 < event["t"] < 0.1 and math.isfinite(event["xi"])
+    assert isinstance(event["effort_limited"], bool)
+    assert f"at t = {event['t']:.6g} s" in m["message"] and "actuator" in m["message"]
+    for key in ("q", "dq", "u", "u_applied", "f", "e", "xi", "step_q", "step_xi"):
+        assert np.all(np.isfinite(a[key])), key
+    assert m["t_end"] == pytest.approx(a["step_t"][-1])
+    assert any(w["kind"] == "loop_gain" for w in m["warnings"])  # 2.4 > 1 at t = 0
+
+
+def test_zero_order_hold_and_flags_per_sample():
+    sc = scenario(0.05)
+    sc = dataclasses.replace(sc, actuators=Actuators(effort_limit=60.0, rate_limit=2e4))
+    sim, result = run(sc)
+    a, m = result.arrays, result.metrics
+    assert m["mode"] == "sampled"
+    np.testing.assert_allclose(np.diff(a["t"]), 1e-3)
+    assert np.all(np.abs(a["u_applied"]) <= 60.0)
+    limited = a["effort_limited"].astype(bool)
+    over = (np.abs(a["u"]) > 60.0).any(axis=1)
+    np.testing.assert_array_equal(limited, over & ~a["rate_limited"].astype(bool) | limited)
+    assert m["n_effort_limited"] == limited.sum() > 0
+    assert m["n_rate_limited"] == a["rate_limited"].sum() > 0
+    np.testing.assert_array_equal(a["consistent_u"], a["u_applied"])  # the torque is exact
+    # the plant saw the held torque: its inverse dynamics over one period reproduces it
+    k = 20
+    dt = sim.physics_dt
+    i = np.searchsorted(a["step_t"], a["t"][k] + dt / 2)
+    ddq = (a["step_dq"][i + 1] - a["step_dq"][i - 1]) / (2 * dt)
+    tau = sim.dynamics.inverse_dynamics(a["step_q"][i], a["step_dq"][i], ddq)
+    np.testing.assert_allclose(tau, a["u_applied"][k], rtol=1e-3, atol=0.05)
+
+
+def test_rk4_converges_at_fourth_order():
+    """The plant between samples: the arm falls on the table and slides (u = 0)."""
+    setup = build(SAMPLED)
+    options = dataclasses.replace(SAMPLED.simulation, horizon=0.02)
+
+    def final(h):
+        sampling = SamplingOptions(1e-3, physics_dt=h)
+        sim = SampledSimulator(setup.dynamics, PassiveController(3), None, options, sampling)
+        arrays = sim.run(SAMPLED.q0, np.array([0.5, -0.3, 0.2])).arrays
+        return np.r_[arrays["step_q"][-1], arrays["step_dq"][-1]]
+
+    reference = final(1e-3 / 64)
+    errors = [np.abs(final(1e-3 / n) - reference).max() for n in (2, 4)]
+    assert 12 < errors[0] / errors[1] < 20  # 16 for a 4th-order method
+
+
+def test_step_advice_is_the_arms_normal_inertia_on_the_contact_stiffness():
+    setup = build(SAMPLED)
+    advice = advise_step(setup.dynamics, SAMPLED.q0, 3.0)
+    model = setup.dynamics.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, SAMPLED.q0)
+    pin.updateFramePlacements(model, data)
+    frame = setup.robot.tip_frame_id
+    J = pin.getFrameJacobian(model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:3]
+    minv = pin.computeMinverse(model, data, SAMPLED.q0)
+    minv = np.triu(minv) + np.triu(minv, 1).T
+    n = setup.plane.normal
+    assert advice.normal_inertia == pytest.approx(1 / (n @ J @ minv @ J.T @ n), rel=1e-9)
+    chi = (3.0 / 5000.0) ** (2 / 3)
+    assert advice.contact_stiffness == pytest.approx(1.5 * 5000 * chi**0.5, rel=1e-12)
+    omega = math.sqrt(advice.contact_stiffness / advice.normal_inertia)
+    assert advice.contact_frequency == pytest.approx(omega)
+    assert advice.friction_rate == pytest.approx(0.5 * 3.0 / 1e-3 / advice.tangent_inertia)
+    assert advice.stable_step == pytest.approx(min(2.828 / omega, 2.785 / advice.friction_rate))
+    assert advice.step < advice.stable_step
+
+
+def test_saturate_policy_counts_and_reports_and_never_stops_at_the_envelope():
+    paper = load_scenario("paper")
+    sc = dataclasses.replace(
+        paper,
+        simulation=dataclasses.replace(paper.simulation, horizon=0.1),
+        sampling=SamplingOptions(1e-3, envelope_policy="saturate"),
+    )
+    sim, result = run(sc)
+    m, a = result.metrics, result.arrays
+    assert m["status"] in ("finished", "diverged")
+    assert m["n_xi_saturated"] == (a["saturated"] > 0).sum() > 0
+    assert m["inside_envelope"] is False and m["first_violation"] is not None
+    assert np.all(np.isfinite(a["u"]))
+
+
+@pytest.mark.parametrize("policy", ["hold", "skip", "stop"])
+def test_dropout_policies(policy):
+    sensors = Sensors(ForceSensor(dropout_probability=0.1, dropout_policy=policy, seed=2))
+    sc = dataclasses.replace(scenario(0.05), sensors=sensors)
+    _, result = run(sc)
+    m, a = result.metrics, result.arrays
+    assert m["n_force_dropouts"] > 0
+    if policy == "stop":
+        assert m["status"] == "sensor_dropout" and m["event"]["kind"] == "sensor_dropout"
+        assert m["n_force_dropouts"] == 1
+        return
+    # holding the last force keeps the 1 kHz loop inside; holding the last torque does not
+    assert m["status"] == ("finished" if policy == "hold" else "envelope_violated")
+    missing = a["force_valid"] == 0
+    assert missing.sum() == m["n_force_dropouts"]
+    held = a["f_measured"][1:][missing[1:]] == a["f_measured"][:-1][missing[1:]]
+    assert held.all()  # the last delivered value
+    if policy == "skip":
+        assert m["n_controller_skipped"] == m["n_force_dropouts"]
+        rows = np.flatnonzero(missing[1:]) + 1
+        np.testing.assert_array_equal(a["u"][rows], a["u"][rows - 1])
+    else:
+        assert m["n_controller_skipped"] == 0
+
+
+def test_default_sensors_are_seeded():
+    sc = dataclasses.replace(scenario(0.02), sensors=Sensors())
+    first, second = (run(sc)[1].arrays for _ in range(2))
+    np.testing.assert_array_equal(first["f_measured"], second["f_measured"])
+    assert not np.array_equal(first["f_measured"], first["f"])
+    other = Sensors(dataclasses.replace(ForceSensor(), seed=9), JointEncoders())
+    third = run(dataclasses.replace(sc, sensors=other))[1].arrays
+    assert not np.array_equal(third["f_measured"], first["f_measured"])
+
+
+def test_sensors_need_the_sampled_mode():
+    data = {
+        "robot": {"urdf": "paper_arm", "tip_frame": "fingertip", "q0": [0.0, 0.5, 1.0]},
+        "controller": {"type": "passive"},
+        "sensors": {"force": {}},
+    }
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data)
+    assert str(info.value) == (
+        'sensors: measurement and actuator models need simulation.mode = "sampled" '
+        "(the continuous-time loop is the paper's: exact measurements, any torque)"
+    )
+
+
+def test_scenario_keys_reach_the_simulator():
+    setup = build(SAMPLED)
+    sim = setup.simulator
+    assert isinstance(sim, SampledSimulator)
+    assert sim.sampling.control_period == 1e-3 and sim.sampling.envelope_policy == "stop"
+    assert sim.sensors.force.noise_std == 0.02
+    assert sim.sensors.encoders.resolution == pytest.approx(2 * math.pi / 2**18)
+    assert SAMPLED.gains.force_rate_floor == 2.0 and SAMPLED.gains.zeta_r == 0.4
