@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 import math
 import sys
@@ -13,6 +14,13 @@ from typing import NamedTuple
 import numpy as np
 
 from ._resources import scenario_dir
+from .baselines import (
+    GravityModel,
+    ImpedanceController,
+    ImpedanceGains,
+    ParallelForcePositionController,
+    PDPIGains,
+)
 from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
 from .contact.contact_model import plane_under_tip
 from .contact.friction_law import FrictionLaw
@@ -171,8 +179,8 @@ class Scenario:
         joint_damping: B [N m s/rad], or None for the URDF's.
         contact: The contact, or None for free motion.
         task: The task, or None (then the controller must be passive).
-        controller: ``"ppc"`` or ``"passive"``.
-        gains: PPC gains (None for a passive controller).
+        controller: ``"ppc"``, ``"passive"`` or a baseline (``"pd_pi"``, ``"impedance"``).
+        gains: The controller's gains (None for a passive controller).
         simulation: Integration settings.
         locked_joints: URDF joints fixed at a value [rad or m], as (name, value) pairs.
         tip_offset: The tip centre in the tip frame [m], or None for its origin.
@@ -188,7 +196,7 @@ class Scenario:
     contact: ContactSpec | None
     task: TaskSpec | None
     controller: str
-    gains: PPCGains | None
+    gains: PPCGains | PDPIGains | ImpedanceGains | None
     simulation: SimulationOptions
     locked_joints: tuple[tuple[str, float], ...] = ()
     tip_offset: np.ndarray | None = None
@@ -345,6 +353,24 @@ def _orientation(table: _Table | None) -> OrientationSpec | None:
     return OrientationSpec(rotation, tuple(components), envelope)
 
 
+BASELINES = {"pd_pi": PDPIGains, "impedance": ImpedanceGains}
+"""Baseline controller types → their gains; every gain key defaults to the paper arm's."""
+
+
+def _baseline_gains(kind: str, table: _Table) -> PDPIGains | ImpedanceGains:
+    """The gains of a baseline: the keys are the fields of its gains class."""
+    cls = BASELINES[kind]
+    defaults = cls.paper_arm()
+    values = {
+        field.name: table.number(field.name, getattr(defaults, field.name))
+        for field in dataclasses.fields(cls)
+    }
+    try:
+        return cls(**values)
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"controller: {exc}") from None
+
+
 def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = None) -> Scenario:
     """Build a `Scenario` from the parsed TOML ``data``; every error names its key.
 
@@ -373,7 +399,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
     if task is not None and contact is None:
         raise ScenarioError("task: a [task] tracks a force on a plane and needs a [contact]")
     controller_t = top.table("controller")
-    kind = controller_t.text("type", ("ppc", "passive"))
+    kind = controller_t.text("type", ("ppc", "passive", *BASELINES))
     gains = None
     if kind == "ppc":
         if task is None or contact is None:
@@ -388,6 +414,10 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
             damping_gain = controller_t.number("damping", positive=True)
         values["jacobian_damping"] = controller_t.number("jacobian_damping", 0.0, minimum=0.0)
         gains = PPCGains(damping=damping_gain, **values)
+    elif kind in BASELINES:
+        if task is None or contact is None:
+            raise ScenarioError(f"controller.type: {kind!r} needs a [task] and a [contact]")
+        gains = _baseline_gains(kind, controller_t)
     controller_t.close()
     sim_t = top.table("simulation", required=False) or _Table({}, "simulation")
     defaults = SimulationOptions()
@@ -525,10 +555,26 @@ def build(scenario: Scenario) -> Setup:
             )
         except InfeasibleSpecificationError as exc:
             raise ScenarioError(f"task: {exc}") from None
+    elif scenario.controller in BASELINES:
+        controller = _baseline_controller(scenario, robot, kinematics, task)
     else:
         controller = PassiveController(robot.nv)
-    simulator = Simulator(dynamics, controller, task, scenario.simulation)
+    # the PPC's envelopes are its specification; a baseline is not stopped by them
+    monitored = None if scenario.controller in BASELINES else task
+    simulator = Simulator(dynamics, controller, monitored, scenario.simulation)
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
+
+
+def _baseline_controller(
+    scenario: Scenario, robot: Robot, kinematics: KinematicModel, task: ForcePositionTask
+) -> Controller:
+    """A baseline with gravity compensation from the URDF's (nominal) model, not the plant."""
+    gravity = GravityModel(robot.model)
+    cls = ParallelForcePositionController if scenario.controller == "pd_pi" else ImpedanceController
+    try:
+        return cls(kinematics, task, scenario.gains, gravity)
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(f"controller.type: {exc}") from None
 
 
 def run_scenario(

@@ -36,6 +36,7 @@ FORBIDDEN_MODULES = (
     "pp_pin.robot",
     "pp_pin.scenario",
     "pp_pin.cli",
+    "pp_pin.baselines",
 )
 DYNAMICS_FUNCTIONS = (
     "aba",

@@ -66,6 +66,8 @@ class PrescribedPerformanceController(Controller):
         gains: The controller gains.
     """
 
+    model_information: tuple[str, ...] = ()  # no dynamics: kinematics and the plane only
+
     def __init__(self, kinematics: KinematicModel, task: ForcePositionTask, gains: PPCGains):
         m = len(task.error_names)
         if kinematics.nv < m:

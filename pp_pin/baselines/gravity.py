@@ -1,0 +1,34 @@
+"""Gravity compensation from an explicit nominal model of the robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+
+class GravityModel:
+    """g(q) of a nominal Pinocchio model, the only dynamics the baselines use.
+
+    The model is copied, so later changes to the caller's model (or to the plant) do not
+    reach the controller: what it compensates is what it was given.
+
+    Args:
+        model: The nominal Pinocchio model of the arm (not the plant object).
+
+    Raises:
+        TypeError: ``model`` is not a ``pinocchio.Model``.
+    """
+
+    def __init__(self, model: pin.Model):
+        if not isinstance(model, pin.Model):
+            raise TypeError(
+                f"the gravity model must be a pinocchio.Model (the nominal model of the arm), "
+                f"got {type(model).__name__}"
+            )
+        self._model = pin.Model(model)
+        self._data = self._model.createData()
+        self.nv = self._model.nv
+
+    def torque(self, q: np.ndarray) -> np.ndarray:
+        """Generalised gravity g(q) [N m] of the nominal model at ``q`` [rad]."""
+        return pin.computeGeneralizedGravity(self._model, self._data, q).copy()
