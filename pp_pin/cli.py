@@ -76,6 +76,47 @@ def _plot(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from .comparison import compare, with_stiffness_scale, write_csv, write_markdown
+    from .comparison_plot import plot_comparison
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.horizon is not None:
+        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
+        scenario = dataclasses.replace(scenario, simulation=simulation)
+    if args.stiffness_scale != 1.0:
+        scenario = with_stiffness_scale(scenario, args.stiffness_scale)
+    controllers = tuple(c.strip() for c in args.controllers.split(",") if c.strip())
+    bars: list[Progress] = []
+
+    def progress(kind: str) -> Progress:
+        bars.append(Progress(f"{scenario.name}/{kind}", scenario.simulation.horizon))
+        return bars[-1]
+
+    try:
+        runs = compare(scenario, controllers, progress)
+    finally:
+        for bar in bars:
+            bar.close()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [row for row, _, _ in runs]
+    title = (
+        f"{scenario.name}, contact stiffness x{args.stiffness_scale:g}, "
+        f"horizon {scenario.simulation.horizon:g} s"
+    )
+    paths = [
+        write_markdown(rows, out / "comparison.md", f"**{title}**"),
+        write_csv(rows, out / "comparison.csv"),
+        plot_comparison(runs, out / "comparison.png", title),
+    ]
+    print((out / "comparison.md").read_text(), end="")
+    for path in paths:
+        print(f"wrote {path}", file=sys.stderr)
+    return EXIT_OK
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
     top = argparse.ArgumentParser(prog="pp-pin", description=__doc__)
@@ -106,6 +147,28 @@ def parser() -> argparse.ArgumentParser:
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
     plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
     plot.set_defaults(handler=_plot)
+    comparison = commands.add_parser(
+        "compare",
+        help="run the PPC and baseline controllers on a scenario and tabulate them",
+        description="Run each controller on the scenario (same task, plant and initial "
+        "state); write DIR/comparison.md, DIR/comparison.csv and DIR/comparison.png. "
+        "Exit code 0 once they are written: each run's status is in the table.",
+    )
+    comparison.add_argument("scenario", help="bundled scenario name or TOML file (type = 'ppc')")
+    comparison.add_argument(
+        "--controllers",
+        default="ppc,pd_pi,impedance",
+        help="comma-separated controller types (default: ppc,pd_pi,impedance)",
+    )
+    comparison.add_argument(
+        "--stiffness-scale",
+        type=float,
+        default=1.0,
+        help="multiply the contact stiffness k by this factor (default 1)",
+    )
+    comparison.add_argument("--horizon", type=float, help="override the simulated time [s]")
+    comparison.add_argument("--out", required=True, type=Path, help="output directory")
+    comparison.set_defaults(handler=_compare)
     return top
 
 

@@ -1,0 +1,196 @@
+"""Run several controllers on one scenario (same task, plant and initial state) and tabulate."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from . import analysis
+from .exceptions import ScenarioError
+from .scenario import BASELINES, Scenario, build
+from .simulation import SimulationResult
+
+CONTROLLERS = ("ppc", *BASELINES)
+SETTLING_FRACTION = 0.02  # settling band: 2 % of the initial error
+COLUMNS = (
+    ("controller", "controller"),
+    ("model_information", "model information"),
+    ("status", "status"),
+    ("t_end", "t_end [s]"),
+    ("rms_position", "RMS ‖e_p‖ [m]"),
+    ("peak_position", "peak ‖e_p‖ [m]"),
+    ("overshoot_position", "overshoot e_p [m]"),
+    ("settling_position", "settling e_p [s]"),
+    ("rms_force", "RMS e_f [N]"),
+    ("peak_force", "peak |e_f| [N]"),
+    ("overshoot_force", "overshoot e_f [N]"),
+    ("settling_force", "settling e_f [s]"),
+    ("min_normal_force", "min f [N]"),
+    ("contact_lost", "contact lost"),
+    ("peak_torque", "peak |u| [N m]"),
+    ("peak_torque_late", "peak |u| after 0.05 s [N m]"),
+    ("wall_time_s", "wall [s]"),
+)
+"""(key, Markdown header) of each column of the comparison table, in order."""
+
+
+def with_stiffness_scale(scenario: Scenario, factor: float) -> Scenario:
+    """The scenario with its contact stiffness k multiplied by ``factor`` (> 0).
+
+    A plane placed by ``initial_force`` is placed again for the stiffer law, so f(0) and
+    q0 stay the same.
+    """
+    if not (math.isfinite(factor) and factor > 0):
+        raise ScenarioError(f"--stiffness-scale must be finite and > 0, got {factor!r}")
+    if scenario.contact is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [contact] to make stiffer")
+    law = scenario.contact.normal_law
+    stiffer = dataclasses.replace(law, stiffness_coefficient=law.stiffness_coefficient * factor)
+    return dataclasses.replace(
+        scenario, contact=dataclasses.replace(scenario.contact, normal_law=stiffer)
+    )
+
+
+def for_controller(scenario: Scenario, kind: str) -> Scenario:
+    """The scenario run by controller ``kind``.
+
+    The scenario's own gains serve its own controller type; a baseline the scenario does not
+    configure gets its default gains (tuned for the paper arm); the PPC needs a scenario
+    whose controller is the PPC.
+    """
+    if kind not in CONTROLLERS:
+        raise ScenarioError(f"unknown controller {kind!r}; valid: {', '.join(CONTROLLERS)}")
+    if kind == scenario.controller:
+        return scenario
+    if kind == "ppc":
+        raise ScenarioError(
+            f"the PPC takes its gains from the scenario, whose controller is "
+            f"{scenario.controller!r}: compare a scenario with [controller] type = 'ppc'"
+        )
+    return dataclasses.replace(scenario, controller=kind, gains=BASELINES[kind].paper_arm())
+
+
+def _errors(setup, result: SimulationResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Tangent position error norm ‖e_p‖ [m], per-axis e_p [m] and e_f [N] on the grid."""
+    a = result.arrays
+    e = np.array(
+        [setup.task.errors(t, p, f)[[0, 1, -1]] for t, p, f in zip(a["t"], a["p"], a["f"])]
+    )
+    return np.linalg.norm(e[:, :2], axis=1), e[:, :2], e[:, 2]
+
+
+def summarise(
+    kind: str,
+    model_information: tuple[str, ...] | None,
+    result: SimulationResult,
+    errors: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> dict:
+    """One row of the comparison table (see `COLUMNS`).
+
+    Args:
+        kind: Controller type.
+        model_information: What model information the controller uses (None: not stated).
+        result: Its run.
+        errors: ‖e_p‖ [m], e_p per tangent axis [m] and e_f [N] on the output grid.
+    """
+    t = result["t"]
+    norm, axes, force = errors
+    m = result.metrics
+    consistent = m["peak_torque_consistent"]
+    late = consistent.get("after_0.05s")
+    row = {
+        "controller": kind,
+        "model_information": "not stated"
+        if model_information is None
+        else "+".join(model_information) or "none",
+        "status": m["status"],
+        "t_end": m["t_end"],
+        "min_normal_force": m["min_normal_force"],
+        "contact_lost": m["contact_lost"],
+        "peak_torque": max(consistent["all"]) if consistent["all"] else None,
+        "peak_torque_late": max(late) if late else None,
+        "wall_time_s": m["wall_time_s"],
+    }
+    if t.size < 2:
+        return row
+    row.update(
+        rms_position=analysis.rms(t, norm),
+        peak_position=analysis.peak(t, norm),
+        overshoot_position=max(analysis.overshoot(t, axes[:, i]) for i in range(2)),
+        settling_position=analysis.settling_time(t, norm, SETTLING_FRACTION * norm[0]),
+        rms_force=analysis.rms(t, force),
+        peak_force=analysis.peak(t, force),
+        overshoot_force=analysis.overshoot(t, force),
+        settling_force=analysis.settling_time(t, force, SETTLING_FRACTION * abs(force[0])),
+    )
+    return row
+
+
+def compare(
+    scenario: Scenario,
+    controllers: tuple[str, ...] = CONTROLLERS,
+    progress: Callable[[str], Callable[[float], None] | None] | None = None,
+) -> list[tuple[dict, SimulationResult, np.ndarray]]:
+    """Run each controller on the scenario from its q0, q̇0.
+
+    Args:
+        scenario: The scenario (its task, plant, initial state and simulation settings).
+        controllers: Controller types, from `CONTROLLERS`.
+        progress: Given a controller type, returns a callback of the reached time [s].
+
+    Returns:
+        Per controller: its table row, its result and its errors (‖e_p‖ [m], e_f [N]) on
+        the grid.
+    """
+    variants = [for_controller(scenario, kind) for kind in controllers]  # all checked first
+    if scenario.task is None:
+        raise ScenarioError(f"scenario {scenario.name!r} has no [task] to compare on")
+    runs = []
+    for kind, variant in zip(controllers, variants):
+        setup = build(variant)
+        callback = progress(kind) if progress is not None else None
+        result = setup.simulator.run(variant.q0, variant.dq0, callback)
+        model_information = getattr(setup.controller, "model_information", None)
+        errors = _errors(setup, result)
+        row = summarise(kind, model_information, result, errors)
+        runs.append((row, result, np.column_stack([result["t"], errors[0], errors[2]])))
+    return runs
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "—"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.3g}"
+    return str(value)
+
+
+def write_markdown(rows: list[dict], path: str | Path, title: str = "") -> Path:
+    """The table as Markdown (— where a value does not exist, e.g. not settled)."""
+    lines = [f"{title}\n"] if title else []
+    headers = (header.replace("|", "\\|") for _, header in COLUMNS)  # a | ends a cell
+    lines.append("| " + " | ".join(headers) + " |")
+    lines.append("|" + "---|" * len(COLUMNS))
+    for row in rows:
+        lines.append("| " + " | ".join(_cell(row.get(key)) for key, _ in COLUMNS) + " |")
+    path = Path(path)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def write_csv(rows: list[dict], path: str | Path) -> Path:
+    """The table as CSV, one column per key of `COLUMNS` (empty where a value does not exist)."""
+    path = Path(path)
+    with path.open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, fieldnames=[key for key, _ in COLUMNS])
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({key: "" if row.get(key) is None else row[key] for key, _ in COLUMNS})
+    return path
