@@ -17,6 +17,7 @@ from .simulation import SimulationResult
 
 CONTROLLERS = ("ppc", *BASELINES)
 SETTLING_FRACTION = 0.02  # settling band: 2 % of the initial error
+FINAL_WINDOW = 1.0  # [s] the final errors are the largest over the run's last second
 COLUMNS = (
     ("controller", "controller"),
     ("model_information", "model information"),
@@ -26,10 +27,12 @@ COLUMNS = (
     ("peak_position", "peak ‖e_p‖ [m]"),
     ("overshoot_position", "overshoot e_p [m]"),
     ("settling_position", "settling e_p [s]"),
+    ("final_position", "max ‖e_p‖, last 1 s [m]"),
     ("rms_force", "RMS e_f [N]"),
     ("peak_force", "peak |e_f| [N]"),
     ("overshoot_force", "overshoot e_f [N]"),
     ("settling_force", "settling e_f [s]"),
+    ("final_force", "max |e_f|, last 1 s [N]"),
     ("min_normal_force", "min f [N]"),
     ("contact_lost", "contact lost"),
     ("peak_torque", "peak |u| [N m]"),
@@ -84,6 +87,12 @@ def _errors(setup, result: SimulationResult) -> tuple[np.ndarray, np.ndarray, np
     return np.linalg.norm(e[:, :2], axis=1), e[:, :2], e[:, 2]
 
 
+def _settling(t: np.ndarray, e: np.ndarray) -> float | None:
+    """Settling time into 2 % of |e(0)| (of the peak |e| if e(0) = 0) [s]; None: not settled."""
+    size = abs(e[0]) or np.abs(e).max()
+    return analysis.settling_time(t, e, SETTLING_FRACTION * size) if size > 0 else float(t[0])
+
+
 def summarise(
     kind: str,
     model_information: tuple[str, ...] | None,
@@ -118,15 +127,18 @@ def summarise(
     }
     if t.size < 2:
         return row
+    final = t >= t[-1] - FINAL_WINDOW
     row.update(
         rms_position=analysis.rms(t, norm),
         peak_position=analysis.peak(t, norm),
         overshoot_position=max(analysis.overshoot(t, axes[:, i]) for i in range(2)),
-        settling_position=analysis.settling_time(t, norm, SETTLING_FRACTION * norm[0]),
+        settling_position=_settling(t, norm),
+        final_position=float(norm[final].max()),
         rms_force=analysis.rms(t, force),
         peak_force=analysis.peak(t, force),
         overshoot_force=analysis.overshoot(t, force),
-        settling_force=analysis.settling_time(t, force, SETTLING_FRACTION * abs(force[0])),
+        settling_force=_settling(t, force),
+        final_force=float(np.abs(force[final]).max()),
     )
     return row
 
