@@ -102,6 +102,8 @@ def _compare(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rows = [row for row, _, _ in runs]
+    for row, result, _ in runs:
+        result.save(out / row["controller"])  # result.npz + metrics.json per controller
     title = (
         f"{scenario.name}, contact stiffness x{args.stiffness_scale:g}, "
         f"horizon {scenario.simulation.horizon:g} s"
@@ -151,7 +153,8 @@ def parser() -> argparse.ArgumentParser:
         "compare",
         help="run the PPC and baseline controllers on a scenario and tabulate them",
         description="Run each controller on the scenario (same task, plant and initial "
-        "state); write DIR/comparison.md, DIR/comparison.csv and DIR/comparison.png. "
+        "state); write DIR/comparison.md, DIR/comparison.csv, DIR/comparison.png and each "
+        "run's result files in DIR/CONTROLLER/. "
         "Exit code 0 once they are written: each run's status is in the table.",
     )
     comparison.add_argument("scenario", help="bundled scenario name or TOML file (type = 'ppc')")

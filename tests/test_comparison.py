@@ -44,6 +44,7 @@ def test_compare_command_writes_table_csv_and_plot(tmp_path):
     cells = {line.replace("\\|", "").count("|") for line in body}
     assert cells == {len(COLUMNS) + 1}  # no cell is split by an unescaped |
     assert (out / "comparison.png").stat().st_size > 10_000
+    assert (out / "pd_pi" / "result.npz").is_file() and (out / "ppc" / "metrics.json").is_file()
     assert "| pd_pi | gravity | finished |" in done.stdout
 
 

@@ -188,7 +188,11 @@ MALFORMED = [
         r"task.envelope.position: envelope overshoot M "
         r"must be in [0, 1], got 2.0",
     ),
-    ("controller.type", "pid", "controller.type: 'pid' is not one of ppc, passive"),
+    (
+        "controller.type",
+        "pid",
+        "controller.type: 'pid' is not one of ppc, passive, pd_pi, impedance",
+    ),
     ("controller.zeta_r", 0.0, "controller.zeta_r: must be > 0, got 0.0"),
     (
         "simulation.method",
