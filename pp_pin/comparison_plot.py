@@ -25,19 +25,20 @@ def plot_comparison(
     for row, result, errors in runs:
         label = f"{row['controller']} ({row['status']})"
         t, norm, e_f = errors[:, 0], errors[:, 1], errors[:, 2]
-        position.semilogy(t, np.maximum(norm, 1e-12), label=label)
+        position.semilogy(t, np.maximum(norm, 1e-12), label=label)  # log axis: 0 at 1e-12
         force_error.plot(t, e_f, label=label)
         force.plot(t, result["f"], label=label)
     if runs:
         t, e_f = runs[0][2][:, 0], runs[0][2][:, 2]
-        force.plot(t, runs[0][1]["f"] - e_f, "k--", linewidth=1, label="$f_d$")
+        desired = force.plot(t, runs[0][1]["f"] - e_f, "k--", linewidth=1, label="$f_d$")
+        force.legend(handles=desired, loc="lower right")
     position.set_ylabel("‖e_p‖ along the plane [m]")
     force_error.set_ylabel("e_f = f − f_d [N]")
     force.set_ylabel("normal force f [N]")
     force.set_xlabel("t [s]")
+    position.legend(loc="upper right")  # one legend: the lines have the same colours below
     for ax in (position, force_error, force):
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right")
     if title:
         fig.suptitle(title)
     path = Path(path)

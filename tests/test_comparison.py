@@ -85,3 +85,23 @@ def test_compare_runs_the_same_initial_state(paper_scenario, tmp_path):
     rows = [row for row, _, _ in runs]
     path = write_markdown(rows, tmp_path / "t.md")
     assert "| impedance | gravity | finished | 0.05 |" in path.read_text()
+
+
+def test_readme_compare_commands_parse():
+    """The commands that made the README's tables are valid `pp-pin compare` lines."""
+    import re
+    from pathlib import Path
+
+    from pp_pin.cli import parser
+
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    block = re.search(r"<!-- compare-command -->\n```bash\n(.*?)\n```", readme, re.DOTALL)
+    lines = block.group(1).splitlines()
+    scales = []
+    for line in lines:
+        words = line.split()
+        assert words[:2] == ["pp-pin", "compare"]
+        args = parser().parse_args(words[1:])
+        assert args.controllers == "ppc,pd_pi,impedance" and args.horizon is None
+        scales.append(args.stiffness_scale)
+    assert scales == [1.0, 10.0]
