@@ -188,7 +188,11 @@ MALFORMED = [
         r"task.envelope.position: envelope overshoot M "
         r"must be in [0, 1], got 2.0",
     ),
-    ("controller.type", "pid", "controller.type: 'pid' is not one of ppc, passive"),
+    (
+        "controller.type",
+        "pid",
+        "controller.type: 'pid' is not one of ppc, passive, pd_pi, impedance",
+    ),
     ("controller.zeta_r", 0.0, "controller.zeta_r: must be > 0, got 0.0"),
     (
         "simulation.method",
@@ -390,7 +394,7 @@ def test_unknown_scenario_and_bad_toml(tmp_path):
     with pytest.raises(
         ScenarioError,
         match=r"scenario 'nope' is neither a file nor a bundled "
-        r"scenario \(panda_tilted_circle, paper, ur5_line\)",
+        r"scenario \(panda_tilted_circle, paper, paper_sampled, ur5_line\)",
     ):
         load_scenario("nope")
     bad = tmp_path / "bad.toml"

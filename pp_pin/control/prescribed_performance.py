@@ -70,6 +70,8 @@ class PrescribedPerformanceController(Controller):
             the domain's width inside it, and `diagnostics` counts the saturated errors.
     """
 
+    model_information: tuple[str, ...] = ()  # no dynamics: kinematics and the plane only
+
     def __init__(
         self,
         kinematics: KinematicModel,

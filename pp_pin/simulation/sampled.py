@@ -102,8 +102,10 @@ class SampledSimulator:
         return ts / math.ceil(ts / h - 1e-9)
 
     def _rk4(self, x: np.ndarray, u: np.ndarray, h: float, state) -> np.ndarray:
-        """One RK4 step of the plant under torque u; ``state``: the contact at x, whose
-        kinematics ``dynamics.data`` still holds."""
+        """One RK4 step of the plant under torque u.
+
+        ``state`` is the contact at x, whose kinematics ``dynamics.data`` still holds.
+        """
         dyn, nv = self.dynamics, self.dynamics.robot.nv
 
         def acceleration(q, dq):
