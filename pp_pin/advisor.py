@@ -1,0 +1,191 @@
+"""The envelope advisor: the tightest ρ∞ a sampled loop holds, found by bisection over runs."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from typing import NamedTuple
+
+from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError
+from .scenario import Scenario, run_scenario
+from .sensors import Sensors
+from .simulation import SamplingOptions
+
+PERIODS = (1e-4, 5e-4, 1e-3, 2e-3, 4e-3)  # [s]
+OVERSHOOTS = (0.0, 0.2)
+POSITION_RANGE = (1e-5, 3e-2)  # [m]
+FORCE_RANGE = (1e-2, 2.0)  # [N]
+
+
+class Trial(NamedTuple):
+    """One run of the advisor.
+
+    Attributes:
+        position_rho_inf: ρ∞ of the position errors [m].
+        force_rho_inf: ρ∞ of the force error [N].
+        held: Finished inside every envelope with contact kept.
+        failure: Why it did not hold: the first bound crossed (signal, side, time), or the
+            status and message; "" when it held.
+    """
+
+    position_rho_inf: float
+    force_rho_inf: float
+    held: bool
+    failure: str
+
+
+class Advice(NamedTuple):
+    """The tightest envelopes found for one control period and overshoot.
+
+    Attributes:
+        control_period: T_s [s].
+        overshoot: M of every envelope.
+        position_rho_inf: Tightest position ρ∞ that held [m] (None: not even the loosest).
+        force_rho_inf: Tightest force ρ∞ that held with that position ρ∞ [N] (None: none).
+        failure: The first failure just below the tightest value (or of the loosest one).
+        trials: Every run, in order.
+    """
+
+    control_period: float
+    overshoot: float
+    position_rho_inf: float | None
+    force_rho_inf: float | None
+    failure: str
+    trials: tuple[Trial, ...]
+
+
+def _with_envelopes(scenario: Scenario, position: float, force: float, overshoot: float):
+    task = scenario.task
+    envelopes = tuple(
+        dataclasses.replace(e, rho_inf=position, overshoot=overshoot)
+        for e in task.position_envelopes
+    )
+    force_envelope = dataclasses.replace(task.force_envelope, rho_inf=force, overshoot=overshoot)
+    task = dataclasses.replace(task, position_envelopes=envelopes, force_envelope=force_envelope)
+    return dataclasses.replace(scenario, task=task)
+
+
+def _describe_failure(metrics: dict) -> str:
+    violation = metrics.get("first_violation")
+    if violation is not None:
+        side = "lower" if violation["xi"] <= violation["lower"] else "upper"
+        return f"{violation['signal']} {side} bound at {violation['t']:.3g} s"
+    if metrics.get("contact_lost"):
+        return f"contact lost at {metrics['contact_lost_at']:.3g} s"
+    event = metrics.get("event") or {}
+    if event.get("kind") == "measured_envelope":
+        return f"measured {event['signal']} left the domain at {event['t']:.3g} s"
+    return f"{metrics['status']} at {metrics['t_end']:.3g} s"
+
+
+def trial(scenario: Scenario, position: float, force: float, overshoot: float) -> Trial:
+    """Run the scenario with these ρ∞ [m, N] and overshoot M."""
+    try:
+        candidate = _with_envelopes(scenario, position, force, overshoot)
+        metrics = run_scenario(candidate).metrics
+    except (InfeasibleSpecificationError, ScenarioError) as exc:
+        return Trial(position, force, False, f"infeasible: {exc}")
+    held = (
+        metrics["status"] == "finished"
+        and metrics["inside_envelope"] is True
+        and not metrics["contact_lost"]
+    )
+    return Trial(position, force, held, "" if held else _describe_failure(metrics))
+
+
+def _bisect(run: Callable[[float], Trial], low: float, high: float, iterations: int):
+    """Geometric bisection for the smallest value in [low, high] that holds (high first)."""
+    trials = [run(high)]
+    if not trials[0].held:
+        return None, trials[0].failure, trials
+    best, failure = high, ""
+    for _ in range(iterations):
+        middle = math.sqrt(low * best)
+        outcome = run(middle)
+        trials.append(outcome)
+        if outcome.held:
+            best = middle
+        else:
+            low, failure = middle, outcome.failure
+    return best, failure, trials
+
+
+def advise(
+    scenario: Scenario,
+    control_period: float,
+    overshoot: float,
+    iterations: int = 6,
+    position_range: tuple[float, float] = POSITION_RANGE,
+    force_range: tuple[float, float] = FORCE_RANGE,
+) -> Advice:
+    """Bisect the position ρ∞ (force ρ∞ at its loosest), then the force ρ∞, for one T_s, M."""
+    if scenario.task is None:
+        raise PPPinError(f"scenario {scenario.name!r} has no task: nothing to advise")
+    sampling = scenario.sampling or SamplingOptions()
+    scenario = dataclasses.replace(
+        scenario,
+        sampling=dataclasses.replace(sampling, control_period=control_period),
+        sensors=scenario.sensors or Sensors(),
+    )
+    position, failure, trials = _bisect(
+        lambda p: trial(scenario, p, force_range[1], overshoot), *position_range, iterations
+    )
+    force = None
+    if position is not None:
+        force, failure, more = _bisect(
+            lambda f: trial(scenario, position, f, overshoot), *force_range, iterations
+        )
+        trials += more[1:] if more[0].held else more
+    return Advice(control_period, overshoot, position, force, failure, tuple(trials))
+
+
+def _advise_star(args) -> Advice:
+    return advise(*args)
+
+
+def advise_table(
+    scenario: Scenario,
+    periods: Sequence[float] = PERIODS,
+    overshoots: Sequence[float] = OVERSHOOTS,
+    iterations: int = 6,
+    workers: int | None = None,
+    progress: Callable[[Advice], None] | None = None,
+) -> list[Advice]:
+    """`advise` for every (T_s, M), in parallel over processes (``workers``: default all cores)."""
+    jobs = [(scenario, ts, m, iterations) for ts in periods for m in overshoots]
+    if workers == 1:
+        results = []
+        for job in jobs:
+            results.append(advise(*job))
+            if progress is not None:
+                progress(results[-1])
+        return results
+    with ProcessPoolExecutor(workers) as pool:
+        results = []
+        for advice in pool.map(_advise_star, jobs):
+            results.append(advice)
+            if progress is not None:
+                progress(advice)
+    return results
+
+
+def markdown(advice: Sequence[Advice]) -> str:
+    """The advisor's table."""
+
+    def value(x: float | None, unit: str) -> str:
+        return "none holds" if x is None else f"{x:.3g} {unit}"
+
+    lines = [
+        "| T_s [ms] | M | tightest ρ_p∞ | tightest ρ_f∞ | what fails below it | runs |",
+        "|---|---|---|---|---|---|",
+    ]
+    for a in advice:
+        force = "—" if a.position_rho_inf is None else value(a.force_rho_inf, "N")
+        lines.append(
+            f"| {a.control_period * 1e3:g} | {a.overshoot:g} | "
+            f"{value(a.position_rho_inf, 'm')} | {force} | {a.failure or '—'} | "
+            f"{len(a.trials)} |"
+        )
+    return "\n".join(lines) + "\n"
