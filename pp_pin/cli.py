@@ -28,7 +28,11 @@ def _run(args: argparse.Namespace) -> int:
         result = run_scenario(scenario, progress)
     finally:
         progress.close()
+    source = _scenario_file(args.scenario)
+    result.metrics["scenario_file"] = str(source)
     out = result.save(args.out)
+    # `pp-pin view` / `export-html` rebuild the robot and the plane from this copy
+    (out / "scenario.toml").write_text(source.read_text())
     if not args.no_figures:
         from .plotting import plot_result
 
@@ -54,6 +58,79 @@ def _run(args: argparse.Namespace) -> int:
     if not ok:
         print(f"pp-pin: run did not hold: {m['message'] or m['status']}", file=sys.stderr)
     return EXIT_OK if ok else EXIT_RUN_FAILED
+
+
+def _scenario_file(source: str) -> Path:
+    """The TOML file `load_scenario` read for ``source`` (a path or a bundled name)."""
+    from ._resources import scenario_dir
+
+    path = Path(source)
+    return (path if path.is_file() else scenario_dir() / f"{source}.toml").resolve()
+
+
+def _record(args: argparse.Namespace):
+    from .visualization import load_replay, record_scene
+
+    return record_scene(load_replay(args.result, args.geometry), args.fps)
+
+
+def _view(args: argparse.Namespace) -> int:
+    import time
+
+    from .visualization import MeshcatServer
+
+    recording = _record(args)
+    with MeshcatServer() as server:
+        server.send(recording.commands)
+        print(server.web_url, flush=True)
+        print(
+            "pp-pin: serving on 127.0.0.1 only; open the URL above (Ctrl-C stops)",
+            file=sys.stderr,
+            flush=True,
+        )
+        try:
+            if args.duration is None:
+                while True:
+                    time.sleep(1.0)
+            else:
+                time.sleep(args.duration)
+        except KeyboardInterrupt:
+            pass
+    return EXIT_OK
+
+
+def _export_html(args: argparse.Namespace) -> int:
+    from .visualization import static_html
+
+    recording = _record(args)
+    name = Path(args.result).resolve().name
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(static_html(recording.commands, f"pp_pin: {name}"))
+    print(f"wrote {args.out} ({args.out.stat().st_size / 1e6:.2f} MB)", file=sys.stderr)
+    return EXIT_OK
+
+
+def _add_replay_arguments(command: argparse.ArgumentParser) -> None:
+    command.add_argument("result", help="directory written by `pp-pin run`")
+    command.add_argument(
+        "--geometry",
+        choices=("visual", "collision"),
+        default="visual",
+        help="the URDF's visual meshes, or its collision geometry (smaller; default: visual)",
+    )
+    command.add_argument(
+        "--fps",
+        type=_positive,
+        default=30.0,
+        help="animation frames per simulated second (default: 30)",
+    )
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text}")
+    return value
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -106,6 +183,27 @@ def parser() -> argparse.ArgumentParser:
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
     plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
     plot.set_defaults(handler=_plot)
+    view = commands.add_parser(
+        "view",
+        help="replay a result in the browser (local meshcat server)",
+        description="Replay a result with meshcat: robot, plane, desired path, tip trace "
+        "and force arrow, with a time slider. Starts a meshcat server on 127.0.0.1, prints "
+        "its URL and serves until Ctrl-C (or --duration); the server stops with it.",
+    )
+    _add_replay_arguments(view)
+    view.add_argument(
+        "--duration", type=_positive, help="serve this long [s] and exit (default: until Ctrl-C)"
+    )
+    view.set_defaults(handler=_view)
+    export = commands.add_parser(
+        "export-html",
+        help="write one self-contained HTML file that replays a result offline",
+        description="Write one HTML file (viewer and scene inside, no server, no internet) "
+        "that replays a result written by `run`.",
+    )
+    _add_replay_arguments(export)
+    export.add_argument("-o", "--out", required=True, type=Path, help="the HTML file to write")
+    export.set_defaults(handler=_export_html)
     return top
 
 
