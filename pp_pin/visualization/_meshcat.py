@@ -16,7 +16,7 @@ def import_meshcat():
     """
     try:
         with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", category=DeprecationWarning, module="zmq")
+            warnings.filterwarnings("ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning)
             import meshcat
             import meshcat.animation
             import meshcat.geometry

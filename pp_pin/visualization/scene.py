@@ -56,7 +56,7 @@ def record_scene(replay: Replay, fps: float = 30.0) -> RecordingWindow:
     # the orbit target stays at the origin; the camera looks at it from the front right
     direction = np.array([1.0, -0.8, 0.6]) / np.linalg.norm([1.0, -0.8, 0.6])
     x, y, z = 1.8 * reach * direction
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, -z, y])
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
     return window
 
 

@@ -81,28 +81,29 @@ class MeshcatServer:
             raise
 
     def _read_urls(self) -> dict[str, str]:
-        urls: dict[str, str] = {}
+        # raw reads: a buffered readline() could hold the second line while select() waits
+        fd = self._process.stdout.fileno()
+        text = b""
         deadline = time.monotonic() + self.start_timeout
         with selectors.DefaultSelector() as selector:
-            selector.register(self._process.stdout, selectors.EVENT_READ)
-            while len(urls) < 2:
+            selector.register(fd, selectors.EVENT_READ)
+            while text.count(b"\n") < 2:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0 or not selector.select(remaining):
                     raise VisualizationError(
                         f"the meshcat server printed no URL within {self.start_timeout:g} s"
                     )
-                line = self._process.stdout.readline().decode().strip()
-                if not line:
+                chunk = os.read(fd, 4096)
+                if not chunk:
                     self._process.wait()
                     self._stderr.seek(0)
                     raise VisualizationError(
                         f"the meshcat server exited with code {self._process.returncode}: "
                         f"{self._stderr.read().decode().strip()}"
                     )
-                key, _, value = line.partition("=")
-                if key in ("zmq_url", "web_url"):
-                    urls[key] = value
-        return urls
+                text += chunk
+        lines = dict(line.partition("=")[::2] for line in text.decode().splitlines())
+        return {key: lines[key] for key in ("zmq_url", "web_url")}
 
     def send(self, commands: list[Command]) -> None:
         """Send recorded drawing commands to the server (browsers that connect later get them)."""

@@ -1,0 +1,152 @@
+"""pp_pin.visualization without a browser: server lifetime and binding, recording, errors."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import umsgpack
+
+from pp_pin.exceptions import VisualizationError
+from pp_pin.visualization import (
+    MeshcatServer,
+    frame_indices,
+    load_replay,
+    record_scene,
+    static_html,
+)
+
+HORIZON = 0.2  # [s]
+
+
+@pytest.fixture(scope="session")
+def paper_result(tmp_path_factory):
+    """A short ``pp-pin run paper`` result directory."""
+    out = tmp_path_factory.mktemp("viz") / "paper"
+    done = subprocess.run(
+        [sys.executable, "-m", "pp_pin.cli", "run", "paper", "--out", str(out)]
+        + ["--horizon", str(HORIZON), "--no-figures"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def listening_addresses(port: int) -> set[str]:
+    """Local addresses (hex, as in /proc/net/tcp*) of the sockets listening on ``port``."""
+    found = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with open(table) as lines:
+            for line in list(lines)[1:]:
+                fields = line.split()
+                address, hex_port = fields[1].split(":")
+                if int(hex_port, 16) == port and fields[3] == "0A":  # 0A: LISTEN
+                    found.add(address)
+    return found
+
+
+def test_import_pp_pin_does_not_import_meshcat():
+    code = "import sys, pp_pin, pp_pin.cli, pp_pin.scenario; print('meshcat' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "False"
+
+
+def test_server_listens_on_localhost_only_and_stops():
+    with MeshcatServer() as server:
+        pid = server.pid
+        assert server.web_url.startswith("http://127.0.0.1:")
+        assert server.zmq_url.startswith("tcp://127.0.0.1:")
+        for url in (server.web_url, server.zmq_url):
+            port = int(url.split(":")[2].split("/")[0])
+            assert listening_addresses(port) == {"0100007F"}, url  # 127.0.0.1 only
+        assert os.path.exists(f"/proc/{pid}")
+    assert server.pid is None
+    assert not os.path.exists(f"/proc/{pid}")  # stopped and reaped: no orphan, no zombie
+
+
+def test_server_stops_when_the_block_raises():
+    with pytest.raises(KeyError), MeshcatServer() as server:
+        pid = server.pid
+        raise KeyError("boom")
+    assert not os.path.exists(f"/proc/{pid}")
+
+
+def test_frame_indices_subsample_to_the_frame_rate():
+    t = np.linspace(0.0, 1.0, 1001)
+    indices = frame_indices(t, 30.0)
+    assert indices.size == 31
+    assert indices[0] == 0 and indices[-1] == 1000
+    np.testing.assert_allclose(t[indices], np.arange(31) / 30.0, atol=5e-4)
+    with pytest.raises(VisualizationError, match="fps must be > 0, got 0"):
+        frame_indices(t, 0.0)
+
+
+def animation_tracks(commands) -> dict[str, dict[str, list]]:
+    (command,) = [c for c in commands if c.type == "set_animation"]
+    lowered = umsgpack.unpackb(command.data)
+    return {
+        a["path"]: {track["name"]: [k["value"] for k in track["keys"]] for track in a["clip"]["tracks"]}
+        for a in lowered["animations"]
+    }
+
+
+def test_recorded_animation_has_no_constant_track(paper_result):
+    replay = load_replay(paper_result)
+    commands = record_scene(replay, fps=50).commands
+    tracks = animation_tracks(commands)
+    assert tracks, "nothing is animated"
+    for path, properties in tracks.items():
+        for name, values in properties.items():
+            assert len(values) == 11, (path, name)  # 0.2 s at 50 fps
+            assert any(v != values[0] for v in values), f"constant track {path}{name}"
+    # the arrow head moves with the tip but never turns: its rotation is not animated, it
+    # is set once (a constant track zeroed by meshcat would lose it)
+    head = "/meshcat/force/head"
+    assert set(tracks[head]) == {".position"}
+    (placed,) = [c for c in commands if c.type == "set_transform" and c.path == head]
+    matrix = np.array(umsgpack.unpackb(placed.data)["matrix"]).reshape(4, 4).T
+    np.testing.assert_allclose(matrix[:3, 1], -replay.plane.normal)  # along the force
+    # the joints turn, the arrow's length follows the force
+    assert ".quaternion" in tracks["/meshcat/robot/visuals/upper_arm_0"]
+    assert ".scale" in tracks["/meshcat/force/shaft"]
+
+
+def test_static_html_is_self_contained(paper_result):
+    html = static_html(record_scene(load_replay(paper_result)).commands)
+    assert "MeshCat.Viewer" in html
+    assert "http://" not in html.split("<script>")[0] and "src=" not in html.split("</style>")[0]
+
+
+def test_missing_result_directory(tmp_path):
+    with pytest.raises(VisualizationError, match="is not a directory"):
+        load_replay(tmp_path / "nothing")
+
+
+def test_result_without_scenario_copy(paper_result, tmp_path):
+    copy = tmp_path / "result"
+    shutil.copytree(paper_result, copy)
+    (copy / "scenario.toml").unlink()
+    with pytest.raises(VisualizationError) as info:
+        load_replay(copy)
+    assert str(info.value) == f"{copy} holds no scenario.toml (write one with `pp-pin run`)"
+
+
+def test_result_of_another_robot(paper_result, tmp_path):
+    copy = tmp_path / "result"
+    shutil.copytree(paper_result, copy)
+    text = (copy / "scenario.toml").read_text()
+    (copy / "scenario.toml").write_text(text + "\n[bogus]\n")
+    with pytest.raises(VisualizationError, match=r"scenario.toml: bogus: unknown key"):
+        load_replay(copy)
+
+
+def test_unknown_geometry(paper_result):
+    with pytest.raises(VisualizationError, match="geometry must be one of visual, collision"):
+        load_replay(paper_result, "wireframe")
