@@ -92,7 +92,9 @@ def animation_tracks(commands) -> dict[str, dict[str, list]]:
     (command,) = [c for c in commands if c.type == "set_animation"]
     lowered = umsgpack.unpackb(command.data)
     return {
-        a["path"]: {track["name"]: [k["value"] for k in track["keys"]] for track in a["clip"]["tracks"]}
+        a["path"]: {
+            track["name"]: [k["value"] for k in track["keys"]] for track in a["clip"]["tracks"]
+        }
         for a in lowered["animations"]
     }
 

@@ -16,13 +16,13 @@ def import_meshcat():
     """
     try:
         with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning)
+            warnings.filterwarnings(
+                "ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning
+            )
             import meshcat
             import meshcat.animation
             import meshcat.geometry
             import meshcat.servers.zmqserver
     except ImportError as exc:
-        raise ImportError(
-            "pp_pin.visualization needs meshcat: pip install 'pp-pin[viz]'"
-        ) from exc
+        raise ImportError("pp_pin.visualization needs meshcat: pip install 'pp-pin[viz]'") from exc
     return meshcat

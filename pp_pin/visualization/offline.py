@@ -42,7 +42,7 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 
 
 def viewer_javascript() -> str:
-    """meshcat's bundled viewer (three.js included), as shipped with the meshcat package."""
+    """Meshcat's bundled viewer (three.js included), as shipped with the meshcat package."""
     meshcat = import_meshcat()
     return (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
 

@@ -52,9 +52,7 @@ def send_commands(zmq_socket, commands: list[Command]) -> None:
         RuntimeError: The server answered a command with an error.
     """
     for command in commands:
-        zmq_socket.send_multipart(
-            [command.type.encode(), command.path.encode(), command.data]
-        )
+        zmq_socket.send_multipart([command.type.encode(), command.path.encode(), command.data])
         reply = zmq_socket.recv()
         if reply != b"ok":
             raise RuntimeError(f"meshcat server refused {command.type} {command.path}: {reply!r}")

@@ -64,7 +64,9 @@ def load_replay(directory: str | Path, geometry: str = "visual") -> Replay:
         VisualizationError: A file is missing or does not match the scenario's robot.
     """
     if geometry not in GEOMETRIES:
-        raise VisualizationError(f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}")
+        raise VisualizationError(
+            f"geometry must be one of {', '.join(GEOMETRIES)}, got {geometry!r}"
+        )
     directory = Path(directory)
     if not directory.is_dir():
         raise VisualizationError(f"{directory} is not a directory (write one with `pp-pin run`)")
@@ -124,8 +126,10 @@ def _full_configurations(
 
 
 def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
-    """Indices of the samples nearest to the times k / ``fps`` [s], k = 0, 1, ... (the last
-    sample always included)."""
+    """Indices of the samples nearest to the frame times k / ``fps`` [s], k = 0, 1, ....
+
+    The last sample is always included.
+    """
     if not fps > 0:
         raise VisualizationError(f"fps must be > 0, got {fps}")
     times = np.arange(0.0, t[-1] + 0.5 / fps, 1.0 / fps)

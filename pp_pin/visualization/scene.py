@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 
@@ -144,7 +142,9 @@ def _draw_force(vis, replay: Replay, indices: np.ndarray, tracks: Tracks) -> Non
         return
     g = import_meshcat().geometry
     n = replay.plane.normal
-    rotation = np.column_stack([replay.plane.basis[:, 0], -n, np.cross(replay.plane.basis[:, 0], -n)])
+    rotation = np.column_stack(
+        [replay.plane.basis[:, 0], -n, np.cross(replay.plane.basis[:, 0], -n)]
+    )
     material = g.MeshLambertMaterial(color=FORCE_COLOR)
     head = 4 * ARROW_RADIUS
     cone = g.Cylinder(head, radiusTop=0.0, radiusBottom=2.5 * ARROW_RADIUS)

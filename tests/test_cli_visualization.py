@@ -1,0 +1,88 @@
+"""``pp-pin view`` and ``pp-pin export-html`` as subprocesses."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+HORIZON = 0.1  # [s]
+
+
+def pp_pin(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "pp_pin.cli", *args], capture_output=True, text=True, timeout=timeout
+    )
+
+
+@pytest.fixture(scope="module")
+def result(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli_viz") / "paper"
+    done = pp_pin("run", "paper", "--out", str(out), "--horizon", str(HORIZON), "--no-figures")
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def test_run_copies_the_scenario(result):
+    from pp_pin._resources import scenario_dir
+
+    assert (result / "scenario.toml").read_text() == (scenario_dir() / "paper.toml").read_text()
+
+
+def test_export_html(result, tmp_path):
+    out = tmp_path / "sub" / "replay.html"
+    done = pp_pin("export-html", str(result), "-o", str(out), "--fps", "20")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == ""
+    size = out.stat().st_size
+    assert done.stderr == f"wrote {out} ({size / 1e6:.2f} MB)\n"
+    text = out.read_text()
+    assert text.startswith("<!DOCTYPE html>") and "MeshCat.Viewer" in text
+
+
+def test_view_serves_then_exits_and_stops_its_server(result):
+    done = pp_pin("view", str(result), "--duration", "1")
+    assert done.returncode == 0, done.stderr
+    (url,) = done.stdout.split()
+    assert url.startswith("http://127.0.0.1:") and url.endswith("/static/")
+    port = url.split(":")[2].split("/")[0]
+    listening = subprocess.run(["ss", "-ltnH", f"sport = :{port}"], capture_output=True, text=True)
+    if listening.returncode == 0:
+        assert listening.stdout.strip() == "", "the meshcat server outlived `pp-pin view`"
+    leftovers = subprocess.run(
+        ["pgrep", "-f", "pp_pin.visualization._bridge"], capture_output=True, text=True
+    )
+    assert str(os.getpid()) not in leftovers.stdout
+    assert leftovers.stdout.strip() == "", "a meshcat server process is left"
+
+
+@pytest.mark.parametrize("command", [["view"], ["export-html", "-o", "x.html"]])
+def test_missing_result_directory(command, tmp_path):
+    missing = tmp_path / "nothing"
+    done = pp_pin(command[0], str(missing), *command[1:])
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr == (
+        f"pp-pin: error: {missing} is not a directory (write one with `pp-pin run`)\n"
+    )
+
+
+def test_result_without_scenario_copy(result, tmp_path):
+    copy = tmp_path / "old"
+    shutil.copytree(result, copy)
+    (copy / "scenario.toml").unlink()
+    done = pp_pin("export-html", str(copy), "-o", str(tmp_path / "x.html"))
+    assert done.returncode == 2
+    assert done.stderr == (
+        f"pp-pin: error: {copy} holds no scenario.toml (write one with `pp-pin run`)\n"
+    )
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_bad_fps(result):
+    done = pp_pin("export-html", str(result), "-o", "x.html", "--fps", "0")
+    assert done.returncode == 2
+    assert "argument --fps: expected a number > 0, got 0" in done.stderr
