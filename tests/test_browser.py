@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from pp_pin.visualization import MeshcatServer, load_replay, record_scene, static_html
-from pp_pin.visualization.scene import PLANE_COLOR
+from pp_pin.visualization.scene import PLANE, PLANE_COLOR, ROBOT
 
 pytestmark = pytest.mark.browser
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
@@ -76,9 +76,20 @@ def pixels(page) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
 
 
-def has_colour(image: np.ndarray, rgb, tolerance: int = 40, at_least: int = 50) -> bool:
-    close = np.all(np.abs(image - np.array(rgb)) <= tolerance, axis=-1)
-    return int(close.sum()) >= at_least
+def hidden_difference(page, node: str) -> tuple[int, np.ndarray]:
+    """Pixels that change when ``node`` is hidden, and their median colour when shown."""
+    shown = pixels(page)
+    toggle = (
+        "(v) => {{ viewer.scene_tree.find(['meshcat', '{}']).object.visible = v; "
+        "viewer.set_dirty(); }}"
+    )
+    page.evaluate(toggle.format(node), False)
+    page.wait_for_timeout(300)
+    hidden = pixels(page)
+    page.evaluate(toggle.format(node), True)
+    page.wait_for_timeout(300)
+    changed = np.abs(shown - hidden).sum(axis=-1) > 30
+    return int(changed.sum()), np.median(shown[changed], axis=0) if changed.any() else None
 
 
 def seek(page, t: float) -> np.ndarray:
@@ -88,11 +99,16 @@ def seek(page, t: float) -> np.ndarray:
 
 
 def check_drawn_and_animated(page, empty: np.ndarray) -> None:
-    start, later = seek(page, 0.0), seek(page, 0.5)
-    plane = ((PLANE_COLOR >> 16) & 255, (PLANE_COLOR >> 8) & 255, PLANE_COLOR & 255)
-    assert has_colour(start, ROBOT_GREY, tolerance=60), "no robot-coloured pixels"
-    assert has_colour(start, plane, tolerance=60), "no plane-coloured pixels"
-    assert np.abs(start - empty).sum(axis=-1).astype(bool).mean() > 0.01, "same as empty"
+    start = seek(page, 0.0)
+    assert (np.abs(start - empty).sum(axis=-1) > 30).mean() > 0.01, "same as an empty scene"
+    robot, robot_colour = hidden_difference(page, ROBOT)
+    assert robot > 500, f"hiding the robot changes {robot} pixels"
+    assert np.abs(robot_colour - ROBOT_GREY).max() < 60, robot_colour  # its grey links
+    plane, plane_colour = hidden_difference(page, PLANE)
+    assert plane > 500, f"hiding the plane changes {plane} pixels"
+    blue = ((PLANE_COLOR >> 16) & 255, (PLANE_COLOR >> 8) & 255, PLANE_COLOR & 255)
+    assert np.abs(plane_colour - blue).max() < 60, plane_colour
+    later = seek(page, 0.5)
     changed = np.abs(start - later).sum(axis=-1) > 30
     assert changed.sum() > 100, "the picture does not change over the animation"
 
