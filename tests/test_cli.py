@@ -191,7 +191,7 @@ def test_top_level_help():
         assert command in done.stdout
 
 
-@pytest.mark.parametrize("command", ["run", "list", "plot", "compare"])
+@pytest.mark.parametrize("command", ["run", "list", "plot", "compare", "view", "export-html"])
 def test_subcommand_help(command):
     done = pp_pin(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -199,7 +199,9 @@ def test_subcommand_help(command):
 
 
 def test_every_subcommand_has_a_help_test():
-    assert sorted(subcommands()) == sorted(["run", "list", "plot", "compare"])
+    assert sorted(subcommands()) == sorted(
+        ["run", "list", "plot", "compare", "view", "export-html"]
+    )
 
 
 def test_no_command_is_a_usage_error():
