@@ -27,7 +27,16 @@ from .plane import Plane
 from .robot import Robot, load_robot
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
-from .trajectories import Circle, Constant, Line, Shifted, Sinusoid, SmoothStep, Trajectory
+from .trajectories import (
+    Circle,
+    Constant,
+    Line,
+    Piecewise,
+    Shifted,
+    Sinusoid,
+    SmoothStep,
+    Trajectory,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -109,6 +118,20 @@ class _Table:
             raise ScenarioError(f"{self._key(unknown[0])}: unknown key (valid here: {valid})")
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``array``: a loaded scenario cannot be changed in place."""
+    frozen = np.array(array, dtype=float)
+    frozen.flags.writeable = False
+    return frozen
+
+
+def _freeze_arrays(owner: object) -> None:
+    """Replace every numpy array attribute of ``owner`` by a read-only copy."""
+    for name, value in vars(owner).items():
+        if isinstance(value, np.ndarray):
+            object.__setattr__(owner, name, _read_only(value))
+
+
 @dataclass(frozen=True)
 class PlaneSpec:
     """Where the plane is: a ``point``, or placed under the tip at q0 for ``initial_force``.
@@ -124,6 +147,9 @@ class PlaneSpec:
     point: np.ndarray | None = None
     initial_force: float | None = None
     tangent: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
 
 @dataclass(frozen=True)
@@ -143,6 +169,9 @@ class OrientationSpec:
     rotation: np.ndarray | None
     components: tuple[str, ...]
     envelope: Envelope
+
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
 
 @dataclass(frozen=True)
@@ -193,8 +222,33 @@ class Scenario:
     locked_joints: tuple[tuple[str, float], ...] = ()
     tip_offset: np.ndarray | None = None
 
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
-_TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step")
+
+_TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step", "piecewise")
+
+
+def _piecewise(table: _Table, dim: int) -> Piecewise:
+    times = table.vector("times")
+    values = table.get("values")
+    what = "number" if dim == 1 else f"list of {dim} numbers"
+    if not (isinstance(values, list) and len(values) == times.size):
+        raise ScenarioError(
+            f"{table.path}.values: expected one {what} per breakpoint time ({times.size}), "
+            f"got {values!r}"
+        )
+    if dim == 1:
+        points = table.vector("values", times.size)
+    else:
+        points = [
+            _Table({f"values[{i}]": v}, table.path).vector(f"values[{i}]", dim)
+            for i, v in enumerate(values)
+        ]
+    try:
+        return Piecewise(times, points)
+    except ValueError as exc:
+        raise ScenarioError(f"{table.path}: {exc}") from None
 
 
 def _trajectory(table: _Table, dim: int) -> Trajectory:
@@ -242,9 +296,12 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
             table.number("time"),
             table.number("duration", positive=True),
         )
+    elif kind == "piecewise":
+        trajectory = _piecewise(table, dim)
     else:
         trajectory = Constant(value("value"))
     table.close()
+    _freeze_arrays(trajectory)
     return trajectory
 
 

@@ -119,7 +119,8 @@ MALFORMED = [
     (
         "task.position.type",
         "spiral",
-        "task.position.type: 'spiral' is not one of circle, sinusoid, constant, line, smooth_step",
+        "task.position.type: 'spiral' is not one of circle, sinusoid, constant, line, smooth_step, "
+        "piecewise",
     ),
     (
         "task.position.colour",

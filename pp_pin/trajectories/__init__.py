@@ -3,9 +3,19 @@
 from .circle import Circle
 from .constant import Constant
 from .line import Line
+from .piecewise import Piecewise
 from .shifted import Shifted
 from .sinusoid import Sinusoid
 from .smooth_step import SmoothStep
 from .trajectory import Trajectory
 
-__all__ = ["Circle", "Constant", "Line", "Shifted", "Sinusoid", "SmoothStep", "Trajectory"]
+__all__ = [
+    "Circle",
+    "Constant",
+    "Line",
+    "Piecewise",
+    "Shifted",
+    "Sinusoid",
+    "SmoothStep",
+    "Trajectory",
+]
