@@ -71,6 +71,20 @@ class ScenarioError(PPPinError, ValueError):
     """A scenario file with an unknown key, a wrong type or an out-of-range value."""
 
 
+class ScenarioRobotError(ScenarioError, RobotModelError):
+    """A scenario's robot that cannot be loaded as given; the message names the key.
+
+    The `RobotModelError` that found it (e.g. a `FrameNotFoundError`) is the ``__cause__``.
+    """
+
+
+class ScenarioInfeasibleError(ScenarioError, InfeasibleSpecificationError):
+    """A scenario whose task cannot hold, found before its run; the message names the key.
+
+    The `InfeasibleSpecificationError` that found it is the ``__cause__``.
+    """
+
+
 class InadmissibleStateError(PPPinError, ArithmeticError):
     """A state at which the controller is not defined.
 

@@ -19,12 +19,21 @@ from .contact.friction_law import FrictionLaw
 from .contact.normal_force_law import NormalForceLaw
 from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
 from .dynamics import GroundTruthDynamics
-from .exceptions import InfeasibleSpecificationError, ScenarioError
+from .exceptions import (
+    ContactGuaranteeError,
+    EnvelopeError,
+    FrameNotFoundError,
+    InfeasibleSpecificationError,
+    RobotModelError,
+    ScenarioError,
+    ScenarioInfeasibleError,
+    ScenarioRobotError,
+)
 from .kinematics import KinematicModel
 from .orientation import OrientationTarget
 from .performance import Envelope
 from .plane import Plane
-from .robot import Robot, load_robot
+from .robot import Robot, load_robot, resolve_urdf
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
 from .trajectories import (
@@ -261,7 +270,11 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
     trajectory: Trajectory
     if kind == "circle":
         if dim != 3:
-            raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
+            others = ", ".join(k for k in _TRAJECTORIES if k != "circle")
+            raise ScenarioError(
+                f"{table.path}.type: a circle is a 3-D path, this reference is {dim}-D "
+                f"(valid here: {others})"
+            )
         arguments = (
             table.vector("centre", 3),
             table.number("radius", positive=True),
@@ -517,9 +530,18 @@ class Setup(NamedTuple):
 
 def build(scenario: Scenario) -> Setup:
     """Load the robot, place the plane and assemble plant, controller and simulator."""
-    robot = load_robot(
-        scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
-    )
+    try:
+        resolve_urdf(scenario.robot)
+    except RobotModelError as exc:
+        raise ScenarioRobotError(f"robot.urdf: {exc}") from exc
+    try:
+        robot = load_robot(
+            scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
+        )
+    except FrameNotFoundError as exc:
+        raise ScenarioRobotError(f"robot.tip_frame: {exc}") from exc
+    except RobotModelError as exc:
+        raise ScenarioRobotError(f"robot: {exc}") from exc
     joints = ", ".join(robot.model.names[1:])
     for key, value in (("q0", scenario.q0), ("dq0", scenario.dq0)):
         if value.size != robot.nq:
@@ -588,11 +610,30 @@ def build(scenario: Scenario) -> Setup:
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
 
 
+def _envelope_key(task: ForcePositionTask, signal: str) -> str:
+    """The scenario key of the envelope of error ``signal``."""
+    index = task.error_names.index(signal)
+    if index < 2:
+        return "task.envelope.position"
+    if signal == task.error_names[-1]:
+        return "task.envelope.force"
+    return "task.orientation.envelope"
+
+
 def run_scenario(
     scenario: Scenario, progress: Callable[[float], None] | None = None
 ) -> SimulationResult:
-    """Build and simulate a scenario; the metrics carry its name."""
+    """Build and simulate a scenario; the metrics carry its name.
+
+    Raises:
+        ScenarioInfeasibleError: An envelope that cannot hold at the start, naming its
+            scenario key.
+    """
     setup = build(scenario)
-    result = setup.simulator.run(scenario.q0, scenario.dq0, progress)
+    try:
+        result = setup.simulator.run(scenario.q0, scenario.dq0, progress)
+    except (EnvelopeError, ContactGuaranteeError) as exc:
+        key = _envelope_key(setup.task, getattr(exc, "signal", "f"))
+        raise ScenarioInfeasibleError(f"{key}: {exc}") from exc
     result.metrics = {"scenario": scenario.name, **result.metrics}
     return result
