@@ -406,7 +406,12 @@ def _orientation(table: _Table | None) -> OrientationSpec | None:
         rows = table.get("rotation")
         if not (isinstance(rows, list) and len(rows) == 3):
             raise ScenarioError(f"{table.path}.rotation: expected 3 rows of 3 numbers")
-        rotation = np.array([_Table({"row": r}, table.path).vector("row", 3) for r in rows])
+        rotation = np.array(
+            [
+                _Table({f"rotation[{i}]": r}, table.path).vector(f"rotation[{i}]", 3)
+                for i, r in enumerate(rows)
+            ]
+        )
     components = table.get("components", ["x", "y", "z"])
     if not (isinstance(components, list) and all(isinstance(c, str) for c in components)):
         raise ScenarioError(f"{table.path}.components: expected a list of axes, got {components!r}")
@@ -453,11 +458,14 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         }
         damping_value = controller_t.get("damping")
         if isinstance(damping_value, list):
-            damping_gain = tuple(controller_t.vector("damping", q0.size))
+            damping_gain = tuple(controller_t.vector("damping", q0.size).tolist())
         else:
             damping_gain = controller_t.number("damping", positive=True)
         values["jacobian_damping"] = controller_t.number("jacobian_damping", 0.0, minimum=0.0)
-        gains = PPCGains(damping=damping_gain, **values)
+        try:
+            gains = PPCGains(damping=damping_gain, **values)
+        except InfeasibleSpecificationError as exc:  # a per-joint damping entry <= 0
+            raise ScenarioError(f"controller.damping: {exc}") from None
     controller_t.close()
     sim_t = top.table("simulation", required=False) or _Table({}, "simulation")
     defaults = SimulationOptions()

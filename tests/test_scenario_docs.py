@@ -1,0 +1,271 @@
+"""docs/scenarios.md documents exactly the keys the scenario parser reads, each with a unit.
+
+Two views of the parser's keys:
+
+* statically, every string literal the parser hands to a ``_Table`` reader (``get``,
+  ``number``, ``vector``, ``text``, ``table``, the trajectory helper ``value``), also
+  through a loop over a tuple of names, in every module of pp_pin that uses ``_Table``;
+* dynamically, every (table, key) read while loading the bundled scenarios and variants
+  that reach each branch of the parser, normalised with the doc's placeholders.
+
+A key the parser reads must have a row; a row must name a key the parser reads. To add a
+key, add its row to docs/scenarios.md.
+"""
+
+from __future__ import annotations
+
+import ast
+import copy
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+import pp_pin
+from pp_pin import scenario as scenario_module
+from pp_pin._resources import scenario_dir
+from pp_pin.scenario import _Table, list_scenarios, load_scenario, parse_scenario
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:
+    import tomli as tomllib
+
+DOC = Path(__file__).parents[1] / "docs" / "scenarios.md"
+COLUMNS = ["key", "type", "unit", "default", "valid", "meaning"]
+READERS = {"get", "number", "vector", "text", "table"}
+UNIT = re.compile(r"^(—|(ref\.|err\.)|.*\[[^\]]+\].*)$")  # "—", "ref.", "err." or "[unit]"
+
+
+def doc_rows() -> dict[str, dict[str, str]]:
+    """The key tables of the doc: key -> {column: cell}."""
+    rows = {}
+    header = None
+    for line in DOC.read_text().splitlines():
+        if not line.startswith("|"):
+            header = None
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if cells[0] == "key":
+            assert cells == COLUMNS, line
+            header = cells
+        elif header and not set(cells[0]) <= set("-"):
+            assert len(cells) == len(COLUMNS), line
+            key = cells[0].strip("`")
+            assert key not in rows, f"{key} documented twice"
+            rows[key] = dict(zip(COLUMNS, cells))
+    return rows
+
+
+def placeholders() -> dict[str, list[str]]:
+    """The doc's placeholder table: ``<name>`` -> the concrete tables it stands for."""
+    table = {}
+    for line in DOC.read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("| `<") and len(cells) == 2:
+            table[cells[0].strip("`")] = re.findall(r"`([^`]+)`", cells[1])
+    return table
+
+
+def normalise(path: str, key: str, documented: set[str]) -> str:
+    """A key read by the parser, written as in the doc."""
+    name = re.sub(r"\[\d+\]", "", f"{path}.{key}" if path else key)
+    substitutions = [(p, t) for p, tables in placeholders().items() for t in tables]
+    substitutions.sort(key=lambda s: -len(s[1]))  # the longest concrete table first
+    changed = True
+    while changed and name not in documented:
+        changed = False
+        for placeholder, concrete in substitutions:
+            if name.startswith(concrete + "."):
+                name = placeholder + name[len(concrete) :]
+                changed = True
+                break
+    table = name.rpartition(".")[0]
+    wildcard = [k for k in documented if k.rpartition(".")[0] == table and k.endswith(">")]
+    if name not in documented and wildcard:
+        return wildcard[0]
+    return name
+
+
+def parser_modules() -> list[Path]:
+    """The modules of pp_pin that read scenario tables."""
+    root = Path(pp_pin.__file__).parent
+    return sorted(p for p in root.rglob("*.py") if "_Table" in p.read_text())
+
+
+def static_keys() -> set[str]:
+    """Every key name a parser module hands to a table reader as a literal."""
+    keys = set()
+    for module in parser_modules():
+        tree = ast.parse(module.read_text())
+        loops = {}  # loop variable -> the names it runs over
+        for node in ast.walk(tree):
+            generators = []
+            if isinstance(node, (ast.DictComp, ast.ListComp, ast.SetComp, ast.GeneratorExp)):
+                generators = node.generators
+            targets = [(g.target, g.iter) for g in generators]
+            if isinstance(node, ast.For):
+                targets.append((node.target, node.iter))
+            for target, iterable in targets:
+                if isinstance(target, ast.Name) and isinstance(iterable, (ast.Tuple, ast.List)):
+                    names = [e.value for e in iterable.elts if isinstance(e, ast.Constant)]
+                    if names and all(isinstance(n, str) for n in names):
+                        loops.setdefault(target.id, set()).update(names)
+        for node in ast.walk(tree):
+            if not (isinstance(node, ast.Call) and node.args):
+                continue
+            func, first = node.func, node.args[0]
+            reader = (isinstance(func, ast.Attribute) and func.attr in READERS) or (
+                isinstance(func, ast.Name) and func.id == "value"
+            )
+            if not reader:
+                continue
+            if isinstance(first, ast.Constant) and isinstance(first.value, str):
+                keys.add(first.value)
+            elif isinstance(first, ast.Name) and first.id in loops:
+                keys.update(loops[first.id])
+    return keys
+
+
+def paper() -> dict:
+    return tomllib.loads((scenario_dir() / "paper.toml").read_text())
+
+
+def variant(**changes) -> dict:
+    """The paper scenario with tables replaced: ``variant(**{"task.force": {...}})``."""
+    data = paper()
+    for path, value in changes.items():
+        *parents, key = path.split(".")
+        node = data
+        for p in parents:
+            node = node[p]
+        if value is None:
+            del node[key]
+        else:
+            node[key] = copy.deepcopy(value)
+    return data
+
+
+ENVELOPE = {"rho0": 0.05, "rho_inf": 1e-3, "decay": 3.0, "overshoot": 1.0, "scale": 0.1}
+# variants that reach every branch of the parser (the bundled scenarios add the rest)
+VARIANTS = [
+    variant(**{"contact.normal_force": {"law": "hunt_crossley", "stiffness": 5e3, "exponent": 1.5,
+                                        "damping": 0.3}}),
+    variant(**{"contact.normal_force": {"law": "linear", "stiffness": 5e3}}),
+    variant(**{"contact.friction": {"law": "viscous", "coefficient": 0.2}}),
+    variant(**{"contact.friction": {"law": "none"}}),
+    variant(**{"contact.plane": {"normal": [0, 0, -1], "point": [0, 0, -0.04],
+                                 "tangent": [1, 1, 0]}}),
+    variant(**{"task.position": {"type": "line", "start": [0.9, 0.9, 0], "end": [0.7, 0.9, 0],
+                                 "duration": 1.0, "start_time": 0.1},
+               "task.force": {"type": "smooth_step", "before": 1.0, "after": 3.0, "time": 0.2,
+                              "duration": 0.3}}),
+    variant(**{"task.position": {"type": "constant", "value": [0.8, 0.8, 0]},
+               "task.force": {"type": "constant", "value": 3.0}}),
+    variant(**{"task.position": {"type": "piecewise", "times": [0, 1],
+                                 "values": [[0.8, 0.8, 0], [0.7, 0.8, 0]]},
+               "task.force": {"type": "piecewise", "times": [0, 1, 2], "values": [3, 5, 4]}}),
+    variant(**{"task.position": {"type": "sinusoid", "offset": [0.8, 0.8, 0],
+                                 "amplitude": [0.1, 0, 0], "frequency": 1.0, "phase": 0.5},
+               "task.envelope.position": [ENVELOPE, ENVELOPE]}),
+    variant(**{"task.orientation": {"target": "rotation",
+                                    "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]],
+                                    "components": ["z"], "envelope": ENVELOPE}}),
+    variant(**{"controller.damping": [5.0, 5.0, 5.0], "controller.jacobian_damping": 0.01,
+               "simulation.max_step": 0.01}),
+    variant(**{"task": None, "contact": None, "controller": {"type": "passive"}}),
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def read_keys() -> set[tuple[str, str]]:
+    """Every (table path, key) the parser reads for the bundled scenarios and VARIANTS."""
+    seen = set()
+    original = _Table.__init__
+
+    class Recorder(set):
+        def __init__(self, path):
+            super().__init__()
+            self.path = path
+
+        def add(self, key):
+            seen.add((self.path, key))
+            super().add(key)
+
+    def recording_init(self, data, path):
+        original(self, data, path)
+        self.used = Recorder(path)
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(scenario_module._Table, "__init__", recording_init)
+        for name in list_scenarios():
+            load_scenario(name)
+        for data in VARIANTS:
+            parse_scenario(data)
+    return seen
+
+
+def test_the_doc_has_rows_with_every_column_filled():
+    rows = doc_rows()
+    assert len(rows) > 50
+    for key, row in rows.items():
+        assert all(row[c] for c in ("type", "unit", "default", "meaning")), key
+        assert UNIT.match(row["unit"]), f"{key}: unit {row['unit']!r} is not —, ref., err. or [..]"
+
+
+def test_the_doc_is_linked_from_the_readme():
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    assert "(docs/scenarios.md)" in readme
+
+
+def test_the_static_extraction_finds_the_parser_and_its_loops():
+    assert Path(scenario_module.__file__) in parser_modules()
+    keys = static_keys()
+    # literals, the trajectory helper, and the names of a loop over a tuple
+    assert {"urdf", "radius", "offset", "rho0", "decay", "alpha", "zeta_r"} <= keys
+
+
+def test_every_key_the_parser_reads_is_documented():
+    documented = {key.rpartition(".")[2] for key in doc_rows()}
+    missing = sorted(static_keys() - documented)
+    assert not missing, f"keys read by the parser but not in {DOC.name}: {missing}"
+
+
+def test_every_documented_key_is_read_by_the_parser(read_keys):
+    keys = static_keys() | {key for _, key in read_keys}
+    stale = sorted(
+        key for key in doc_rows() if not key.endswith(">") and key.rpartition(".")[2] not in keys
+    )
+    assert not stale, f"keys in {DOC.name} that the parser never reads: {stale}"
+
+
+def test_every_key_read_is_documented_in_its_table(read_keys):
+    documented = set(doc_rows())
+    assert len(read_keys) > 60
+    missing = sorted({normalise(p, k, documented) for p, k in read_keys} - documented)
+    assert not missing, f"keys read by the parser but not in {DOC.name} under that table: {missing}"
+
+
+@pytest.mark.parametrize("name", list_scenarios())
+def test_bundled_scenarios_carry_unit_comments(name):
+    rows = doc_rows()
+    documented = set(rows)
+    lines = (scenario_dir() / f"{name}.toml").read_text().splitlines()
+    table, missing = "", []
+    for i, line in enumerate(lines):
+        header = re.match(r"^\[([\w.]+)\]", line)
+        if header:
+            table = header.group(1)
+            continue
+        assignment = re.match(r"^(\w+)\s*=", line)
+        if not assignment:
+            continue
+        key = normalise(table, assignment.group(1), documented)
+        unit = rows[key]["unit"]
+        if unit == "—":
+            continue
+        comment = line.partition("#")[2] or (lines[i - 1] if lines[i - 1].startswith("#") else "")
+        if "[" not in comment:
+            missing.append(f"line {i + 1}: {line.strip()} (unit {unit})")
+    assert not missing, f"{name}.toml: values without a [unit] comment:\n" + "\n".join(missing)
