@@ -1,13 +1,19 @@
-"""The one progress helper: a single updating line on stderr when it is a terminal."""
+"""The one progress helper: a single updating bar on stderr when it is a terminal."""
 
 from __future__ import annotations
 
 import sys
 import time
 
+WIDTH = 30  # characters of the bar
+
 
 class Progress:
-    """Prints ``label: t / horizon s`` at most ten times a second on an interactive stderr.
+    """Draws ``label [####------]  40% 1.600 / 4 s`` on an interactive stderr.
+
+    The line is redrawn in place (carriage return) at most ten times a second, and drawn
+    once more, with the last value, by `close`. When stderr is not a terminal (a log file,
+    a pipe, CI) nothing is written: no carriage returns end up in logs.
 
     Args:
         label: What is running.
@@ -17,16 +23,32 @@ class Progress:
     def __init__(self, label: str, total: float):
         self.label, self.total = label, total
         self.enabled = sys.stderr.isatty()
-        self._last = 0.0
+        self._last = -float("inf")
+        self._value: float | None = None
+        self._width = 0
 
     def __call__(self, value: float) -> None:
+        self._value = value
         now = time.monotonic()
         if self.enabled and now - self._last > 0.1:
             self._last = now
-            sys.stderr.write(f"\r{self.label}: {value:.3f} / {self.total:g} s")
-            sys.stderr.flush()
+            self._draw(value)
+
+    def _draw(self, value: float) -> None:
+        fraction = min(max(value / self.total, 0.0), 1.0) if self.total > 0 else 1.0
+        filled = round(fraction * WIDTH)
+        line = (
+            f"{self.label} [{'#' * filled}{'-' * (WIDTH - filled)}] {fraction:4.0%} "
+            f"{value:.3f} / {self.total:g} s"
+        )
+        # pad over a longer previous line
+        sys.stderr.write("\r" + line.ljust(self._width))
+        sys.stderr.flush()
+        self._width = len(line)
 
     def close(self) -> None:
-        """End the line."""
-        if self.enabled:
+        """Draw the last value and end the line."""
+        if self.enabled and self._value is not None:
+            self._draw(self._value)
             sys.stderr.write("\n")
+            sys.stderr.flush()

@@ -153,6 +153,50 @@ def test_run_malformed_scenario_names_the_key(tmp_path):
     )
 
 
+def test_run_writes_no_progress_into_a_log(paper_run):
+    done, out, _ = paper_run  # stderr is a pipe here, as in CI or `2> log`
+    assert done.stderr == f"wrote {out}\n"
+
+
+def test_run_a_users_file_with_a_piecewise_force(tmp_path):
+    text = (scenario_dir() / "paper.toml").read_text()
+    start, end = text.index("[task.force]"), text.index("# Each envelope")
+    piecewise = (
+        '[task.force]\ntype = "piecewise"\ntimes = [0.0, 0.2, 0.5]  # [s]\n'
+        "values = [1.0, 1.0, 3.0]  # [N]\n\n"
+    )
+    scenario = tmp_path / "mine.toml"
+    scenario.write_text(text[:start] + piecewise + text[end:])
+    out = tmp_path / "out"
+    done = pp_pin("run", str(scenario), "--out", str(out), "--horizon", "0.3", "--no-figures")
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["status"] == "finished"
+    with np.load(out / "result.npz") as data:
+        t, f_d = data["t"], data["f_d"].ravel()
+    np.testing.assert_array_equal(f_d[t <= 0.2], 1.0)  # the hold
+    ramp = t > 0.2
+    assert ramp.sum() == 100
+    assert np.all(np.diff(f_d[ramp]) > 0) and np.all((f_d[ramp] > 1.0) & (f_d[ramp] < 3.0))
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["run", "paper", "--out", "x", "--horizon", "soon"], "argument --horizon: invalid float"),
+        (["run", "paper"], "the following arguments are required: --out"),
+        (["list", "paper"], "unrecognized arguments: paper"),
+        (["plot"], "the following arguments are required: result"),
+        (["fly"], "argument command: invalid choice: 'fly'"),
+    ],
+)
+def test_usage_errors_go_to_stderr_with_exit_2(args, message, tmp_path):
+    done = pp_pin(*args, cwd=tmp_path)
+    assert done.returncode == 2
+    assert done.stdout == ""
+    assert done.stderr.startswith("usage: pp-pin") and message in done.stderr, done.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 # --- plot ------------------------------------------------------------------------------------
 
 
