@@ -28,12 +28,21 @@ from .contact.friction_law import FrictionLaw
 from .contact.normal_force_law import NormalForceLaw
 from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
 from .dynamics import GroundTruthDynamics
-from .exceptions import InfeasibleSpecificationError, ScenarioError
+from .exceptions import (
+    ContactGuaranteeError,
+    EnvelopeError,
+    FrameNotFoundError,
+    InfeasibleSpecificationError,
+    RobotModelError,
+    ScenarioError,
+    ScenarioInfeasibleError,
+    ScenarioRobotError,
+)
 from .kinematics import KinematicModel
 from .orientation import OrientationTarget
 from .performance import Envelope
 from .plane import Plane
-from .robot import Robot, load_robot
+from .robot import Robot, load_robot, resolve_urdf
 from .sensors import DROPOUT_POLICIES, VELOCITY_SOURCES, ForceSensor, JointEncoders, Sensors
 from .simulation import (
     SampledSimulator,
@@ -44,7 +53,16 @@ from .simulation import (
 )
 from .simulation.options import ENVELOPE_POLICIES
 from .task import ForcePositionTask
-from .trajectories import Circle, Constant, Line, Shifted, Sinusoid, SmoothStep, Trajectory
+from .trajectories import (
+    Circle,
+    Constant,
+    Line,
+    Piecewise,
+    Shifted,
+    Sinusoid,
+    SmoothStep,
+    Trajectory,
+)
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -134,6 +152,20 @@ class _Table:
             raise ScenarioError(f"{self._key(unknown[0])}: unknown key (valid here: {valid})")
 
 
+def _read_only(array: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``array``: a loaded scenario cannot be changed in place."""
+    frozen = np.array(array, dtype=float)
+    frozen.flags.writeable = False
+    return frozen
+
+
+def _freeze_arrays(owner: object) -> None:
+    """Replace every numpy array attribute of ``owner`` by a read-only copy."""
+    for name, value in vars(owner).items():
+        if isinstance(value, np.ndarray):
+            object.__setattr__(owner, name, _read_only(value))
+
+
 @dataclass(frozen=True)
 class PlaneSpec:
     """Where the plane is: a ``point``, or placed under the tip at q0 for ``initial_force``.
@@ -149,6 +181,9 @@ class PlaneSpec:
     point: np.ndarray | None = None
     initial_force: float | None = None
     tangent: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
 
 @dataclass(frozen=True)
@@ -168,6 +203,9 @@ class OrientationSpec:
     rotation: np.ndarray | None
     components: tuple[str, ...]
     envelope: Envelope
+
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
 
 @dataclass(frozen=True)
@@ -224,8 +262,33 @@ class Scenario:
     sensors: Sensors | None = None
     actuators: Actuators | None = None
 
+    def __post_init__(self) -> None:
+        _freeze_arrays(self)
 
-_TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step")
+
+_TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step", "piecewise")
+
+
+def _piecewise(table: _Table, dim: int) -> Piecewise:
+    times = table.vector("times")
+    values = table.get("values")
+    what = "number" if dim == 1 else f"list of {dim} numbers"
+    if not (isinstance(values, list) and len(values) == times.size):
+        raise ScenarioError(
+            f"{table.path}.values: expected one {what} per breakpoint time ({times.size}), "
+            f"got {values!r}"
+        )
+    if dim == 1:
+        points = table.vector("values", times.size)
+    else:
+        points = [
+            _Table({f"values[{i}]": v}, table.path).vector(f"values[{i}]", dim)
+            for i, v in enumerate(values)
+        ]
+    try:
+        return Piecewise(times, points)
+    except ValueError as exc:
+        raise ScenarioError(f"{table.path}: {exc}") from None
 
 
 def _trajectory(table: _Table, dim: int) -> Trajectory:
@@ -238,7 +301,11 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
     trajectory: Trajectory
     if kind == "circle":
         if dim != 3:
-            raise ScenarioError(f"{table.path}.type: a circle is 3-D, this reference is {dim}-D")
+            others = ", ".join(k for k in _TRAJECTORIES if k != "circle")
+            raise ScenarioError(
+                f"{table.path}.type: a circle is a 3-D path, this reference is {dim}-D "
+                f"(valid here: {others})"
+            )
         arguments = (
             table.vector("centre", 3),
             table.number("radius", positive=True),
@@ -273,9 +340,12 @@ def _trajectory(table: _Table, dim: int) -> Trajectory:
             table.number("time"),
             table.number("duration", positive=True),
         )
+    elif kind == "piecewise":
+        trajectory = _piecewise(table, dim)
     else:
         trajectory = Constant(value("value"))
     table.close()
+    _freeze_arrays(trajectory)
     return trajectory
 
 
@@ -367,7 +437,12 @@ def _orientation(table: _Table | None) -> OrientationSpec | None:
         rows = table.get("rotation")
         if not (isinstance(rows, list) and len(rows) == 3):
             raise ScenarioError(f"{table.path}.rotation: expected 3 rows of 3 numbers")
-        rotation = np.array([_Table({"row": r}, table.path).vector("row", 3) for r in rows])
+        rotation = np.array(
+            [
+                _Table({f"rotation[{i}]": r}, table.path).vector(f"rotation[{i}]", 3)
+                for i, r in enumerate(rows)
+            ]
+        )
     components = table.get("components", ["x", "y", "z"])
     if not (isinstance(components, list) and all(isinstance(c, str) for c in components)):
         raise ScenarioError(f"{table.path}.components: expected a list of axes, got {components!r}")
@@ -432,12 +507,15 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         }
         damping_value = controller_t.get("damping")
         if isinstance(damping_value, list):
-            damping_gain = tuple(controller_t.vector("damping", q0.size))
+            damping_gain = tuple(controller_t.vector("damping", q0.size).tolist())
         else:
             damping_gain = controller_t.number("damping", positive=True)
         values["jacobian_damping"] = controller_t.number("jacobian_damping", 0.0, minimum=0.0)
         values["force_rate_floor"] = controller_t.number("force_rate_floor", 0.0, minimum=0.0)
-        gains = PPCGains(damping=damping_gain, **values)
+        try:
+            gains = PPCGains(damping=damping_gain, **values)
+        except InfeasibleSpecificationError as exc:  # a per-joint damping entry <= 0
+            raise ScenarioError(f"controller.damping: {exc}") from None
     elif kind in BASELINES:
         if task is None or contact is None:
             raise ScenarioError(f"controller.type: {kind!r} needs a [task] and a [contact]")
@@ -609,9 +687,18 @@ class Setup(NamedTuple):
 
 def build(scenario: Scenario) -> Setup:
     """Load the robot, place the plane and assemble plant, controller and simulator."""
-    robot = load_robot(
-        scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
-    )
+    try:
+        resolve_urdf(scenario.robot)
+    except RobotModelError as exc:
+        raise ScenarioRobotError(f"robot.urdf: {exc}") from exc
+    try:
+        robot = load_robot(
+            scenario.robot, scenario.tip_frame, dict(scenario.locked_joints), scenario.tip_offset
+        )
+    except FrameNotFoundError as exc:
+        raise ScenarioRobotError(f"robot.tip_frame: {exc}") from exc
+    except RobotModelError as exc:
+        raise ScenarioRobotError(f"robot: {exc}") from exc
     joints = ", ".join(robot.model.names[1:])
     for key, value in (("q0", scenario.q0), ("dq0", scenario.dq0)):
         if value.size != robot.nq:
@@ -711,11 +798,30 @@ def _baseline_controller(
         raise ScenarioError(f"controller.type: {exc}") from None
 
 
+def _envelope_key(task: ForcePositionTask, signal: str) -> str:
+    """The scenario key of the envelope of error ``signal``."""
+    index = task.error_names.index(signal)
+    if index < 2:
+        return "task.envelope.position"
+    if signal == task.error_names[-1]:
+        return "task.envelope.force"
+    return "task.orientation.envelope"
+
+
 def run_scenario(
     scenario: Scenario, progress: Callable[[float], None] | None = None
 ) -> SimulationResult:
-    """Build and simulate a scenario; the metrics carry its name."""
+    """Build and simulate a scenario; the metrics carry its name.
+
+    Raises:
+        ScenarioInfeasibleError: An envelope that cannot hold at the start, naming its
+            scenario key.
+    """
     setup = build(scenario)
-    result = setup.simulator.run(scenario.q0, scenario.dq0, progress)
+    try:
+        result = setup.simulator.run(scenario.q0, scenario.dq0, progress)
+    except (EnvelopeError, ContactGuaranteeError) as exc:
+        key = _envelope_key(setup.task, getattr(exc, "signal", "f"))
+        raise ScenarioInfeasibleError(f"{key}: {exc}") from exc
     result.metrics = {"scenario": scenario.name, **result.metrics}
     return result
