@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import copy
 import difflib
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -23,6 +24,7 @@ from .exceptions import InfeasibleSpecificationError, ScenarioError
 from .kinematics import KinematicModel
 from .orientation import OrientationTarget
 from .performance import Envelope
+from .perturbation import PlantPerturbation
 from .plane import Plane
 from .robot import Robot, load_robot
 from .simulation import SimulationOptions, SimulationResult, Simulator
@@ -176,6 +178,7 @@ class Scenario:
         simulation: Integration settings.
         locked_joints: URDF joints fixed at a value [rad or m], as (name, value) pairs.
         tip_offset: The tip centre in the tip frame [m], or None for its origin.
+        plant: How the ground-truth arm differs from its URDF (``[plant]``), or None.
     """
 
     name: str
@@ -192,6 +195,7 @@ class Scenario:
     simulation: SimulationOptions
     locked_joints: tuple[tuple[str, float], ...] = ()
     tip_offset: np.ndarray | None = None
+    plant: PlantPerturbation | None = None
 
 
 _TRAJECTORIES = ("circle", "sinusoid", "constant", "line", "smooth_step")
@@ -345,6 +349,18 @@ def _orientation(table: _Table | None) -> OrientationSpec | None:
     return OrientationSpec(rotation, tuple(components), envelope)
 
 
+def _plant(table: _Table | None) -> PlantPerturbation | None:
+    if table is None:
+        return None
+    plant = PlantPerturbation(
+        table.number("mass_scale", 1.0, positive=True),
+        table.number("payload", 0.0, minimum=0.0),
+        tuple(table.vector("payload_offset", 3, default=[0.0, 0.0, 0.0]).tolist()),
+    )
+    table.close()
+    return plant
+
+
 def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = None) -> Scenario:
     """Build a `Scenario` from the parsed TOML ``data``; every error names its key.
 
@@ -403,6 +419,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
     except InfeasibleSpecificationError as exc:
         raise ScenarioError(f"simulation: {exc}") from None
     sim_t.close()
+    plant = _plant(top.table("plant", required=False))
     description = top.text("description", default="")
     top.close()
     return Scenario(
@@ -420,6 +437,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         simulation,
         locked,
         tip_offset,
+        plant,
     )
 
 
@@ -428,8 +446,65 @@ def list_scenarios() -> list[str]:
     return sorted(p.stem for p in scenario_dir().glob("*.toml"))
 
 
-def load_scenario(source: str | Path) -> Scenario:
-    """Load a scenario from a TOML file path or a bundled scenario name (see `list_scenarios`)."""
+def parse_override(text: str) -> tuple[str, object]:
+    """Split ``"dotted.key=value"``; the value is a TOML literal, or else a bare string.
+
+    Examples: ``contact.normal_force.stiffness=5000``, ``contact.friction.law=none``,
+    ``robot.q0=[0.7, 0.8, 1.5]``, ``task.envelope.position.1.rho_inf=1e-3`` (an index
+    picks a table of a list).
+    """
+    key, sep, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not sep or not key or not raw:
+        raise ScenarioError(f"override {text!r}: expected KEY=VALUE, e.g. simulation.horizon=2")
+    try:
+        value = tomllib.loads(f"value = {raw}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def apply_overrides(data: dict, overrides: Mapping[str, object]) -> dict:
+    """A copy of the TOML ``data`` with each dotted key set to its value.
+
+    Missing tables on the way are created; `parse_scenario` then validates the values
+    (and rejects unknown keys) with its usual messages naming the key.
+    """
+    data = copy.deepcopy(data)
+    for key, value in overrides.items():
+        parts = key.split(".")
+        if not all(parts):
+            raise ScenarioError(f"override {key!r}: empty part in the dotted key")
+        node = data
+        for depth, part in enumerate(parts[:-1]):
+            where = ".".join(parts[: depth + 1])
+            if isinstance(node, list):
+                if not (part.isdigit() and int(part) < len(node)):
+                    raise ScenarioError(
+                        f"override {key!r}: {where} needs an index 0..{len(node) - 1}"
+                    )
+                node = node[int(part)]
+            else:
+                node = node.setdefault(part, {})
+            if not isinstance(node, (dict, list)):
+                raise ScenarioError(
+                    f"override {key!r}: {where} is {node!r}, not a table that holds "
+                    f"{parts[depth + 1]!r}"
+                )
+        if isinstance(node, list):
+            raise ScenarioError(f"override {key!r}: {'.'.join(parts[:-1])} is a list of tables")
+        node[parts[-1]] = copy.deepcopy(value)
+    return data
+
+
+def load_scenario(source: str | Path, overrides: Mapping[str, object] | None = None) -> Scenario:
+    """Load a scenario from a TOML file path or a bundled scenario name (see `list_scenarios`).
+
+    Args:
+        source: A TOML file path or a bundled scenario name.
+        overrides: Dotted keys and values set on the TOML before parsing (see
+            `apply_overrides`), e.g. ``{"contact.friction.mu": 0.2}``.
+    """
     path = Path(source)
     if not path.is_file():
         bundled = scenario_dir() / f"{source}.toml"
@@ -443,6 +518,8 @@ def load_scenario(source: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    if overrides:
+        data = apply_overrides(data, overrides)
     return parse_scenario(data, path.stem, path.resolve().parent)
 
 
@@ -496,7 +573,9 @@ def build(scenario: Scenario) -> Setup:
         except InfeasibleSpecificationError as exc:
             raise ScenarioError(f"contact.plane: {exc}") from None
         contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
-    dynamics = GroundTruthDynamics(robot, contact, scenario.joint_damping)
+    # the plant alone gets the perturbed arm; the controller's kinematics come from `robot`
+    plant_robot = robot if scenario.plant is None else scenario.plant.apply(robot)
+    dynamics = GroundTruthDynamics(plant_robot, contact, scenario.joint_damping)
     task = None
     if scenario.task is not None and plane is not None:
         t = scenario.task

@@ -31,6 +31,7 @@ else:
 PACKAGE = Path(pp_pin.__file__).parent
 FORBIDDEN_MODULES = (
     "pp_pin.dynamics",
+    "pp_pin.perturbation",
     "pp_pin.contact",
     "pp_pin.simulation",
     "pp_pin.robot",

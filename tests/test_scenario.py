@@ -91,7 +91,7 @@ MALFORMED = [
         "colour",
         "blue",
         "colour: unknown key (valid here: contact, controller, description, "
-        "robot, simulation, task)",
+        "plant, robot, simulation, task)",
     ),
     ("robot.urdf", 3, "robot.urdf: expected a string, got 3"),
     ("robot.tip_frame", KeyError, "robot.tip_frame: missing required key"),

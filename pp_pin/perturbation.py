@@ -1,0 +1,73 @@
+"""Plant-only perturbations: the ground-truth arm differs from the URDF, the controller never knows.
+
+The controller is model-free (it holds a `pp_pin.kinematics.KinematicModel` whose dynamic
+parameters are zeroed), so a perturbation of the plant's inertias tests the paper's claim
+that no knowledge of the dynamics is needed. Nothing in `pp_pin.control` may import this.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import InfeasibleSpecificationError
+from .robot import Robot
+
+
+@dataclass(frozen=True)
+class PlantPerturbation:
+    """How the ground-truth arm differs from its URDF.
+
+    Attributes:
+        mass_scale: Factor on every link's mass and rotational inertia (about its centre
+            of mass; the centres stay where they are) [-], > 0.
+        payload: A point mass rigidly held at the tip [kg], >= 0.
+        payload_offset: Where the payload sits in the tip frame [m] (3 numbers); the tip
+            centre by default.
+    """
+
+    mass_scale: float = 1.0
+    payload: float = 0.0
+    payload_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.mass_scale) and self.mass_scale > 0):
+            raise InfeasibleSpecificationError(
+                f"mass_scale must be a finite number > 0, got {self.mass_scale!r}"
+            )
+        if not (math.isfinite(self.payload) and self.payload >= 0):
+            raise InfeasibleSpecificationError(
+                f"payload must be a finite number >= 0 kg, got {self.payload!r}"
+            )
+        offset = np.asarray(self.payload_offset, dtype=float)
+        if offset.shape != (3,) or not np.all(np.isfinite(offset)):
+            raise InfeasibleSpecificationError(
+                f"payload_offset must be 3 finite numbers [m], got {self.payload_offset!r}"
+            )
+
+    @property
+    def is_identity(self) -> bool:
+        """True when the perturbation leaves the arm as its URDF says."""
+        return self.mass_scale == 1.0 and self.payload == 0.0
+
+    def apply(self, robot: Robot) -> Robot:
+        """A copy of ``robot`` whose model carries the perturbed inertias.
+
+        ``robot`` itself is not changed: give the copy to the plant
+        (`pp_pin.dynamics.GroundTruthDynamics`) only.
+        """
+        model = pin.Model(robot.model)
+        s = self.mass_scale
+        for i in range(1, model.njoints):
+            body = model.inertias[i]
+            model.inertias[i] = pin.Inertia(s * body.mass, body.lever, s * body.inertia)
+        if self.payload > 0:
+            tip = model.frames[robot.tip_frame_id]
+            where = tip.placement.act(np.asarray(self.payload_offset, dtype=float))
+            point = pin.Inertia(self.payload, where, np.zeros((3, 3)))
+            model.inertias[tip.parentJoint] = model.inertias[tip.parentJoint] + point
+        return dataclasses.replace(robot, model=model)
