@@ -12,10 +12,13 @@ class Progress:
     Args:
         label: What is running.
         total: The end value (e.g. the horizon [s]).
+        unit: The unit printed after the total (e.g. ``"runs"``).
+        decimals: Decimals of the value.
     """
 
-    def __init__(self, label: str, total: float):
+    def __init__(self, label: str, total: float, unit: str = "s", decimals: int = 3):
         self.label, self.total = label, total
+        self.unit, self.decimals = unit, decimals
         self.enabled = sys.stderr.isatty()
         self._last = 0.0
 
@@ -23,7 +26,9 @@ class Progress:
         now = time.monotonic()
         if self.enabled and now - self._last > 0.1:
             self._last = now
-            sys.stderr.write(f"\r{self.label}: {value:.3f} / {self.total:g} s")
+            sys.stderr.write(
+                f"\r{self.label}: {value:.{self.decimals}f} / {self.total:g} {self.unit}"
+            )
             sys.stderr.flush()
 
     def close(self) -> None:

@@ -17,7 +17,7 @@ EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE = 0, 1, 2
 def _run(args: argparse.Namespace) -> int:
     from .scenario import load_scenario, run_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, _overrides(args.set))
     overrides = {k: getattr(args, k) for k in ("horizon", "rtol", "atol")}
     overrides = {k: v for k, v in overrides.items() if v is not None}
     if overrides:
@@ -54,6 +54,56 @@ def _run(args: argparse.Namespace) -> int:
     if not ok:
         print(f"pp-pin: run did not hold: {m['message'] or m['status']}", file=sys.stderr)
     return EXIT_OK if ok else EXIT_RUN_FAILED
+
+
+def _overrides(texts: list[str] | None) -> dict:
+    from .scenario import parse_override
+
+    return dict(parse_override(text) for text in texts or ())
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .sweep import Sweep, load_campaign, parse_parameter
+
+    parameters = tuple(parse_parameter(text) for text in args.set or ())
+    if args.command == "campaign":
+        campaign = load_campaign(args.campaign)
+        replaced = {p.key for p in parameters}
+        kept = tuple(p for p in campaign.parameters if p.key not in replaced)
+        sweep = dataclasses.replace(
+            campaign,
+            parameters=kept + parameters,
+            samples=campaign.samples if args.samples is None else args.samples,
+            seed=campaign.seed if args.seed is None else args.seed,
+        )
+    else:
+        sweep = Sweep(args.scenario, parameters, args.random, args.seed or 0, name=args.scenario)
+    return _run_sweep(sweep, args)
+
+
+def _run_sweep(sweep, args: argparse.Namespace) -> int:
+    from .sweep import run_sweep
+
+    total = len(sweep.variations())
+    progress = Progress(sweep.name, total, unit="runs", decimals=0)
+    try:
+        outcome = run_sweep(
+            sweep, args.out, args.workers, args.scheduler, args.keep_results, args.table, progress
+        )
+    finally:
+        progress.close()
+    rows = outcome.rows
+    summary = {
+        "runs": len(rows),
+        "held": sum(bool(r.get("holds")) for r in rows),
+        "failed": sum(not r.get("holds") and r.get("status") != "error" for r in rows),
+        "errors": sum(r.get("status") == "error" for r in rows),
+        "wall_time_s": round(outcome.wall_time_s, 2),
+        "table": str(outcome.table),
+        "plot": str(outcome.plot),
+    }
+    print(json.dumps(summary, indent=2))
+    return EXIT_OK
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -93,6 +143,12 @@ def parser() -> argparse.ArgumentParser:
     run.add_argument("--rtol", type=float, help="override the integrator's relative tolerance")
     run.add_argument("--atol", type=float, help="override the integrator's absolute tolerance")
     run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    run.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="set a scenario key, e.g. contact.normal_force.stiffness=5000 (repeatable)",
+    )
     run.set_defaults(handler=_run)
     listing = commands.add_parser(
         "list", help="list the bundled scenarios", description="List the bundled scenarios."
@@ -106,7 +162,70 @@ def parser() -> argparse.ArgumentParser:
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
     plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
     plot.set_defaults(handler=_plot)
+    _add_sweep_parsers(commands)
     return top
+
+
+_SWEEP_HELP = """\
+Each --set KEY=SPEC varies one dotted scenario key (e.g. contact.friction.mu):
+  v1,v2,...      these values (TOML literals: 5000, 1e-3, "power", [0.7, 0.8, 1.5];
+                 a bare word is a string); --random picks one uniformly
+  lo:hi:N        a grid of N evenly spaced values; lo:hi:N:log: logarithmically spaced
+  lo:hi          (--random only) uniform on [lo, hi]; lo:hi:log: log-uniform
+Without --random the runs are every combination (grid). Writes OUT/runs.csv (one row per
+run: the set values, status, holds, inside_envelope, first violation, xi_max/xi_min/
+min_margin per signal, min normal force, contact_lost, peak torques, wall time, ...),
+OUT/summary.png and OUT/sweep.json. A run that fails is a row with status "error" and its
+message. Exit code 0 when the table is written, 2 for a bad scenario, key or spec."""
+
+
+def _add_run_options(command: argparse.ArgumentParser) -> None:
+    command.add_argument("--out", required=True, type=Path, help="output directory")
+    command.add_argument("--seed", type=int, help="seed of the random samples (default 0)")
+    command.add_argument(
+        "--workers", type=int, help="parallel local processes (default: os.cpu_count())"
+    )
+    command.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on a dask.distributed scheduler (tcp://host:port), or 'local' to start a "
+        "LocalCluster of --workers processes (needs pip install 'pp-pin[dask]')",
+    )
+    command.add_argument(
+        "--keep-results", action="store_true", help="also keep each run's files in OUT/runs/NNNN"
+    )
+    command.add_argument(
+        "--table", default="runs.csv", help="table name in OUT: .csv, or .parquet (pyarrow)"
+    )
+    command.set_defaults(handler=_sweep)
+
+
+def _add_sweep_parsers(commands) -> None:
+    sweep = commands.add_parser(
+        "sweep",
+        help="run many variations of a scenario in parallel; one table of metrics",
+        description="Run variations of a scenario in parallel and tabulate their metrics.",
+        epilog=_SWEEP_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sweep.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
+    sweep.add_argument(
+        "--set", action="append", required=True, metavar="KEY=SPEC", help="a swept key"
+    )
+    sweep.add_argument("--random", type=int, metavar="N", help="N seeded random samples")
+    _add_run_options(sweep)
+    campaign = commands.add_parser(
+        "campaign",
+        help="run a bundled or file-defined sweep (e.g. robustness)",
+        description="Run a campaign: a sweep defined in a TOML file (bundled: "
+        "pp_pin/scenarios/campaigns/NAME.toml).",
+        epilog=_SWEEP_HELP + "\n--set here replaces the campaign's spec of that key or adds one.",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    campaign.add_argument("campaign", help="campaign name (e.g. robustness) or TOML file")
+    campaign.add_argument("--set", action="append", metavar="KEY=SPEC", help="a swept key")
+    campaign.add_argument("--samples", type=int, help="override the number of random samples")
+    _add_run_options(campaign)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -104,3 +104,7 @@ class OutsideDomainError(InadmissibleStateError):
     def __init__(self, t: float, signal: str, xi: float):
         self.t, self.signal, self.xi = t, signal, xi
         super().__init__(f"xi_{signal} = {xi:.6g} outside the domain of T at t = {t:.6g} s")
+
+
+class SweepError(PPPinError, ValueError):
+    """A sweep or campaign specification (``--set KEY=SPEC``, a campaign file) that is invalid."""

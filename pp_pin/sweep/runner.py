@@ -1,0 +1,226 @@
+"""Running a sweep's variations: one row of metrics per run, on local processes or dask."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import logging
+import multiprocessing
+import os
+import socket
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import NamedTuple
+
+from ..exceptions import PPPinError, ScenarioError, SweepError
+from ..scenario import load_scenario
+
+logger = logging.getLogger(__name__)
+
+
+class Variation(NamedTuple):
+    """One run of a sweep.
+
+    Attributes:
+        index: Run number (0-based; the row order of the table).
+        source: Scenario file path or bundled name.
+        overrides: Dotted key → value, applied before parsing.
+        keep: Directory to save this run's result files in, or None.
+    """
+
+    index: int
+    source: str
+    overrides: dict
+    keep: str | None = None
+
+
+def held(metrics: dict) -> bool:
+    """The run finished inside every envelope and kept contact (the rule of ``pp-pin run``)."""
+    return (
+        metrics.get("status") == "finished"
+        and metrics.get("inside_envelope") is not False
+        and not metrics.get("contact_lost")
+    )
+
+
+def metrics_row(metrics: dict) -> dict:
+    """The flat table row of a run's ``metrics`` (see `pp_pin.simulation.Simulator`)."""
+    violation = metrics.get("first_violation") or {}
+    row = {
+        "status": metrics["status"],
+        "holds": held(metrics),
+        "message": metrics.get("message") or "",
+        "t_end": metrics["t_end"],
+        "inside_envelope": metrics.get("inside_envelope"),
+        "first_violation_t": violation.get("t"),
+        "first_violation_signal": violation.get("signal"),
+        "min_normal_force": metrics.get("min_normal_force"),
+        "contact_lost": metrics.get("contact_lost"),
+        "contact_lost_at": metrics.get("contact_lost_at"),
+    }
+    for name in ("xi_max", "xi_min", "min_margin", "steady_state_error"):
+        for signal, value in (metrics.get(name) or {}).items():
+            row[f"{name}_{signal}"] = value
+    for name in ("peak_torque", "peak_torque_consistent"):
+        for j, value in enumerate((metrics.get(name) or {}).get("all") or [], start=1):
+            row[f"{name}_j{j}"] = value
+    row["over_effort_limit"] = any(metrics.get("over_effort_limit") or [])
+    for name in ("wall_time_s", "n_rhs", "n_steps", "n_rhs_rejected"):
+        row[name] = metrics.get(name)
+    return row
+
+
+def run_variation(variation: Variation) -> dict:
+    """Simulate one variation; any failure becomes the row's status and message.
+
+    Returns:
+        The row: ``run``, the overridden values, the metrics (`metrics_row`) or
+        ``status = "error"`` with the exception as ``message``, ``run_wall_s`` [s] (load,
+        build and simulation) and ``worker`` (host:pid).
+    """
+    from ..scenario import run_scenario
+
+    start = time.perf_counter()
+    row: dict = {"run": variation.index, **variation.overrides}
+    quiet = logging.getLogger("pp_pin")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # e.g. effort-limit warnings: they are columns of the row
+    try:
+        result = run_scenario(load_scenario(variation.source, variation.overrides))
+        if variation.keep is not None:
+            result.save(variation.keep)
+        row.update(metrics_row(result.metrics))
+    except Exception as exc:  # a failing run is a row, it never ends the sweep
+        row.update(status="error", holds=False, message=f"{type(exc).__name__}: {exc}")
+    finally:
+        quiet.setLevel(level)
+    row["run_wall_s"] = time.perf_counter() - start
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
+
+
+def check_variations(variations: list[Variation]) -> list[dict]:
+    """Parse every variation before any run: rows for the invalid ones.
+
+    Raises:
+        ScenarioError: When no variation is valid (e.g. an unknown key), with the first
+            variation's message.
+    """
+    invalid, first = [], None
+    for v in variations:
+        try:
+            load_scenario(v.source, v.overrides)
+        except ScenarioError as exc:
+            first = first or exc
+            invalid.append(
+                {
+                    "run": v.index,
+                    **v.overrides,
+                    "status": "error",
+                    "holds": False,
+                    "message": f"ScenarioError: {exc}",
+                }
+            )
+    if variations and len(invalid) == len(variations):
+        raise first
+    return invalid
+
+
+def _warm_worker() -> None:
+    """Import the simulator in a fresh worker before its first run is timed."""
+    import pp_pin.scenario  # noqa: F401
+
+
+def run_local(variations: list[Variation], workers: int) -> Iterator[dict]:
+    """Rows in completion order, from a pool of ``workers`` processes (spawned, not forked)."""
+    context = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(
+        workers, mp_context=context, initializer=_warm_worker
+    ) as pool:
+        futures = {pool.submit(run_variation, v): v for v in variations}
+        for future in concurrent.futures.as_completed(futures):
+            yield _row_of(future, futures[future])
+
+
+def run_dask(variations: list[Variation], scheduler: str, workers: int) -> Iterator[dict]:
+    """Rows in completion order, from a dask.distributed scheduler at ``scheduler``.
+
+    ``scheduler = "local"`` starts a LocalCluster of ``workers`` single-threaded processes
+    on 127.0.0.1 (no dashboard) for the duration of the sweep.
+    """
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError as exc:
+        raise PPPinError("--scheduler needs dask.distributed: pip install 'pp-pin[dask]'") from exc
+    cluster = None
+    if scheduler == "local":
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
+    try:
+        with Client(cluster if cluster is not None else scheduler) as client:
+            # pure=False: two variations with equal overrides are still two runs
+            futures = client.map(run_variation, variations, pure=False)
+            by_key = {f.key: v for f, v in zip(futures, variations)}
+            for future in as_completed(futures):
+                yield _row_of(future, by_key[future.key])
+    finally:
+        if cluster is not None:
+            cluster.close()
+
+
+def _row_of(future, variation: Variation) -> dict:
+    """The future's row; a worker that died becomes an error row too."""
+    try:
+        return future.result()
+    except Exception as exc:  # e.g. a crashed worker process
+        return {
+            "run": variation.index,
+            **variation.overrides,
+            "status": "error",
+            "holds": False,
+            "message": f"{type(exc).__name__}: {exc}",
+        }
+
+
+def run_all(
+    variations: list[Variation],
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> list[dict]:
+    """All rows, in run order; invalid variations are rows without being dispatched.
+
+    Args:
+        variations: The runs.
+        workers: Local processes (default ``os.cpu_count()``); with ``scheduler="local"``
+            the LocalCluster's workers.
+        scheduler: None for local processes, ``"local"`` or a dask scheduler address.
+        progress: Called with the number of finished runs.
+    """
+    workers = workers if workers is not None else os.cpu_count() or 1
+    if workers < 1:
+        raise SweepError(f"--workers: expected >= 1, got {workers}")
+    rows = check_variations(variations)
+    bad = {r["run"] for r in rows}
+    todo = [v for v in variations if v.index not in bad]
+    if progress is not None:
+        progress(len(rows))
+    if scheduler is None:
+        stream = run_local(todo, min(workers, max(len(todo), 1))) if todo else iter(())
+    else:
+        stream = run_dask(todo, scheduler, workers) if todo else iter(())
+    for row in stream:
+        rows.append(row)
+        if progress is not None:
+            progress(len(rows))
+    return sorted(rows, key=lambda r: r["run"])
+
+
+def keep_dir(out: Path, index: int) -> str:
+    """Where run ``index`` keeps its result files under the sweep's output directory."""
+    return str(out / "runs" / f"{index:04d}")
