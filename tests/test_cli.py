@@ -190,7 +190,7 @@ def test_top_level_help():
         assert command in done.stdout
 
 
-@pytest.mark.parametrize("command", ["run", "list", "plot"])
+@pytest.mark.parametrize("command", ["run", "list", "plot", "sweep", "campaign"])
 def test_subcommand_help(command):
     done = pp_pin(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -198,7 +198,7 @@ def test_subcommand_help(command):
 
 
 def test_every_subcommand_has_a_help_test():
-    assert sorted(subcommands()) == sorted(["run", "list", "plot"])
+    assert sorted(subcommands()) == sorted(["run", "list", "plot", "sweep", "campaign"])
 
 
 def test_no_command_is_a_usage_error():

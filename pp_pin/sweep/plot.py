@@ -39,6 +39,7 @@ def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "")
     against the key. More keys: every pair of keys, one panel each; where several runs
     share a point (a grid over more than two keys) the colour is the fraction that held.
     """
+    import matplotlib
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
@@ -90,9 +91,10 @@ def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "")
                 )
                 _label_axis(ax, "x", xkey if i == n - 1 else "", xlabels, xlog)
                 _label_axis(ax, "y", ykey if j == 0 else "", ylabels, ylog)
+        cmap = matplotlib.colormaps["RdYlGn"]
         handles = [
-            Line2D([], [], marker="o", ls="", color=c, label=o)
-            for o, c in (("held", "tab:green"), ("failed", "tab:red"))
+            Line2D([], [], marker="o", ls="", color=cmap(v), label=label)
+            for label, v in (("all held", 1.0), ("half held", 0.5), ("none held", 0.0))
         ]
         fig.legend(handles=handles, loc="upper right")
     total = f"{int(held.sum())} of {len(rows)} runs held"
