@@ -169,8 +169,9 @@ def test_local_dask_cluster_gives_the_rows_of_the_process_pool():
     assert [r["run"] for r in dask] == [0, 1]
     for a, b in zip(local, dask):
         assert a["status"] == b["status"] == "finished"
-        for key in ("t_end", "n_rhs", "xi_max_f", "min_normal_force", "peak_torque_j2"):
-            assert a[key] == b[key], key
+        # dask pins BLAS to one thread in its workers: equal up to round-off, not bit for bit
+        for key in ("t_end", "xi_max_f", "min_normal_force", "peak_torque_consistent_j2"):
+            assert a[key] == pytest.approx(b[key], rel=1e-6), key
 
 
 def test_summary_plot_of_one_and_of_several_keys(tmp_path):
@@ -209,7 +210,9 @@ def test_sweep_command_writes_table_plot_and_record(tmp_path):
     assert [r["run"] for r in rows] == ["0", "1", "2", "3"]
     assert [r["contact.friction.mu"] for r in rows] == ["0", "0", "1", "1"]
     assert [r["status"] for r in rows] == ["finished", "error"] * 2
-    assert rows[1]["message"].startswith("ScenarioError: robot.q0: joint 'turret_joint' = 9 is outside")
+    assert rows[1]["message"].startswith(
+        "ScenarioError: robot.q0: joint 'turret_joint' = 9 is outside"
+    )
     assert rows[0]["holds"] == "True" and float(rows[0]["t_end"]) == pytest.approx(0.02)
     assert (out / "summary.png").read_bytes()[:8] == PNG_MAGIC
     record = json.loads((out / "sweep.json").read_text())
@@ -289,14 +292,14 @@ def test_parquet_needs_pyarrow(tmp_path):
 
 def test_bundled_campaign_and_its_command(tmp_path):
     campaign = load_campaign("robustness")
-    assert campaign.scenario == "paper" and campaign.samples == 120 and campaign.seed == 2010
+    assert campaign.scenario == "paper" and campaign.samples == 200 and campaign.seed == 2010
     keys = {p.key: p for p in campaign.parameters}
     assert (
         keys["contact.normal_force.stiffness"].low,
         keys["contact.normal_force.stiffness"].high,
     ) == (500, 50000)
     assert keys["contact.normal_force.stiffness"].log and not keys["contact.friction.mu"].log
-    assert dict(campaign.fixed) == {"simulation.horizon": 4.0}
+    assert dict(campaign.fixed) == {"simulation.horizon": 2.0}
     out = tmp_path / "campaign"
     done = pp_pin(
         "campaign", "robustness", "--samples", "2", "--set", HORIZON, "--out", str(out),
