@@ -131,7 +131,8 @@ def test_a_failing_run_is_a_row_with_its_error():
     row = run_variation(Variation(0, "paper", {"robot.q0": [9.0, 0.7849, 1.5708]}))
     assert row["status"] == "error" and row["holds"] is False
     assert row["message"] == (
-        "ScenarioError: robot.q0: joint 'turret_joint' = 9 is outside its limits [-3.14159, 3.14159]"
+        "ScenarioError: robot.q0: joint 'turret_joint' = 9 is outside its limits "
+        "[-3.14159, 3.14159]"
     )
 
 
