@@ -189,7 +189,7 @@ def test_summary_plot_of_one_and_of_several_keys(tmp_path):
         for k, law, m in zip(rng.uniform(500, 5e4, 12), ["a", "b"] * 6, rng.uniform(0.5, 2, 12))
     ]
     for keys in (["k"], ["k", "law", "m"]):
-        path = plot_summary(rows, keys, tmp_path / f"{len(keys)}.png", "test")
+        path = plot_summary(rows, keys, tmp_path / f"{len(keys)}.png", "test", frozenset("k"))
         assert path.read_bytes()[:8] == PNG_MAGIC
 
 

@@ -10,13 +10,11 @@ import numpy as np
 OUTCOMES = {"holds": "tab:green", "fails": "tab:red", "error": "0.5"}
 
 
-def _axis(values: list) -> tuple[np.ndarray, list[str] | None, bool]:
+def _axis(values: list, log: bool) -> tuple[np.ndarray, list[str] | None, bool]:
     """Positions of the values on an axis, category labels (or None), log scale."""
     if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         x = np.array(values, dtype=float)
-        positive = x[x > 0]
-        log = bool(positive.size == x.size and x.size and positive.max() > 30 * positive.min())
-        return x, None, log
+        return x, None, bool(log and np.all(x > 0))
     labels = sorted({str(v) for v in values})
     return np.array([labels.index(str(v)) for v in values], dtype=float), labels, False
 
@@ -32,12 +30,19 @@ def _smallest_margin(row: dict) -> float:
     return min(margins) if margins else math.nan
 
 
-def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "") -> Path:
+def plot_summary(
+    rows: list[dict],
+    keys: list[str],
+    path: Path,
+    title: str = "",
+    log_keys: frozenset[str] = frozenset(),
+) -> Path:
     """Draw the outcome of every run over the swept keys and save it as PNG.
 
     One key: the smallest envelope margin min(ξ − lower, upper − ξ) over the run [-]
     against the key. More keys: every pair of keys, one panel each; where several runs
     share a point (a grid over more than two keys) the colour is the fraction that held.
+    ``log_keys`` are drawn on log axes.
     """
     import matplotlib
     from matplotlib.figure import Figure
@@ -48,7 +53,7 @@ def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "")
     if len(keys) == 1:
         fig = Figure(figsize=(6, 4))
         ax = fig.subplots()
-        x, labels, log = _axis([r.get(keys[0]) for r in rows])
+        x, labels, log = _axis([r.get(keys[0]) for r in rows], keys[0] in log_keys)
         margin = np.array([_smallest_margin(r) for r in rows])
         for outcome, colour in OUTCOMES.items():
             mask = np.array([_outcome(r) == outcome for r in rows])
@@ -71,8 +76,8 @@ def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "")
                     ax.set_visible(False)
                     continue
                 xkey, ykey = keys[j], keys[i + 1]
-                x, xlabels, xlog = _axis([r.get(xkey) for r in rows])
-                y, ylabels, ylog = _axis([r.get(ykey) for r in rows])
+                x, xlabels, xlog = _axis([r.get(xkey) for r in rows], xkey in log_keys)
+                y, ylabels, ylog = _axis([r.get(ykey) for r in rows], ykey in log_keys)
                 points: dict[tuple[float, float], list[float]] = {}
                 for xi, yi, h in zip(x, y, held):
                     points.setdefault((xi, yi), []).append(h)
@@ -102,7 +107,7 @@ def plot_summary(rows: list[dict], keys: list[str], path: Path, title: str = "")
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=80)
     return path
 
 

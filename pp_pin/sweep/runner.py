@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import logging
 import multiprocessing
 import os
@@ -131,12 +132,32 @@ def _warm_worker() -> None:
     import pp_pin.scenario  # noqa: F401
 
 
+@contextlib.contextmanager
+def _one_blas_thread() -> Iterator[None]:
+    """One BLAS/OpenMP thread in the workers spawned meanwhile (as dask does).
+
+    Each run's linear algebra is tiny; with a multi-threaded BLAS per worker, two workers
+    on two cores oversubscribe them and run slower than one. A value the user set wins.
+    """
+    names = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+    added = [n for n in names if n not in os.environ]
+    os.environ.update(dict.fromkeys(added, "1"))
+    try:
+        yield
+    finally:
+        for name in added:
+            os.environ.pop(name, None)
+
+
 def run_local(variations: list[Variation], workers: int) -> Iterator[dict]:
     """Rows in completion order, from a pool of ``workers`` processes (spawned, not forked)."""
     context = multiprocessing.get_context("spawn")
-    with concurrent.futures.ProcessPoolExecutor(
-        workers, mp_context=context, initializer=_warm_worker
-    ) as pool:
+    with (
+        concurrent.futures.ProcessPoolExecutor(
+            workers, mp_context=context, initializer=_warm_worker
+        ) as pool,
+        _one_blas_thread(),
+    ):
         futures = {pool.submit(run_variation, v): v for v in variations}
         for future in concurrent.futures.as_completed(futures):
             yield _row_of(future, futures[future])

@@ -115,7 +115,8 @@ def run_sweep(
     wall = time.perf_counter() - start
     write_table(rows, table_path)
     keys = [p.key for p in sweep.parameters]
-    plot = plot_summary(rows, keys, out / PLOT_FILE, sweep.name)
+    logs = frozenset(p.key for p in sweep.parameters if p.log)
+    plot = plot_summary(rows, keys, out / PLOT_FILE, sweep.name, logs)
     record = {
         "scenario": sweep.scenario,
         "set": [dataclasses.asdict(p) for p in sweep.parameters],
