@@ -18,10 +18,13 @@ class Progress:
     Args:
         label: What is running.
         total: The end value (e.g. the horizon [s]).
+        unit: The unit printed after the total (e.g. ``"runs"``).
+        decimals: Decimals of the value.
     """
 
-    def __init__(self, label: str, total: float):
+    def __init__(self, label: str, total: float, unit: str = "s", decimals: int = 3):
         self.label, self.total = label, total
+        self.unit, self.decimals = unit, decimals
         self.enabled = sys.stderr.isatty()
         self._last = -float("inf")
         self._value: float | None = None
@@ -39,7 +42,7 @@ class Progress:
         filled = round(fraction * WIDTH)
         line = (
             f"{self.label} [{'#' * filled}{'-' * (WIDTH - filled)}] {fraction:4.0%} "
-            f"{value:.3f} / {self.total:g} s"
+            f"{value:.{self.decimals}f} / {self.total:g} {self.unit}"
         )
         # pad over a longer previous line
         sys.stderr.write("\r" + line.ljust(self._width))

@@ -122,3 +122,7 @@ class OutsideDomainError(InadmissibleStateError):
 
 class VisualizationError(PPPinError, ValueError):
     """A result directory that cannot be drawn, or a meshcat server that does not start."""
+
+
+class SweepError(PPPinError, ValueError):
+    """A sweep or campaign specification (``--set KEY=SPEC``, a campaign file) that is invalid."""

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import difflib
 import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -41,6 +42,7 @@ from .exceptions import (
 from .kinematics import KinematicModel
 from .orientation import OrientationTarget
 from .performance import Envelope
+from .perturbation import PlantPerturbation
 from .plane import Plane
 from .robot import Robot, load_robot, resolve_urdf
 from .sensors import DROPOUT_POLICIES, VELOCITY_SOURCES, ForceSensor, JointEncoders, Sensors
@@ -242,6 +244,7 @@ class Scenario:
         sampling: The sampled-data loop, or None for the paper's continuous time.
         sensors: Measurement models of the sampled loop (None: exact).
         actuators: Torque limits of the sampled loop (None: the URDF's).
+        plant: How the ground-truth arm differs from its URDF (``[plant]``), or None.
     """
 
     name: str
@@ -261,6 +264,7 @@ class Scenario:
     sampling: SamplingOptions | None = None
     sensors: Sensors | None = None
     actuators: Actuators | None = None
+    plant: PlantPerturbation | None = None
 
     def __post_init__(self) -> None:
         _freeze_arrays(self)
@@ -469,6 +473,18 @@ def _baseline_gains(kind: str, table: _Table) -> PDPIGains | ImpedanceGains:
         raise ScenarioError(f"controller: {exc}") from None
 
 
+def _plant(table: _Table | None) -> PlantPerturbation | None:
+    if table is None:
+        return None
+    plant = PlantPerturbation(
+        table.number("mass_scale", 1.0, positive=True),
+        table.number("payload", 0.0, minimum=0.0),
+        tuple(table.vector("payload_offset", 3, default=[0.0, 0.0, 0.0]).tolist()),
+    )
+    table.close()
+    return plant
+
+
 def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = None) -> Scenario:
     """Build a `Scenario` from the parsed TOML ``data``; every error names its key.
 
@@ -546,6 +562,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         )
     sensors = _sensors(sensors_t) if sensors_t is not None else None
     actuators = _actuators(actuators_t) if actuators_t is not None else None
+    plant = _plant(top.table("plant", required=False))
     description = top.text("description", default="")
     top.close()
     return Scenario(
@@ -566,6 +583,7 @@ def parse_scenario(data: dict, name: str = "scenario", folder: Path | None = Non
         sampling,
         sensors,
         actuators,
+        plant,
     )
 
 
@@ -655,8 +673,65 @@ def list_scenarios() -> list[str]:
     return sorted(p.stem for p in scenario_dir().glob("*.toml"))
 
 
-def load_scenario(source: str | Path) -> Scenario:
-    """Load a scenario from a TOML file path or a bundled scenario name (see `list_scenarios`)."""
+def parse_override(text: str) -> tuple[str, object]:
+    """Split ``"dotted.key=value"``; the value is a TOML literal, or else a bare string.
+
+    Examples: ``contact.normal_force.stiffness=5000``, ``contact.friction.law=none``,
+    ``robot.q0=[0.7, 0.8, 1.5]``, ``task.envelope.position.1.rho_inf=1e-3`` (an index
+    picks a table of a list).
+    """
+    key, sep, raw = text.partition("=")
+    key, raw = key.strip(), raw.strip()
+    if not sep or not key or not raw:
+        raise ScenarioError(f"override {text!r}: expected KEY=VALUE, e.g. simulation.horizon=2")
+    try:
+        value = tomllib.loads(f"value = {raw}")["value"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return key, value
+
+
+def apply_overrides(data: dict, overrides: Mapping[str, object]) -> dict:
+    """A copy of the TOML ``data`` with each dotted key set to its value.
+
+    Missing tables on the way are created; `parse_scenario` then validates the values
+    (and rejects unknown keys) with its usual messages naming the key.
+    """
+    data = copy.deepcopy(data)
+    for key, value in overrides.items():
+        parts = key.split(".")
+        if not all(parts):
+            raise ScenarioError(f"override {key!r}: empty part in the dotted key")
+        node = data
+        for depth, part in enumerate(parts[:-1]):
+            where = ".".join(parts[: depth + 1])
+            if isinstance(node, list):
+                if not (part.isdigit() and int(part) < len(node)):
+                    raise ScenarioError(
+                        f"override {key!r}: {where} needs an index 0..{len(node) - 1}"
+                    )
+                node = node[int(part)]
+            else:
+                node = node.setdefault(part, {})
+            if not isinstance(node, (dict, list)):
+                raise ScenarioError(
+                    f"override {key!r}: {where} is {node!r}, not a table that holds "
+                    f"{parts[depth + 1]!r}"
+                )
+        if isinstance(node, list):
+            raise ScenarioError(f"override {key!r}: {'.'.join(parts[:-1])} is a list of tables")
+        node[parts[-1]] = copy.deepcopy(value)
+    return data
+
+
+def load_scenario(source: str | Path, overrides: Mapping[str, object] | None = None) -> Scenario:
+    """Load a scenario from a TOML file path or a bundled scenario name (see `list_scenarios`).
+
+    Args:
+        source: A TOML file path or a bundled scenario name.
+        overrides: Dotted keys and values set on the TOML before parsing (see
+            `apply_overrides`), e.g. ``{"contact.friction.mu": 0.2}``.
+    """
     path = Path(source)
     if not path.is_file():
         bundled = scenario_dir() / f"{source}.toml"
@@ -670,6 +745,8 @@ def load_scenario(source: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    if overrides:
+        data = apply_overrides(data, overrides)
     return parse_scenario(data, path.stem, path.resolve().parent)
 
 
@@ -732,7 +809,9 @@ def build(scenario: Scenario) -> Setup:
         except InfeasibleSpecificationError as exc:
             raise ScenarioError(f"contact.plane: {exc}") from None
         contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
-    dynamics = GroundTruthDynamics(robot, contact, scenario.joint_damping)
+    # the plant alone gets the perturbed arm; the controller's kinematics come from `robot`
+    plant_robot = robot if scenario.plant is None else scenario.plant.apply(robot)
+    dynamics = GroundTruthDynamics(plant_robot, contact, scenario.joint_damping)
     task = None
     if scenario.task is not None and plane is not None:
         t = scenario.task

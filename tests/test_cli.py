@@ -235,7 +235,9 @@ def test_top_level_help():
         assert command in done.stdout
 
 
-@pytest.mark.parametrize("command", ["run", "list", "plot", "compare", "view", "export-html"])
+@pytest.mark.parametrize(
+    "command", ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign"]
+)
 def test_subcommand_help(command):
     done = pp_pin(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -244,7 +246,7 @@ def test_subcommand_help(command):
 
 def test_every_subcommand_has_a_help_test():
     assert sorted(subcommands()) == sorted(
-        ["run", "list", "plot", "compare", "view", "export-html"]
+        ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign"]
     )
 
 
