@@ -27,8 +27,8 @@ def timed(variations, workers, scheduler=None):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="4 runs of 0.02 s")
-    parser.add_argument("--runs", type=int, default=8, help="runs in the sweep")
-    parser.add_argument("--horizon", type=float, default=1.0, help="simulated time per run [s]")
+    parser.add_argument("--runs", type=int, default=16, help="runs in the sweep")
+    parser.add_argument("--horizon", type=float, default=2.0, help="simulated time per run [s]")
     args = parser.parse_args()
     runs, horizon = (4, 0.02) if args.quick else (args.runs, args.horizon)
     sweep = Sweep(

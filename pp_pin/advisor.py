@@ -44,7 +44,9 @@ class Advice(NamedTuple):
         overshoot: M of every envelope.
         position_rho_inf: Tightest position ρ∞ that held [m] (None: not even the loosest).
         force_rho_inf: Tightest force ρ∞ that held with that position ρ∞ [N] (None: none).
-        failure: The first failure just below the tightest value (or of the loosest one).
+        position_failure: What failed first just below the tightest position ρ∞ (or at the
+            loosest one); "" if every trial held.
+        force_failure: The same for the force ρ∞.
         trials: Every run, in order.
     """
 
@@ -52,7 +54,8 @@ class Advice(NamedTuple):
     overshoot: float
     position_rho_inf: float | None
     force_rho_inf: float | None
-    failure: str
+    position_failure: str
+    force_failure: str
     trials: tuple[Trial, ...]
 
 
@@ -96,7 +99,10 @@ def trial(scenario: Scenario, position: float, force: float, overshoot: float) -
 
 
 def _bisect(run: Callable[[float], Trial], low: float, high: float, iterations: int):
-    """Geometric bisection for the smallest value in [low, high] that holds (high first)."""
+    """Geometric bisection for the smallest value in [low, high] that holds (high first).
+
+    Returns (the smallest value that held or None, the failure just below it, the trials).
+    """
     trials = [run(high)]
     if not trials[0].held:
         return None, trials[0].failure, trials
@@ -129,16 +135,23 @@ def advise(
         sampling=dataclasses.replace(sampling, control_period=control_period),
         sensors=scenario.sensors or Sensors(),
     )
-    position, failure, trials = _bisect(
-        lambda p: trial(scenario, p, force_range[1], overshoot), *position_range, iterations
+    runs: dict[tuple[float, float], Trial] = {}
+
+    def run(position: float, force: float) -> Trial:
+        if (position, force) not in runs:
+            runs[position, force] = trial(scenario, position, force, overshoot)
+        return runs[position, force]
+
+    position, position_failure, _ = _bisect(
+        lambda p: run(p, force_range[1]), *position_range, iterations
     )
-    force = None
+    force, force_failure = None, ""
     if position is not None:
-        force, failure, more = _bisect(
-            lambda f: trial(scenario, position, f, overshoot), *force_range, iterations
-        )
-        trials += more[1:] if more[0].held else more
-    return Advice(control_period, overshoot, position, force, failure, tuple(trials))
+        force, force_failure, _ = _bisect(lambda f: run(position, f), *force_range, iterations)
+    trials = list(runs.values())
+    return Advice(
+        control_period, overshoot, position, force, position_failure, force_failure, tuple(trials)
+    )
 
 
 def _advise_star(args) -> Advice:
@@ -178,14 +191,15 @@ def markdown(advice: Sequence[Advice]) -> str:
         return "none holds" if x is None else f"{x:.3g} {unit}"
 
     lines = [
-        "| T_s [ms] | M | tightest ρ_p∞ | tightest ρ_f∞ | what fails below it | runs |",
-        "|---|---|---|---|---|---|",
+        "| T_s [ms] | M | tightest ρ_p∞ | first failure below it | tightest ρ_f∞ "
+        "| first failure below it | runs |",
+        "|---|---|---|---|---|---|---|",
     ]
     for a in advice:
         force = "—" if a.position_rho_inf is None else value(a.force_rho_inf, "N")
         lines.append(
             f"| {a.control_period * 1e3:g} | {a.overshoot:g} | "
-            f"{value(a.position_rho_inf, 'm')} | {force} | {a.failure or '—'} | "
-            f"{len(a.trials)} |"
+            f"{value(a.position_rho_inf, 'm')} | {a.position_failure or '—'} | {force} | "
+            f"{a.force_failure or '—'} | {len(a.trials)} |"
         )
     return "\n".join(lines) + "\n"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -246,6 +247,66 @@ def _compare(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _advise(args: argparse.Namespace) -> int:
+    from .advisor import advise_table, markdown
+    from .scenario import build, load_scenario
+    from .sensors import Sensors
+    from .simulation import SamplingOptions, advise_step
+
+    scenario = load_scenario(args.scenario, overrides=_overrides(args.set))
+    if args.horizon is not None:
+        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
+        scenario = dataclasses.replace(scenario, simulation=simulation)
+    if scenario.sampling is None:
+        scenario = dataclasses.replace(scenario, sampling=SamplingOptions())
+    if args.force_noise is not None:
+        sensors = scenario.sensors or Sensors()
+        force = dataclasses.replace(sensors.force, noise_std=args.force_noise)
+        scenario = dataclasses.replace(scenario, sensors=dataclasses.replace(sensors, force=force))
+    setup = build(scenario)
+    if setup.dynamics.contact is not None:
+        f0 = setup.dynamics.contact_state(scenario.q0, scenario.dq0).normal_force
+        print(
+            f"step-size advice at q0, f(0) = {f0:.3g} N: "
+            f"{advise_step(setup.dynamics, scenario.q0, f0).describe()}"
+        )
+    periods = [p * 1e-3 for p in args.periods]
+    progress = Progress(f"advise {scenario.name}", len(periods) * len(args.overshoots), "cases", 0)
+    finished = iter(range(1, len(periods) * len(args.overshoots) + 1))
+    try:
+        table = advise_table(
+            scenario,
+            periods,
+            args.overshoots,
+            args.iterations,
+            args.workers,
+            lambda advice: progress(next(finished)),
+        )
+    finally:
+        progress.close()
+    text = markdown(table)
+    print(text, end="")
+    if args.out is not None:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(text)
+        trials = [{**a._asdict(), "trials": [t._asdict() for t in a.trials]} for a in table]
+        args.out.with_suffix(".json").write_text(json.dumps(trials, indent=1))
+        print(f"wrote {args.out} and {args.out.with_suffix('.json')}", file=sys.stderr)
+    return EXIT_OK
+
+
+def _numbers(text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated numbers, got {text!r}"
+        ) from None
+    if not values or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected finite numbers >= 0, got {text!r}")
+    return values
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
     top = argparse.ArgumentParser(prog="pp-pin", description=__doc__)
@@ -327,7 +388,38 @@ def parser() -> argparse.ArgumentParser:
     export.add_argument("-o", "--out", required=True, type=Path, help="the HTML file to write")
     export.set_defaults(handler=_export_html)
     _add_sweep_parsers(commands)
+    _add_advise_parser(commands)
     return top
+
+
+def _add_advise_parser(commands) -> None:
+    advise = commands.add_parser(
+        "advise",
+        help="find the tightest envelopes a sampled loop holds (bisection over runs)",
+        description="For each control period and overshoot M, bisect rho_inf of the position "
+        "errors (force at its loosest), then of the force error, over runs of the scenario "
+        "in sampled mode with its sensors (default: typical noise) and gains; print the "
+        "step-size advice and a table of the tightest values and what fails below them.",
+    )
+    advise.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
+    advise.add_argument(
+        "--periods",
+        type=_numbers,
+        default=[0.1, 0.5, 1.0, 2.0, 4.0],
+        help="control periods [ms] (default: 0.1,0.5,1,2,4)",
+    )
+    advise.add_argument(
+        "--overshoots", type=_numbers, default=[0.0, 0.2], help="overshoots M (default: 0,0.2)"
+    )
+    advise.add_argument("--iterations", type=int, default=6, help="bisection steps (default 6)")
+    advise.add_argument("--force-noise", type=float, help="force sensor noise [N] (std)")
+    advise.add_argument("--horizon", type=float, help="override the simulated time [s]")
+    advise.add_argument("--workers", type=int, help="processes (default: all cores)")
+    advise.add_argument(
+        "--set", action="append", metavar="KEY=VALUE", help="override a scenario key"
+    )
+    advise.add_argument("--out", type=Path, help="also write the table (Markdown) and a JSON")
+    advise.set_defaults(handler=_advise)
 
 
 _SWEEP_HELP = """\
