@@ -115,6 +115,23 @@ def main() -> None:
         f"sides, {m['n_steps']} steps, status {m['status']} "
         f"({m['wall_time_s'] / m['n_rhs'] * 1e6:.1f} us per right-hand side incl. solver)"
     )
+    for name, label in (("paper_sampled", "paper arm"), ("panda_sampled", "Panda")):
+        sampled = load_scenario(name)
+        horizon = 0.2 if args.quick else sampled.simulation.horizon
+        sampled = dataclasses.replace(
+            sampled, simulation=dataclasses.replace(sampled.simulation, horizon=horizon)
+        )
+        setup = build(sampled)
+        m = setup.simulator.run(sampled.q0, sampled.dq0).metrics
+        ts = sampled.sampling.control_period
+        print(
+            f"{label}, sampled at {1 / ts:g} Hz ({name}) 0-{horizon:g} s: "
+            f"{m['wall_time_s']:.2f} s wall, real-time factor "
+            f"{horizon / m['wall_time_s']:.1f}x, status {m['status']} "
+            f"({m['wall_time_s'] / m['n_samples'] * 1e6:.0f} us per control period: "
+            f"{round(ts / setup.simulator.physics_dt)} RK4 steps of "
+            f"{setup.simulator.physics_dt * 1e3:.3g} ms)"
+        )
 
 
 if __name__ == "__main__":

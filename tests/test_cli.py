@@ -236,7 +236,8 @@ def test_top_level_help():
 
 
 @pytest.mark.parametrize(
-    "command", ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign"]
+    "command",
+    ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign", "advise"],
 )
 def test_subcommand_help(command):
     done = pp_pin(command, "--help")
@@ -246,7 +247,7 @@ def test_subcommand_help(command):
 
 def test_every_subcommand_has_a_help_test():
     assert sorted(subcommands()) == sorted(
-        ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign"]
+        ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign", "advise"]
     )
 
 

@@ -1,0 +1,51 @@
+"""The paper's law (18) against the sampled-data-safe variant ḟ_r² + c², side by side.
+
+At 1 kHz (the bundled ``paper_sampled`` scenario: sensor noise, URDF torque limits,
+practical envelopes) for ζ_r ∈ {0.4, 1} and c ∈ {0, 2} N/s, and in continuous time (the
+bundled ``paper`` scenario, the paper's envelopes) for c ∈ {0, 2} N/s. Prints a Markdown
+table. Usage: ``python scripts/sampled_variant.py [--horizon H]``.
+"""
+
+import argparse
+import dataclasses
+
+from pp_pin.scenario import load_scenario, run_scenario
+
+
+def row(label: str, scenario, c: float, zeta_r: float) -> str:
+    gains = dataclasses.replace(scenario.gains, force_rate_floor=c, zeta_r=zeta_r)
+    m = run_scenario(dataclasses.replace(scenario, gains=gains)).metrics
+    held = m["status"] == "finished" and m["inside_envelope"] and not m["contact_lost"]
+    ended = "held" if held else f"{m['status']}: {m['message'].split(' (')[0]}"
+    peak = m["peak_torque_consistent"]["after_0.05s"]
+    steady = m["steady_state_error"] or {}
+    return (
+        f"| {label} | {c:g} | {zeta_r:g} | {ended} | {m['t_end']:.3g} | "
+        f"{max(m['xi_max'].get('f', float('nan')), -m['xi_min'].get('f', 0)):.3f} | "
+        f"{steady.get('x', float('nan')):.2e} | {steady.get('f', float('nan')):.2e} | "
+        f"{max(peak) if peak else float('nan'):.3g} | {m['wall_time_s']:.1f} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--horizon", type=float, default=4.0, help="simulated time [s]")
+    args = parser.parse_args()
+    print(
+        "| loop | c [N/s] | ζ_r | result | t_end [s] | max \\|ξ_f\\| | final \\|e_x\\| [m] "
+        "| final \\|e_f\\| [N] | peak \\|u\\| after 0.05 s [N m] | wall [s] |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for name, label, cases in (
+        ("paper_sampled", "1 kHz, noise", ((0.0, 0.4), (2.0, 0.4), (0.0, 1.0), (2.0, 1.0))),
+        ("paper", "continuous", ((0.0, 1.0), (2.0, 1.0))),
+    ):
+        scenario = load_scenario(name)
+        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
+        scenario = dataclasses.replace(scenario, simulation=simulation)
+        for c, zeta_r in cases:
+            print(row(label, scenario, c, zeta_r), flush=True)
+
+
+if __name__ == "__main__":
+    main()
