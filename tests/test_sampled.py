@@ -190,3 +190,15 @@ def test_scenario_keys_reach_the_simulator():
     assert sim.sensors.force.noise_std == 0.02
     assert sim.sensors.encoders.resolution == pytest.approx(2 * math.pi / 2**18)
     assert SAMPLED.gains.force_rate_floor == 2.0 and SAMPLED.gains.zeta_r == 0.4
+
+
+def test_the_variant_is_what_holds_the_1khz_loop():
+    """paper_sampled as bundled holds (tests/test_bundled_scenarios.py checks every sample);
+    with c = 0, i.e. the paper's (18), the same loop breaks where ḟ_r crosses zero."""
+    paper_law = dataclasses.replace(
+        SAMPLED, gains=dataclasses.replace(SAMPLED.gains, force_rate_floor=0.0)
+    )
+    _, result = run(paper_law)
+    m = result.metrics
+    assert m["status"] == "envelope_violated" and m["event"]["signal"] == "f"
+    assert 0.3 < m["event"]["t"] < 1.0

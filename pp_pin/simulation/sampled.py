@@ -175,7 +175,8 @@ class SampledSimulator:
         for k in range(n_samples + 1):
             t = k * ts
             q, dq = x[:nv], x[nv:]
-            measurement = recorder._measure(t, x)
+            # x was measured by the check of the last physics step (or by step() at t = 0)
+            measurement, errors = recorder.measurement, recorder.errors
             reading = force_channel.read(measurement[0])
             q_m, dq_m = encoder_channel.read(q, dq)
             if k == 0:
@@ -224,7 +225,9 @@ class SampledSimulator:
                 "effort_limited": float(output.effort_limited),
                 "rate_limited": float(output.rate_limited),
             }
-            recorder.record(t, x, command, diagnostics, measurement, extra, interpolated=False)
+            recorder.record(
+                t, x, command, diagnostics, measurement, extra, interpolated=False, errors=errors
+            )
             if k == n_samples:
                 break
             for j in range(1, substeps + 1):

@@ -313,7 +313,8 @@ class _Recorder:
         self._last_check: tuple | None = None
         self.warnings: list[dict] = []
         self._ill_conditioned = False
-        self.state = None  # the contact state of the last measurement
+        # the last `_measure` (its contact state, and its errors if `check` made it)
+        self.state = self.measurement = self.errors = None
 
     def _measure(self, t: float, x: np.ndarray) -> tuple:
         """Normal force [N], tip position [m], penetration [m] and tip orientation at x."""
@@ -323,15 +324,17 @@ class _Recorder:
         force = state.normal_force if state else 0.0
         chi = state.penetration if state else math.nan
         placement = dyn.tip_placement()
-        return force, placement.translation.copy(), chi, placement.rotation.copy()
+        self.measurement = force, placement.translation.copy(), chi, placement.rotation.copy()
+        return self.measurement
 
     def check(self, t: float, x: np.ndarray) -> Violation | None:
         """ξ at an accepted step; the violation if it is outside (not yet recorded)."""
         f, p, _, rotation = self._measure(t, x)
         self._last_check = (t, f, None)
+        self.errors = None
         if self.monitor is None:
             return None
-        e, rho, xi = self.monitor.normalized_errors(t, p, f, rotation)
+        e, rho, xi = self.errors = self.monitor.normalized_errors(t, p, f, rotation)
         self._last_check = (t, f, xi)
         return self.monitor.violation(t, xi)
 
@@ -378,10 +381,12 @@ class _Recorder:
         measurement: tuple | None = None,
         extra: dict | None = None,
         interpolated: bool = True,
+        errors: tuple | None = None,
     ) -> None:
         """Record one output sample with the controller output ``u`` [N m] given.
 
         ``interpolated``: the state comes from the solver's dense output, not a step.
+        ``measurement`` and ``errors`` (e, ρ, ξ), if given, are those of this state.
         """
         sim = self.sim
         nv = sim.dynamics.robot.nv
@@ -400,7 +405,7 @@ class _Recorder:
             row["p_d"] = task.position.evaluate(t)[0]
             row["f_d"] = task.force.evaluate(t)[0][0]
         if self.monitor is not None:
-            e, rho, xi = self.monitor.normalized_errors(t, p, f, rotation)
+            e, rho, xi = errors or self.monitor.normalized_errors(t, p, f, rotation)
             env = self.monitor.envelopes
             row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
             self.monitor.check(t, xi, interpolated=interpolated)
