@@ -13,6 +13,7 @@ import argparse
 import dataclasses
 import itertools
 import timeit
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -115,8 +116,10 @@ def main() -> None:
         f"sides, {m['n_steps']} steps, status {m['status']} "
         f"({m['wall_time_s'] / m['n_rhs'] * 1e6:.1f} us per right-hand side incl. solver)"
     )
-    for name, label in (("paper_sampled", "paper arm"), ("panda_sampled", "Panda")):
+    here = Path(__file__).resolve().parent
+    for name, label in (("paper_sampled", "paper arm"), (here / "panda_sampled.toml", "Panda")):
         sampled = load_scenario(name)
+        name = Path(name).stem
         horizon = 0.2 if args.quick else sampled.simulation.horizon
         sampled = dataclasses.replace(
             sampled, simulation=dataclasses.replace(sampled.simulation, horizon=horizon)

@@ -17,13 +17,18 @@ def row(label: str, scenario, c: float, zeta_r: float) -> str:
     m = run_scenario(dataclasses.replace(scenario, gains=gains)).metrics
     held = m["status"] == "finished" and m["inside_envelope"] and not m["contact_lost"]
     ended = "held" if held else f"{m['status']}: {m['message'].split(' (')[0]}"
-    peak = m["peak_torque_consistent"]["after_0.05s"]
-    steady = m["steady_state_error"] or {}
+
+    def peak(key: str) -> str:
+        values = m[key]["after_0.05s"]
+        return f"{max(values):.3g}" if held and values else "—"
+
+    steady = m["steady_state_error"] if held else {}
+    xi_f = max(m["xi_max"]["f"], -m["xi_min"]["f"])
     return (
-        f"| {label} | {c:g} | {zeta_r:g} | {ended} | {m['t_end']:.3g} | "
-        f"{max(m['xi_max'].get('f', float('nan')), -m['xi_min'].get('f', 0)):.3f} | "
-        f"{steady.get('x', float('nan')):.2e} | {steady.get('f', float('nan')):.2e} | "
-        f"{max(peak) if peak else float('nan'):.3g} | {m['wall_time_s']:.1f} |"
+        f"| {label} | {c:g} | {zeta_r:g} | {ended} | {m['t_end']:.3g} | {xi_f:.3f} | "
+        + " | ".join(f"{steady[k]:.2e}" if k in steady else "—" for k in ("x", "f"))
+        + f" | {peak('peak_torque_consistent')} | {peak('peak_torque')} | "
+        f"{m['wall_time_s']:.1f} |"
     )
 
 
@@ -33,9 +38,10 @@ def main() -> None:
     args = parser.parse_args()
     print(
         "| loop | c [N/s] | ζ_r | result | t_end [s] | max \\|ξ_f\\| | final \\|e_x\\| [m] "
-        "| final \\|e_f\\| [N] | peak \\|u\\| after 0.05 s [N m] | wall [s] |"
+        "| final \\|e_f\\| [N] | peak consistent \\|u\\| after 0.05 s [N m] "
+        "| peak raw \\|u\\| after 0.05 s [N m] | wall [s] |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name, label, cases in (
         ("paper_sampled", "1 kHz, noise", ((0.0, 0.4), (2.0, 0.4), (0.0, 1.0), (2.0, 1.0))),
         ("paper", "continuous", ((0.0, 1.0), (2.0, 1.0))),

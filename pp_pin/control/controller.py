@@ -29,6 +29,14 @@ class Controller(ABC):
             f: Measured normal force [N].
         """
 
+    def velocity_gain(self) -> np.ndarray | None:
+        """K [N m s/rad] in u ≈ −K q̇ + … at the last `torque` evaluation, or None (unknown).
+
+        A loop sampled every T_s breaks when T_s λ_max(M⁻¹ K) exceeds about 2 (explicit
+        Euler on M q̈ = −K q̇); `pp_pin.simulation.SampledSimulator` watches it.
+        """
+        return None
+
     def diagnostics(self) -> dict[str, float]:
         """Named scalars of the last `torque` evaluation, recorded with every output sample.
 

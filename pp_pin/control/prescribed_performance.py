@@ -92,7 +92,6 @@ class PrescribedPerformanceController(Controller):
         damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
         self._damping = damping.astype(float).copy()
-        self._max_damping = float(self._damping.max())
         self._gains = np.array(
             [
                 gains.alpha,
@@ -108,7 +107,6 @@ class PrescribedPerformanceController(Controller):
         self._diagnostics = {
             "robust_gain": math.nan,
             "condition_number": math.nan,
-            "velocity_gain": math.nan,
             "saturated": 0.0,
         }
         self._basis = np.array(task.plane.basis)  # writable copies: numba's fast dispatch
@@ -141,12 +139,15 @@ class PrescribedPerformanceController(Controller):
             e, rho, xi, eps, p_r, f_r, dq_r, ddq_rk, dpf_df, s_q, robust_gain, u, condition
         )
 
+    def velocity_gain(self) -> np.ndarray:
+        """D + (robustifying gain) I [N m s/rad]: the gain on s_q = q̇ − q̇_r in (27)."""
+        return np.diag(self._damping + self._diagnostics["robust_gain"])
+
     def diagnostics(self) -> dict[str, float]:
         """Of the last evaluation.
 
         ``robust_gain`` (the bracket of (28) times ζ_r), ``condition_number`` (σ_max/σ_min of
-        the task Jacobian), ``velocity_gain`` (max D + robust_gain: the gain on s_q [N m s/rad])
-        and ``saturated`` (how many ξ the ``saturate`` policy clipped).
+        the task Jacobian) and ``saturated`` (how many ξ the ``saturate`` policy clipped).
         """
         return dict(self._diagnostics)
 
@@ -192,7 +193,6 @@ class PrescribedPerformanceController(Controller):
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
         diagnostics = self._diagnostics
         diagnostics["robust_gain"], diagnostics["condition_number"] = robust_gain, condition
-        diagnostics["velocity_gain"] = self._max_damping + robust_gain
         diagnostics["saturated"] = float(bin(clipped).count("1"))
         return f_r, dpf_df, robust_gain, condition
 

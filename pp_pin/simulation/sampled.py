@@ -10,6 +10,7 @@ from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
+import scipy.linalg
 
 from ..actuators import Actuators
 from ..control import Controller
@@ -24,10 +25,10 @@ from .step_size import StepSizeAdvice, advise_step
 
 logger = logging.getLogger(__name__)
 
-# (velocity gain) T_s / λ_min(M) above which the discrete velocity loop diverges at once
+# T_s λ_max(M⁻¹ K) above which the discrete velocity loop diverges (explicit Euler)
 LOOP_GAIN_LIMIT = 2.0
 LOOP_GAIN_WARNING = 1.0  # warn at half the limit
-INERTIA_REFRESH = 10  # λ_min(M(q)) is recomputed every this many samples
+LOOP_GAIN_EVERY = 10  # it is evaluated every this many samples
 
 
 class SampledSimulator:
@@ -125,10 +126,13 @@ class SampledSimulator:
         out[nv:] = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return out
 
-    def _smallest_inertia(self, q: np.ndarray) -> float:
+    def _loop_gain(self, q: np.ndarray, gain: np.ndarray) -> float:
+        """T_s λ_max(M(q)⁻¹ K) for the controller's velocity gain K (plant side)."""
         model, data = self.dynamics.model, self.dynamics.data
         mass = pin.crba(model, data, q)
-        return float(np.linalg.eigvalsh(np.triu(mass) + np.triu(mass, 1).T)[0])
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        top = scipy.linalg.eigh(gain, mass, eigvals_only=True)[-1]
+        return float(self.sampling.control_period * top)
 
     def run(
         self,
@@ -170,7 +174,6 @@ class SampledSimulator:
         recorder.step(0.0, x)
         status, message, event = "finished", "", None
         command = output = None
-        inertia = math.nan
         start = time.perf_counter()
         for k in range(n_samples + 1):
             t = k * ts
@@ -212,11 +215,10 @@ class SampledSimulator:
             counts["effort_limited"] += output.effort_limited
             counts["rate_limited"] += output.rate_limited
             counts["saturated"] += diagnostics.get("saturated", 0.0) > 0
-            gain = diagnostics.get("velocity_gain")
-            if gain is not None and math.isfinite(gain):
-                if k % INERTIA_REFRESH == 0:
-                    inertia = self._smallest_inertia(q)
-                self._watch_loop_gain(loop_gain, t, gain * ts / inertia, recorder)
+            if k % LOOP_GAIN_EVERY == 0:
+                gain = self.controller.velocity_gain()
+                if gain is not None and np.all(np.isfinite(gain)):
+                    self._watch_loop_gain(loop_gain, t, self._loop_gain(q, gain), recorder)
             extra = {
                 "u_applied": output.torque,
                 "f_measured": reading.value,
@@ -290,7 +292,7 @@ class SampledSimulator:
         }
 
     def _watch_loop_gain(self, state: dict, t: float, ratio: float, recorder: _Recorder) -> None:
-        """Track (velocity gain) T_s / λ_min(M); one warning event when it nears the limit."""
+        """Track T_s λ_max(M⁻¹ K); one warning event when it nears the limit."""
         if ratio > state["max"]:
             state["max"], state["t"] = ratio, t
         if ratio > LOOP_GAIN_WARNING and not state["warned"]:
@@ -304,8 +306,9 @@ class SampledSimulator:
                 }
             )
             logger.warning(
-                "at t = %.6g s (velocity gain) T_s / lambda_min(M) = %.3g: the sampled loop "
-                "breaks near %g; shorten the control period or lower zeta_r / D",
+                "at t = %.6g s T_s lambda_max(M^-1 K) = %.3g for the velocity gain K: above "
+                "about %g the sampled velocity loop can diverge; shorten the control period or "
+                "lower D / zeta_r",
                 t,
                 ratio,
                 LOOP_GAIN_LIMIT,
