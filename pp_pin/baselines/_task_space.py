@@ -29,8 +29,8 @@ class TaskSpaceState(NamedTuple):
     desired_force: float
 
 
-def check_task(task: ForcePositionTask, kinematics: KinematicModel) -> None:
-    """Refuse what the baselines do not track: orientation rows, a task of another arm."""
+def check_task(task: ForcePositionTask, kinematics: KinematicModel, gravity) -> None:
+    """Refuse orientation rows (the baselines do not track them) and another arm's gravity."""
     if task.orientation is not None:
         raise InfeasibleSpecificationError(
             "the baseline controllers track the tangent position and the normal force only; "
@@ -38,6 +38,10 @@ def check_task(task: ForcePositionTask, kinematics: KinematicModel) -> None:
         )
     if not isinstance(kinematics, KinematicModel):
         raise TypeError(f"kinematics must be a KinematicModel, got {type(kinematics).__name__}")
+    if gravity.nv != kinematics.nv:
+        raise ValueError(
+            f"the gravity model has {gravity.nv} joints, the kinematics {kinematics.nv}"
+        )
 
 
 def task_space_state(

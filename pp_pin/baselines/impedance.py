@@ -35,11 +35,7 @@ class ImpedanceController(Controller):
         gains: ImpedanceGains,
         gravity: GravityModel,
     ):
-        check_task(task, kinematics)
-        if gravity.nv != kinematics.nv:
-            raise ValueError(
-                f"the gravity model has {gravity.nv} joints, the kinematics {kinematics.nv}"
-            )
+        check_task(task, kinematics, gravity)
         self.kinematics, self.task, self.gains, self.gravity = kinematics, task, gains, gravity
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray, f: float) -> np.ndarray:

@@ -42,11 +42,7 @@ class ParallelForcePositionController(Controller):
         gains: PDPIGains,
         gravity: GravityModel,
     ):
-        check_task(task, kinematics)
-        if gravity.nv != kinematics.nv:
-            raise ValueError(
-                f"the gravity model has {gravity.nv} joints, the kinematics {kinematics.nv}"
-            )
+        check_task(task, kinematics, gravity)
         self.kinematics, self.task, self.gains, self.gravity = kinematics, task, gains, gravity
         self._knots: list[float] = []  # I_k [N s]
         self._samples: list[float] = []  # e_f(t_k) [N]
