@@ -52,11 +52,6 @@ class Actuators:
                     f"actuator {name} must be > 0 (a scalar or one per joint), got {value!r}"
                 )
 
-    @classmethod
-    def unlimited(cls) -> Actuators:
-        """Any torque, at any rate: the paper's assumption."""
-        return cls(effort_limit=math.inf)
-
     def drive(self, urdf_effort: np.ndarray, period: float) -> Drive:
         """The drives of an arm with these URDF limits [N m], commanded every ``period`` [s]."""
         nv = urdf_effort.size
@@ -78,14 +73,21 @@ class Actuators:
 
 
 class Drive:
-    """The state of `Actuators` during one run."""
+    """The state of `Actuators` during one run.
+
+    Args:
+        effort: Torque limits [N m].
+        step: Largest change of the torque per control period [N m].
+    """
 
     def __init__(self, effort: np.ndarray, step: np.ndarray):
         self.effort, self.step = effort, step
         self._previous: np.ndarray | None = None
 
     def apply(self, command: np.ndarray) -> ActuatorOutput:
-        """The applied torque [N m] for a command [N m]."""
+        """The applied torque [N m] for a command [N m] (finite)."""
+        if not np.all(np.isfinite(command)):
+            raise ValueError(f"actuator command must be finite, got {command.tolist()}")
         u = command
         rate_limited = False
         if self._previous is not None and np.isfinite(self.step).any():

@@ -251,7 +251,7 @@ def _advise(args: argparse.Namespace) -> int:
     from .advisor import advise_table, markdown
     from .scenario import build, load_scenario
     from .sensors import Sensors
-    from .simulation import SamplingOptions, advise_step
+    from .simulation import SamplingOptions
 
     scenario = load_scenario(args.scenario, overrides=_overrides(args.set))
     if args.horizon is not None:
@@ -266,10 +266,21 @@ def _advise(args: argparse.Namespace) -> int:
     setup = build(scenario)
     if setup.dynamics.contact is not None:
         f0 = setup.dynamics.contact_state(scenario.q0, scenario.dq0).normal_force
-        print(
-            f"step-size advice at q0, f(0) = {f0:.3g} N: "
-            f"{advise_step(setup.dynamics, scenario.q0, f0).describe()}"
-        )
+        advice = setup.simulator.step_advice(scenario.q0, f0)
+        print(f"step-size advice at q0, for the peak force of the run: {advice.describe()}")
+    task, horizon = scenario.task, scenario.simulation.horizon
+    for name, envelope in (
+        ("position", task.position_envelopes[0]),
+        ("force", task.force_envelope),
+    ):
+        if envelope.decay * horizon < 3:
+            left = math.exp(-envelope.decay * horizon)
+            print(
+                f"pp-pin: warning: at the horizon {horizon:g} s the {name} envelope is still "
+                f"{left:.0%} of the way from rho0 to rho_inf (decay {envelope.decay:g} 1/s): "
+                "the advice says little about rho_inf",
+                file=sys.stderr,
+            )
     periods = [p * 1e-3 for p in args.periods]
     progress = Progress(f"advise {scenario.name}", len(periods) * len(args.overshoots), "cases", 0)
     finished = iter(range(1, len(periods) * len(args.overshoots) + 1))

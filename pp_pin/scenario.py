@@ -591,6 +591,12 @@ def _sampling(table: _Table) -> SamplingOptions | None:
     """The sampled-data settings of [simulation], or None for the continuous-time loop."""
     mode = table.text("mode", ("continuous", "sampled"), "continuous")
     if mode == "continuous":
+        for key in ("control_period", "physics_dt", "envelope_policy", "saturation_margin"):
+            if key in table.data:
+                raise ScenarioError(
+                    f'simulation.{key}: only for a sampled loop; add mode = "sampled" to '
+                    "[simulation] (the default mode is continuous)"
+                )
         return None
     d = SamplingOptions()
     try:

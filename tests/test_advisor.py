@@ -38,27 +38,42 @@ def test_advise_command(tmp_path):
     out = tmp_path / "advice.md"
     done = subprocess.run(
         [sys.executable, "-m", "pp_pin.cli", "advise", "paper_sampled", "--periods", "1,4",
-         "--overshoots", "0", "--iterations", "2", "--horizon", "0.2", "--workers", "1",
+         "--overshoots", "0", "--iterations", "3", "--horizon", "0.3", "--workers", "1",
          "--out", str(out)],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert lines[0].startswith("step-size advice at q0, f(0) = 3 N: physics step")
+    assert lines[0].startswith("step-size advice at q0, for the peak force of the run: physics")
     assert lines[1].startswith("| T_s [ms] | M | tightest ρ_p∞")
     assert out.read_text() == "\n".join(lines[1:]) + "\n"
     cases = json.loads(out.with_suffix(".json").read_text())
     assert [c["control_period"] for c in cases] == [1e-3, 4e-3]
-    for case in cases:
-        trials = case["trials"]
-        held = [t for t in trials if t["held"]]
-        if case["position_rho_inf"] is None:
-            assert not held and case["position_failure"]
-            continue
-        # the answer is a trial that held, and every tighter one of the same kind failed
-        assert any(math.isclose(t["position_rho_inf"], case["position_rho_inf"]) for t in held)
-        tighter = [t for t in trials if t["position_rho_inf"] < case["position_rho_inf"]]
-        assert all(not t["held"] for t in tighter)
+    slow = cases[1]  # 4 ms: even the loosest envelopes break (the loop-gain condition)
+    assert slow["position_rho_inf"] is None and len(slow["trials"]) == 1
+    assert slow["position_failure"].startswith("f ")
+    fast = cases[0]
+    position, force = fast["position_rho_inf"], fast["force_rho_inf"]
+    assert position is not None and force is not None
+    same_position = [t for t in fast["trials"] if math.isclose(t["position_rho_inf"], position)]
+    # the answer held, and every tighter force bound tried with it failed (there were some)
+    assert any(math.isclose(t["force_rho_inf"], force) and t["held"] for t in same_position)
+    tighter = [t for t in same_position if t["force_rho_inf"] < force]
+    assert tighter and not any(t["held"] for t in tighter)
+    assert fast["force_failure"] in {t["failure"] for t in tighter}
+
+
+def test_advise_warns_when_the_horizon_is_too_short_for_rho_inf():
+    done = subprocess.run(
+        [sys.executable, "-m", "pp_pin.cli", "advise", "paper_sampled", "--periods", "1",
+         "--overshoots", "0", "--iterations", "1", "--horizon", "0.1", "--workers", "1"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert (
+        "pp-pin: warning: at the horizon 0.1 s the position envelope is still 61% of the way "
+        "from rho0 to rho_inf (decay 5 1/s): the advice says little about rho_inf"
+    ) in done.stderr
 
 
 @pytest.mark.parametrize(

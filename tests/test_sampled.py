@@ -9,7 +9,7 @@ import pytest
 
 from pp_pin.actuators import Actuators
 from pp_pin.control import PassiveController
-from pp_pin.exceptions import ScenarioError
+from pp_pin.exceptions import InfeasibleSpecificationError, ScenarioError
 from pp_pin.scenario import build, load_scenario, parse_scenario
 from pp_pin.sensors import ForceSensor, JointEncoders, Sensors
 from pp_pin.simulation import SampledSimulator, SamplingOptions, advise_step
@@ -49,12 +49,25 @@ def test_the_papers_envelopes_stop_with_a_violation_event_not_a_nan():
     event = m["event"]
     assert event["kind"] in ("envelope", "measured_envelope") and event["signal"] == "f"
     assert 0 < event["t"] < 0.1 and math.isfinite(event["xi"])
-    assert isinstance(event["effort_limited"], bool)
-    assert f"at t = {event['t']:.6g} s" in m["message"] and "actuator" in m["message"]
+    assert event["effort_limited"] == bool(a["effort_limited"][-1])  # the last held torque's
+    note = "actuator torque limit active" if event["effort_limited"] else "no actuator limit"
+    assert f"at t = {event['t']:.6g} s" in m["message"] and note in m["message"]
     for key in ("q", "dq", "u", "u_applied", "f", "e", "xi", "step_q", "step_xi"):
         assert np.all(np.isfinite(a[key])), key
     assert m["t_end"] == pytest.approx(a["step_t"][-1])
     assert any(w["kind"] == "loop_gain" for w in m["warnings"])  # 2.4 > 1 at t = 0
+
+
+def test_effort_limit_is_flagged_exactly_where_the_command_exceeds_it():
+    sc = dataclasses.replace(scenario(0.05), actuators=Actuators(effort_limit=60.0))
+    _, result = run(sc)
+    a, m = result.arrays, result.metrics
+    over = (np.abs(a["u"]) > 60.0).any(axis=1)
+    np.testing.assert_array_equal(a["effort_limited"].astype(bool), over)
+    np.testing.assert_array_equal(a["u_applied"], np.clip(a["u"], -60.0, 60.0))
+    assert m["n_effort_limited"] == over.sum() > 0 and m["n_rate_limited"] == 0
+    assert m["effort_limit"] == [60.0] * 3  # the drives', not the URDF's 1000 N m
+    assert m["over_effort_limit"] == (np.abs(a["u"]).max(axis=0) > 60.0).tolist()
 
 
 def test_zero_order_hold_and_flags_per_sample():
@@ -65,10 +78,9 @@ def test_zero_order_hold_and_flags_per_sample():
     assert m["mode"] == "sampled"
     np.testing.assert_allclose(np.diff(a["t"]), 1e-3)
     assert np.all(np.abs(a["u_applied"]) <= 60.0)
-    limited = a["effort_limited"].astype(bool)
-    over = (np.abs(a["u"]) > 60.0).any(axis=1)
-    np.testing.assert_array_equal(limited, over & ~a["rate_limited"].astype(bool) | limited)
-    assert m["n_effort_limited"] == limited.sum() > 0
+    change = np.abs(np.diff(a["u_applied"], axis=0))
+    assert np.all(change <= 2e4 * 1e-3 * (1 + 1e-12))  # 20 N m per period after the first
+    assert m["n_effort_limited"] == a["effort_limited"].sum() > 0
     assert m["n_rate_limited"] == a["rate_limited"].sum() > 0
     np.testing.assert_array_equal(a["consistent_u"], a["u_applied"])  # the torque is exact
     # the plant saw the held torque: its inverse dynamics over one period reproduces it
@@ -127,10 +139,16 @@ def test_saturate_policy_counts_and_reports_and_never_stops_at_the_envelope():
     )
     sim, result = run(sc)
     m, a = result.metrics, result.arrays
-    assert m["status"] in ("finished", "diverged")
     assert m["n_xi_saturated"] == (a["saturated"] > 0).sum() > 0
     assert m["inside_envelope"] is False and m["first_violation"] is not None
-    assert np.all(np.isfinite(a["u"]))
+    assert np.all(np.isfinite(a["u"])) and np.all(np.isfinite(a["u_applied"]))
+    violation = m["first_violation"]
+    if m["status"] == "finished":  # it went on, and says what happened
+        assert m["message"].startswith("reached the horizon under envelope_policy = saturate")
+        assert f"at t = {violation['t']:.6g} s" in m["message"]
+    else:  # or the plant ran away: said when and why
+        assert m["status"] == "diverged" and m["event"]["kind"] == "diverged"
+        assert f"at t = {m['event']['t']:.6g} s" in m["message"]
 
 
 @pytest.mark.parametrize("policy", ["hold", "skip", "stop"])
@@ -202,3 +220,25 @@ def test_the_variant_is_what_holds_the_1khz_loop():
     m = result.metrics
     assert m["status"] == "envelope_violated" and m["event"]["signal"] == "f"
     assert 0.3 < m["event"]["t"] < 1.0
+
+
+def test_a_horizon_that_is_not_a_whole_number_of_periods_is_refused():
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        run(scenario(0.0105))
+    assert str(info.value) == (
+        "the horizon 0.0105 s is not a whole number of control periods (0.001 s): use e.g. 0.01 s"
+    )
+
+
+def test_sampled_keys_need_the_sampled_mode():
+    data = {
+        "robot": {"urdf": "paper_arm", "tip_frame": "fingertip", "q0": [0.0, 0.5, 1.0]},
+        "controller": {"type": "passive"},
+        "simulation": {"control_period": 1e-3},
+    }
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(data)
+    assert str(info.value) == (
+        'simulation.control_period: only for a sampled loop; add mode = "sampled" to '
+        "[simulation] (the default mode is continuous)"
+    )

@@ -1,5 +1,6 @@
 """The measurement models, with seeded noise: statistics, filter, latency, range, dropouts."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -115,3 +116,33 @@ def test_bad_sensor_settings_are_named(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError) as info:
         ForceSensor(**kwargs)
     assert str(info.value) == message
+
+
+def test_the_first_sample_is_never_dropped():
+    sensor = ForceSensor(0.0, dropout_probability=0.9, seed=1)
+    for seed in range(20):
+        reading = dataclasses.replace(sensor, seed=seed).channel(PERIOD, 2.0).read(2.0)
+        assert reading.valid and reading.value == 2.0
+
+
+def test_the_range_flag_travels_with_its_delayed_value():
+    out = readings(ForceSensor(0.0, range=5.0, latency=2), np.array([1.0, 6.0, 1.0, 1.0, 1.0]))
+    assert [(r.value, r.saturated) for r in out] == [
+        (1.0, False),
+        (1.0, False),
+        (1.0, False),
+        (5.0, True),
+        (1.0, False),
+    ]
+
+
+def test_latency_and_dropouts_together():
+    signal = np.arange(1.0, 301.0)
+    out = readings(ForceSensor(0.0, latency=2, dropout_probability=0.2, seed=3), signal)
+    last = None
+    for k, r in enumerate(out):
+        if r.valid:
+            assert r.value == signal[max(k - 2, 0)]  # delivered: 2 samples old
+            last = r.value
+        else:
+            assert r.value == last  # held

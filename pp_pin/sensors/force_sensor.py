@@ -21,7 +21,7 @@ class ForceReading(NamedTuple):
     Attributes:
         value: The force the controller receives [N] (the last delivered one on a dropout).
         valid: False when the sample was dropped.
-        saturated: The transducer's range clipped this sample.
+        saturated: The transducer's range clipped the raw sample this value comes from.
     """
 
     value: float
@@ -109,7 +109,7 @@ class ForceChannel:
         self._gain = 1.0 if math.isinf(cutoff) else -math.expm1(-2 * math.pi * cutoff * period)
         start = min(max(f0 + sensor.bias, -sensor.range), sensor.range)
         self._filtered = start
-        self._delay = [start] * (sensor.latency + 1)
+        self._delay = [(start, False)] * (sensor.latency + 1)  # (value, range clipped)
         self._head = 0
         self._held = start
         self._first = True
@@ -123,9 +123,9 @@ class ForceChannel:
             raw = math.copysign(s.range, raw)
         self._filtered += self._gain * (raw - self._filtered)
         delay = self._delay
-        delay[self._head] = self._filtered
+        delay[self._head] = (self._filtered, saturated)
         self._head = (self._head + 1) % len(delay)
-        delivered = delay[self._head]  # the oldest entry: `latency` samples ago
+        delivered, saturated = delay[self._head]  # the oldest entry: `latency` samples ago
         dropped = s.dropout_probability > 0 and self._rng.random() < s.dropout_probability
         if dropped and not self._first:
             return ForceReading(self._held, False, saturated)

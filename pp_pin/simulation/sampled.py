@@ -15,7 +15,7 @@ import scipy.linalg
 from ..actuators import Actuators
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
-from ..exceptions import OutsideDomainError, SingularJacobianError
+from ..exceptions import InfeasibleSpecificationError, OutsideDomainError, SingularJacobianError
 from ..sensors import Sensors
 from ..task import ForcePositionTask
 from .options import SamplingOptions, SimulationOptions
@@ -84,15 +84,25 @@ class SampledSimulator:
             "actuators": dataclasses.asdict(self.actuators),
         }
 
+    def step_advice(self, q0: np.ndarray, f0: float) -> StepSizeAdvice | None:
+        """The step-size advice at q0 [rad] and the larger of f(0) and the peak f_d [N].
+
+        None without a contact. The peak f_d is taken over the horizon.
+        """
+        if self.dynamics.contact is None:
+            return None
+        peak = f0
+        if self.task is not None:
+            times = np.linspace(0.0, self.options.horizon, 201)
+            peak = max(f0, max(float(self.task.force.evaluate(t)[0][0]) for t in times))
+        return advise_step(self.dynamics, q0, peak)
+
     def _physics_step(self, q0: np.ndarray, f0: float) -> float:
+        """The RK4 step [s]: `physics_dt` or the advice, rounded down to T_s / n."""
         ts = self.sampling.control_period
         h = self.sampling.physics_dt
-        if self.dynamics.contact is not None:
-            peak = f0
-            if self.task is not None:
-                times = np.linspace(0.0, self.options.horizon, 201)
-                peak = max(f0, max(float(self.task.force.evaluate(t)[0][0]) for t in times))
-            self.advice = advise_step(self.dynamics, q0, peak)
+        self.advice = self.step_advice(q0, f0)
+        if self.advice is not None:
             if h is None:
                 h = self.advice.step
             elif h > self.advice.stable_step:
@@ -157,7 +167,12 @@ class SampledSimulator:
         ts = sampling.control_period
         self.physics_dt = h = self._physics_step(q0, f0)
         substeps = round(ts / h)
-        n_samples = int(math.floor(opts.horizon / ts + 1e-9))
+        n_samples = round(opts.horizon / ts)
+        if abs(n_samples * ts - opts.horizon) > 1e-9 * max(opts.horizon, ts):
+            raise InfeasibleSpecificationError(
+                f"the horizon {opts.horizon:g} s is not a whole number of control periods "
+                f"({ts:g} s): use e.g. {max(n_samples, 1) * ts:g} s"
+            )
         force_channel = self.sensors.force.channel(ts, f0)
         encoder_channel = self.sensors.encoders.channel(ts)
         drive = self.actuators.drive(dyn.robot.effort_limit, ts)
@@ -174,7 +189,7 @@ class SampledSimulator:
         recorder.step(0.0, x)
         status, message, event = "finished", "", None
         command = output = None
-        start = time.perf_counter()
+        start = math.nan
         for k in range(n_samples + 1):
             t = k * ts
             q, dq = x[:nv], x[nv:]
@@ -184,6 +199,7 @@ class SampledSimulator:
             q_m, dq_m = encoder_channel.read(q, dq)
             if k == 0:
                 self.controller.reset(q_m, dq_m, reading.value, opts.horizon)
+                start = time.perf_counter()  # after the kernel's compilation in reset()
             skip = False
             if not reading.valid:
                 counts["dropouts"] += 1
@@ -192,7 +208,7 @@ class SampledSimulator:
                     event = {"kind": "sensor_dropout", "t": t}
                     message = f"force sample missing at t = {t:.6g} s (dropout_policy = stop)"
                     break
-                skip = dropout_policy == "skip" and command is not None
+                skip = dropout_policy == "skip"  # never at k = 0: the first sample is delivered
             if skip:
                 counts["skipped"] += 1
             else:
@@ -210,11 +226,16 @@ class SampledSimulator:
                     status, message = "singular_jacobian", str(exc)
                     event = {"kind": "singular_jacobian", "t": t}
                     break
+            if not np.all(np.isfinite(command)):
+                status = "diverged"
+                message = f"the controller returned a non-finite torque at t = {t:.6g} s"
+                event = {"kind": "diverged", "t": t}
+                break
             diagnostics = self.controller.diagnostics()
             output = drive.apply(command)
             counts["effort_limited"] += output.effort_limited
             counts["rate_limited"] += output.rate_limited
-            counts["saturated"] += diagnostics.get("saturated", 0.0) > 0
+            counts["saturated"] += not skip and diagnostics.get("saturated", 0.0) > 0
             if k % LOOP_GAIN_EVERY == 0:
                 gain = self.controller.velocity_gain()
                 if gain is not None and np.all(np.isfinite(gain)):
@@ -245,6 +266,16 @@ class SampledSimulator:
                     break
                 violation = recorder.check(t_j, x)
                 recorder.step(t_j, x)
+                chi = recorder.measurement[2]
+                if dyn.contact is not None and chi > dyn.contact.tip_radius > 0:
+                    status = "diverged"
+                    message = (
+                        f"the tip went through the surface at t = {t_j:.6g} s (penetration "
+                        f"{chi:.4g} m > tip radius {dyn.contact.tip_radius:g} m)"
+                        f"{self._saturation_note(output)}"
+                    )
+                    event = {"kind": "diverged", "t": t_j}
+                    break
                 if violation is not None and stop_at_envelope:
                     status = "envelope_violated"
                     event = self._event("envelope", t_j, output, violation.signal, violation.xi)
@@ -257,7 +288,24 @@ class SampledSimulator:
         wall = time.perf_counter() - start
         if status != "finished":
             logger.warning("simulation ended early: %s", message)
+        elif monitor is not None and monitor.first_violation is not None:
+            message = (
+                f"reached the horizon under envelope_policy = {sampling.envelope_policy}, but "
+                f"{monitor.first_violation.describe()}"
+            )
+        elif recorder.contact_lost_at is not None:
+            message = (
+                f"reached the horizon, but contact was lost at t = {recorder.contact_lost_at:.6g} s"
+            )
         result = recorder.result(status, message, recorder.last_step_time, wall)
+        # the drives' limits, against the controller's command (the applied torque is clipped)
+        peak_command = result.metrics["peak_torque"]["all"]
+        result.metrics["effort_limit"] = drive.effort.tolist()
+        result.metrics["over_effort_limit"] = (
+            None
+            if peak_command is None
+            else [bool(p > lim) for p, lim in zip(peak_command, drive.effort)]
+        )
         result.metrics.update(
             mode="sampled",
             event=event,
