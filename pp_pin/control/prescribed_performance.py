@@ -193,7 +193,7 @@ class PrescribedPerformanceController(Controller):
             raise OutsideDomainError(t, envelopes.names[outside], float(self._buffers[2][outside]))
         diagnostics = self._diagnostics
         diagnostics["robust_gain"], diagnostics["condition_number"] = robust_gain, condition
-        diagnostics["saturated"] = float(bin(clipped).count("1"))
+        diagnostics["saturated"] = float(clipped.bit_count())
         return f_r, dpf_df, robust_gain, condition
 
     def _references(self, t: float) -> tuple[np.ndarray, np.ndarray]:

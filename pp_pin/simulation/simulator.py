@@ -385,7 +385,8 @@ class _Recorder:
     ) -> None:
         """Record one output sample with the controller output ``u`` [N m] given.
 
-        ``interpolated``: the state comes from the solver's dense output, not a step.
+        ``interpolated``: the state comes from the solver's dense output, so the monitor and
+        the contact watch see it here; otherwise it is a step that `step` has recorded.
         ``measurement`` and ``errors`` (e, ρ, ξ), if given, are those of this state.
         """
         sim = self.sim
@@ -408,8 +409,10 @@ class _Recorder:
             e, rho, xi = errors or self.monitor.normalized_errors(t, p, f, rotation)
             env = self.monitor.envelopes
             row.update(e=e, rho=rho, xi=xi, lower=env.lower * rho, upper=env.upper * rho)
-            self.monitor.check(t, xi, interpolated=interpolated)
-        self._contact(t, f)
+            if interpolated:
+                self.monitor.check(t, xi, interpolated=True)
+        if interpolated:
+            self._contact(t, f)
         for key, value in row.items():
             self.rows.setdefault(key, []).append(value)
 
