@@ -59,7 +59,18 @@ def _serve(connection, function: Callable, initializer: Callable | None) -> None
             return
         if task is None:
             return
-        connection.send(function(task))
+        try:
+            result = function(task)
+        except Exception as exc:  # raised again in the parent, as concurrent.futures does
+            result = _Raised(exc)
+        try:
+            connection.send(result)
+        except Exception as exc:  # e.g. an exception that cannot be pickled
+            connection.send(_Raised(RuntimeError(f"{type(exc).__name__}: {exc}")))
+
+
+class _Raised(NamedTuple):
+    exception: Exception
 
 
 class _Worker:
@@ -97,6 +108,8 @@ def imap_unordered(
 ) -> Iterator[tuple[Any, Any]]:
     """(task, ``function(task)``) pairs in completion order, or (task, `Crash`).
 
+    An exception that ``function`` raises is raised here (the other workers are stopped).
+
     Args:
         function: A picklable function (module level) of one argument.
         tasks: Picklable arguments.
@@ -124,6 +137,8 @@ def imap_unordered(
             for worker in busy:
                 if worker.connection in ready or worker.process.sentinel in ready:
                     task, outcome = _outcome(worker)
+                    if isinstance(outcome, _Raised):
+                        raise outcome.exception
                     if isinstance(outcome, Crash) or not worker.process.is_alive():
                         pool.remove(worker)
                         worker.stop(wait_first=False)

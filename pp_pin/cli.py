@@ -387,9 +387,10 @@ def parser() -> argparse.ArgumentParser:
     run = commands.add_parser(
         "run",
         help="simulate a scenario and write its result files",
-        description="Simulate a scenario; write DIR/result.npz, "
-        "DIR/metrics.json and the figures. Exit code 1 if the run left "
-        "its envelope, lost contact or stopped early.",
+        description="Simulate a scenario; write DIR/result.npz, DIR/metrics.json, "
+        "DIR/scenario.toml and the figures, then DIR/manifest.json (the directory is complete). "
+        "Exit code 1 if the run left its envelope, lost contact or stopped early, 2 for bad "
+        "input, 130/143 when Ctrl-C/SIGTERM stopped it (nothing is written then).",
     )
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
     run.add_argument("--out", required=True, type=Path, help="output directory")
@@ -451,7 +452,8 @@ def parser() -> argparse.ArgumentParser:
         help="replay a result in the browser (local meshcat server)",
         description="Replay a result with meshcat: robot, plane, desired path, tip trace "
         "and force arrow, with a time slider. Starts a meshcat server on 127.0.0.1, prints "
-        "its URL and serves until Ctrl-C (or --duration); the server stops with it.",
+        "its URL and serves until Ctrl-C, SIGTERM or SIGHUP (or --duration), exit code 0; the "
+        "server stops with it (and by itself if pp-pin view is killed).",
     )
     _add_replay_arguments(view)
     view.add_argument(
@@ -520,8 +522,12 @@ Each --set KEY=SPEC varies one dotted scenario key (e.g. contact.friction.mu):
 Without --random the runs are every combination (grid). Writes OUT/runs.csv (one row per
 run: the set values, status, holds, inside_envelope, first violation, xi_max/xi_min/
 min_margin per signal, min normal force, contact_lost, peak torques, wall time, ...),
-OUT/summary.png and OUT/sweep.json. A run that fails is a row with status "error" and its
-message. Exit code 0 when the table is written, 2 for a bad scenario, key or spec."""
+OUT/summary.png and OUT/sweep.json; each row is appended to OUT/runs.jsonl as its run
+finishes. A run that fails is a row with status "error" and its message, a worker process
+that dies a row with status "crashed" naming the signal. Ctrl-C or SIGTERM stops the
+workers and writes the table of the runs that finished. Exit code 0 when every run ran,
+1 when some rows are errors or crashes, 2 for a bad scenario, key or spec, 130/143 when
+interrupted."""
 
 
 def _add_run_options(command: argparse.ArgumentParser) -> None:

@@ -79,7 +79,7 @@ def test_advise_warns_when_the_horizon_is_too_short_for_rho_inf():
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--periods", "1,x"], "expected comma-separated numbers, got '1,x'"),
+        (["--periods", "1,x"], "in '1,x': expected a number, got 'x'"),
         (["--overshoots", "-1"], "in '-1': expected a finite number >= 0 and <= 1, got -1"),
     ],
 )

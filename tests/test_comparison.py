@@ -51,7 +51,8 @@ def test_compare_command_writes_table_csv_and_plot(tmp_path):
 def test_compare_command_rejects_an_unknown_controller(tmp_path):
     done = _pp_pin("compare", "paper", "--controllers", "ppc,lqr", "--out", str(tmp_path))
     assert done.returncode == 2
-    assert "unknown controller 'lqr'; valid: ppc, pd_pi, impedance" in done.stderr
+    message = "--controllers: 'lqr' is not one of ppc, pd_pi, impedance"
+    assert done.stderr == f"pp-pin: error: {message}\n"
     assert not (tmp_path / "comparison.csv").exists()
 
 

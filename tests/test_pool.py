@@ -22,6 +22,8 @@ def square_or_die(n: int) -> int:
         os._exit(3)
     if n == 999:
         time.sleep(600)
+    if n == 7:
+        raise ValueError("seven")
     return n * n
 
 
@@ -32,7 +34,7 @@ def workers_of_this_process() -> list:
 
 
 def test_every_task_once_with_its_result():
-    outcomes = dict(imap_unordered(square_or_die, range(7), 2))
+    outcomes = dict(imap_unordered(square_or_die, range(7), 2))  # 0..6
     assert outcomes == {n: n * n for n in range(7)}
     assert workers_of_this_process() == []
 
@@ -64,3 +66,9 @@ def test_closing_early_stops_the_busy_workers():
         assert len(busy) == 2
     for process in busy:  # stopped by SIGTERM, not left sleeping
         assert not process.is_running() or process.status() == psutil.STATUS_ZOMBIE
+
+
+def test_an_exception_in_a_task_is_raised_and_the_workers_stopped():
+    with pytest.raises(ValueError, match="^seven$"):
+        dict(imap_unordered(square_or_die, [7, 999, 999], 2))
+    assert workers_of_this_process() == []

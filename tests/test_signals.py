@@ -90,32 +90,30 @@ def last_line(stderr: str) -> str:
 # --- run -------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize(("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_during_a_run_leaves_no_result_directory(tmp_path, sig, code):
+@pytest.mark.parametrize(
+    ("sig", "code", "earlier"),
+    [(signal.SIGINT, 130, False), (signal.SIGTERM, 143, True)],
+    ids=["ctrl-c-new-directory", "sigterm-over-an-earlier-result"],
+)
+def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, code, earlier):
     out = tmp_path / "out"
+    if earlier:
+        first = Command("run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures")
+        assert first.finish()[0] == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()} if earlier else None
     command = Command("run", "paper", "--out", str(out), "--horizon", "1000", "--no-figures")
     command.wait_for(b"paper [")  # the progress bar: the simulation runs
-    os.killpg(command.process.pid, sig)
+    (os.killpg if sig == signal.SIGINT else os.kill)(command.process.pid, sig)
     exit_code, stdout, stderr = command.finish()
     assert exit_code == code, stderr
     assert "Traceback" not in stderr
     assert last_line(stderr) == f"pp-pin: stopped by {sig.name}"
     assert stdout == ""
-    assert not out.exists()  # nothing was written, not even the directory
-    assert [p.name for p in tmp_path.iterdir()] == []
-
-
-def test_a_signal_during_a_run_keeps_the_previous_result(tmp_path):
-    out = tmp_path / "out"
-    first = Command("run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures")
-    assert first.finish()[0] == 0
-    before = {p.name: p.read_bytes() for p in out.iterdir()}
-    command = Command("run", "paper", "--out", str(out), "--horizon", "1000", "--no-figures")
-    command.wait_for(b"paper [")
-    os.kill(command.process.pid, signal.SIGTERM)
-    assert command.finish()[0] == 143
-    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # untouched, complete
-    assert json.loads((out / MANIFEST).read_text())["complete"] is True
+    if earlier:  # untouched, still complete
+        assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+        assert json.loads((out / MANIFEST).read_text())["complete"] is True
+    else:  # nothing was written, not even the directory
+        assert list(tmp_path.iterdir()) == []
 
 
 # --- sweep -----------------------------------------------------------------------------------

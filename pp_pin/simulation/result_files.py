@@ -142,7 +142,8 @@ def check_arrays(arrays: dict[str, np.ndarray], errors: list[str], path: Path) -
 
     Checked: ``t``, ``q``, ``p`` and ``f`` are present; ``t`` is one-dimensional, not empty,
     finite and increasing; every array shares the length of its time grid (``t``,
-    ``step_t`` or ``consistent_t``, by its name); times, states and references are finite;
+    ``step_t`` or ``consistent_t``, by its name), or is empty if it is not a time, state or
+    reference (nothing recorded); times, states and references are finite;
     ``p`` and ``p_d`` have 3 columns, ``dq`` those of ``q``, the enveloped errors one per
     name in the metrics' ``errors``.
     """
@@ -156,7 +157,9 @@ def check_arrays(arrays: dict[str, np.ndarray], errors: list[str], path: Path) -
         if array.ndim == 0:
             raise _fail(path, f"array {name!r} is a scalar; expected one row per time")
         grid = next(key for prefix, key in _GRIDS if name.startswith(prefix))
-        if grid in arrays and len(array) != len(arrays[grid]):
+        # an optional array may be empty (step_xi without a task): nothing was recorded
+        empty = len(array) == 0 and name not in _FINITE
+        if grid in arrays and len(array) != len(arrays[grid]) and not empty:
             raise _fail(
                 path, f"array {name!r} has {len(array)} rows but {grid!r} has {len(arrays[grid])}"
             )

@@ -171,16 +171,25 @@ def _crash_row(variation: Variation, crash: Crash) -> dict:
     }
 
 
+def check_scheduler(scheduler: str | None) -> None:
+    """Fail before any run when ``scheduler`` needs dask.distributed and it is missing."""
+    if scheduler is None:
+        return
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError as exc:
+        raise PPPinError("--scheduler needs dask.distributed: pip install 'pp-pin[dask]'") from exc
+
+
 def run_dask(variations: list[Variation], scheduler: str, workers: int) -> Iterator[dict]:
     """Rows in completion order, from a dask.distributed scheduler at ``scheduler``.
 
     ``scheduler = "local"`` starts a LocalCluster of ``workers`` single-threaded processes
     on 127.0.0.1 (no dashboard) for the duration of the sweep.
     """
-    try:
-        from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError as exc:
-        raise PPPinError("--scheduler needs dask.distributed: pip install 'pp-pin[dask]'") from exc
+    check_scheduler(scheduler)
+    from dask.distributed import Client, LocalCluster, as_completed
+
     cluster = None
     if scheduler == "local":
         cluster = LocalCluster(

@@ -18,7 +18,14 @@ from .._text import read_toml
 from ..exceptions import SweepError
 from ..simulation.result import METRICS_FILE, RESULT_FILE
 from .plot import plot_summary
-from .runner import Variation, check_variations, check_workers, dispatch, keep_dir
+from .runner import (
+    Variation,
+    check_scheduler,
+    check_variations,
+    check_workers,
+    dispatch,
+    keep_dir,
+)
 from .spec import Parameter, grid, parse_parameter, random_samples
 from .table import check_table_name, check_table_path, write_table
 
@@ -100,10 +107,10 @@ def run_sweep(
 
     Every variation is parsed and ``out`` checked before any run (see
     `pp_pin._output_dir`). Each row is appended to ``out/runs.jsonl`` (and flushed to disk)
-    as its run finishes. A KeyboardInterrupt or `pp_pin._signals.Terminated` stops the
-    workers and drops the runs not started; the table, plot and record of the runs that
-    finished are still written (``sweep.json`` says ``"interrupted"``), then the exception
-    is raised again.
+    as its run finishes. A KeyboardInterrupt or `pp_pin._signals.Terminated` (or an
+    exception, e.g. a lost dask scheduler) stops the workers and drops the runs not started;
+    the table, plot and record of the runs that finished are still written (``sweep.json``
+    says why under ``"interrupted"``), then the exception is raised again.
 
     Args:
         sweep: What to run.
@@ -127,6 +134,7 @@ def run_sweep(
         OutputDirectory(variation.keep, force).check((RESULT_FILE, METRICS_FILE))
     rows = check_variations(variations)
     bad = {r["run"] for r in rows}
+    check_scheduler(scheduler)
     output.begin((JOURNAL_FILE,))
     start = time.perf_counter()
     stop: BaseException | None = None
@@ -147,7 +155,7 @@ def run_sweep(
                 for row in stream:
                     rows.append(row)
                     finished(row)
-        except (KeyboardInterrupt, Terminated) as exc:
+        except (KeyboardInterrupt, Terminated, Exception) as exc:  # the table still comes
             stop = exc
     wall = time.perf_counter() - start
     rows.sort(key=lambda r: r["run"])
@@ -163,7 +171,7 @@ def run_sweep(
         "held": sum(bool(r.get("holds")) for r in rows),
         "errors": sum(r.get("status") == "error" for r in rows),
         "crashed": sum(r.get("status") == "crashed" for r in rows),
-        "interrupted": None if stop is None else signal_name(stop),
+        "interrupted": None if stop is None else _reason(stop),
         "workers": workers,
         "scheduler": scheduler,
         "wall_time_s": wall,
@@ -180,6 +188,13 @@ def run_sweep(
     if stop is not None:
         raise stop
     return SweepOutcome(rows, out / table, out / PLOT_FILE if rows else None, wall)
+
+
+def _reason(stop: BaseException) -> str:
+    """The signal name ("SIGINT", "SIGTERM", ...) or the exception that stopped the sweep."""
+    if isinstance(stop, (KeyboardInterrupt, Terminated)):
+        return signal_name(stop)
+    return f"{type(stop).__name__}: {stop}"
 
 
 def load_campaign(source: str | Path) -> Sweep:
