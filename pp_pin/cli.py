@@ -8,6 +8,7 @@ import json
 import math
 import os
 import re
+import signal
 import sys
 from pathlib import Path
 
@@ -116,17 +117,28 @@ def _view(args: argparse.Namespace) -> int:
 
 
 def _write_file(path: Path, text: str) -> None:
-    """Write a file the user named (``-o``, ``--out FILE``) atomically; refuse a directory."""
+    """Write a file the user named (``-o``, ``--out FILE``); refuse a directory.
+
+    A regular file (or a link to one) is written atomically, to a temporary name renamed;
+    a device or a pipe (``/dev/null``, ``/dev/stdout``) is written to, never replaced.
+    """
+    import stat
+
     from ._output_dir import write_atomically
     from .exceptions import ResultDirectoryError
 
-    if path.is_dir():
+    target = Path(os.path.realpath(path))
+    if target.is_dir():
         raise ResultDirectoryError(f"{path} is a directory; give a file name")
+    if target.exists() and not stat.S_ISREG(target.stat().st_mode):
+        with target.open("w") as handle:
+            handle.write(text)
+        return
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ResultDirectoryError(f"cannot create {path.parent}: {exc.strerror}") from None
-    write_atomically(path, text.encode())
+        raise ResultDirectoryError(f"cannot create {target.parent}: {exc.strerror}") from None
+    write_atomically(target, text.encode())
 
 
 def _export_html(args: argparse.Namespace) -> int:
@@ -593,7 +605,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser().parse_args(argv)
     with terminate_as_exception():
         try:
-            return args.handler(args)
+            code = args.handler(args)
+            sys.stdout.flush()  # here, so that a closed pipe is handled below
+            return code
         except (KeyboardInterrupt, Terminated) as stop:
             _say(f"stopped by {signal_name(stop)}")
             return exit_code(stop)
@@ -602,7 +616,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_USAGE
         except BrokenPipeError:  # stdout closed by the reader (`pp-pin list | head -1`)
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-            return EXIT_USAGE
+            return 128 + signal.SIGPIPE  # as if SIGPIPE had ended it, without a message
         except OSError as exc:
             _say(f"error: {exc}")
             return EXIT_USAGE

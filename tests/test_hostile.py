@@ -11,7 +11,11 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import shutil
+import stat
+import subprocess
+import sys
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -21,8 +25,10 @@ import pytest
 
 from pp_pin import _urdf_graph
 from pp_pin._output_dir import MANIFEST, OutputDirectory
-from pp_pin._resources import urdf_dir
+from pp_pin._resources import scenario_dir, urdf_dir
 from pp_pin.cli import main
+from pp_pin.simulation import Simulator
+from pp_pin.simulation.sampled import SampledSimulator
 
 PAPER_URDF = urdf_dir() / "paper_arm.urdf"
 CASES: dict[str, tuple[Callable[[Path], list[str]], int, str]] = {}
@@ -773,6 +779,10 @@ def campaign_nested_too_deeply(tmp):
 # --- the tests ---------------------------------------------------------------------------------
 
 
+def reached_the_simulation(*_args, **_kwargs):
+    raise AssertionError("a hostile case reached the simulation")
+
+
 def test_there_are_at_least_40_different_hostile_cases():
     assert len(CASES) >= 40
     messages = [message for _, _, message in CASES.values()]
@@ -787,6 +797,8 @@ def test_hostile_case(name, tmp_path, capsys, paper_result, monkeypatch):
     argv = build(tmp_path)
     if name in CASES_PATCH:
         monkeypatch.setattr(*CASES_PATCH[name])
+    for simulator in (Simulator, SampledSimulator):  # every case is refused before the run
+        monkeypatch.setattr(simulator, "run", reached_the_simulation)
     before = sorted(p.name for p in tmp_path.iterdir())
     exit_code, stderr = cli(capsys, argv)
     expected = message.format(tmp=tmp_path, paper_urdf=PAPER_URDF)
@@ -795,3 +807,40 @@ def test_hostile_case(name, tmp_path, capsys, paper_result, monkeypatch):
     assert "Traceback" not in stderr
     # refused before any work: nothing new in the case's folder
     assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+
+def test_force_overwrites_a_file_pp_pin_did_not_write(tmp_path, capsys):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "scenario.toml").write_text("# my own scenario\n")
+    (out / "notes.md").write_text("kept")
+    argv = ["run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures", "--force"]
+    assert cli(capsys, argv)[0] == 0
+    assert (out / "scenario.toml").read_text() == (scenario_dir() / "paper.toml").read_text()
+    assert (out / "notes.md").read_text() == "kept"  # not pp-pin's, not in its way: untouched
+    assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == [
+        "metrics.json",
+        "result.npz",
+        "scenario.toml",
+    ]
+
+
+def test_an_output_file_that_is_a_device_is_written_to_not_replaced(paper_result, capsys):
+    code, stderr = cli(capsys, ["export-html", str(paper_result), "-o", os.devnull])
+    assert code == 0, stderr
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+
+
+def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
+    done = subprocess.run(
+        f"{sys.executable} -m pp_pin.cli list | head -c 1",
+        shell=True, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert done.stderr == ""
+    pipe = subprocess.run(
+        [sys.executable, "-c", "import subprocess, sys; "
+         "p = subprocess.Popen([sys.executable, '-m', 'pp_pin.cli', 'list'], "
+         "stdout=subprocess.PIPE); p.stdout.close(); sys.exit(p.wait())"],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert pipe.returncode == 141 and pipe.stderr == ""

@@ -101,7 +101,7 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         first = Command("run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures")
         assert first.finish()[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()} if earlier else None
-    command = Command("run", "paper", "--out", str(out), "--horizon", "1000", "--no-figures")
+    command = Command("run", "paper", "--out", str(out), "--horizon", "60", "--no-figures")
     command.wait_for(b"paper [")  # the progress bar: the simulation runs
     (os.killpg if sig == signal.SIGINT else os.kill)(command.process.pid, sig)
     exit_code, stdout, stderr = command.finish()
