@@ -844,3 +844,27 @@ def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert pipe.returncode == 141 and pipe.stderr == ""
+
+
+@pytest.mark.parametrize(
+    ("scenario", "setting", "message"),
+    [
+        ("paper", "plant.mass_scale=1e-300", "Radau stopped at t = 0 s: Required step size is "
+         "less than spacing between numbers."),
+        ("paper", "controller.alpha=1e300", "closed loop undefined at its start, t = 0 s"),
+        ("paper_sampled", "controller.alpha=1e300",
+         "the controller returned a non-finite torque at t = 0 s"),
+    ],
+    ids=["step-size-underflow-at-once", "non-finite-closed-loop", "sampled-non-finite-command"],
+)  # fmt: skip
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # numpy on a mass of 1e-300 kg
+def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, scenario,
+                                                             setting, message):  # fmt: skip
+    out = tmp_path / "out"
+    argv = ["run", scenario, "--out", str(out), "--horizon", "0.05", "--set", setting]
+    code, stderr = cli(capsys, argv)
+    assert code == 1, stderr
+    assert stderr.splitlines()[-1] == f"pp-pin: run did not hold: {message}"
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["t_end"] == 0.0 and metrics["status"] != "finished"
+    assert cli(capsys, ["plot", str(out)])[0] == 0  # a complete, readable result

@@ -286,6 +286,18 @@ class SampledSimulator:
             if progress is not None:
                 progress(t + ts)
         wall = time.perf_counter() - start
+        if "t" not in recorder.rows:  # stopped at t = 0 before its first sample: record it
+            undefined = np.full(nv, np.nan)
+            extra = {
+                "u_applied": undefined,
+                "f_measured": reading.value,
+                "force_valid": float(reading.valid),
+                "force_saturated": float(reading.saturated),
+                "effort_limited": 0.0,
+                "rate_limited": 0.0,
+            }
+            diagnostics = dict.fromkeys(self.controller.diagnostics(), math.nan)
+            recorder.record(0.0, x, undefined, diagnostics, measurement, extra, False, errors)
         if status != "finished":
             logger.warning("simulation ended early: %s", message)
         elif monitor is not None and monitor.first_violation is not None:

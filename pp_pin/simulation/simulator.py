@@ -65,7 +65,9 @@ def initial_state(nv: int, q0, dq0) -> tuple[np.ndarray, np.ndarray]:
     if q0.shape != (nv,) or dq0.shape != (nv,):
         raise ValueError(f"q0 and dq0 must have shape ({nv},), got {q0.shape}, {dq0.shape}")
     if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(dq0))):
-        raise ValueError(f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}")
+        raise InfeasibleSpecificationError(
+            f"q0 and dq0 must be finite, got {q0.tolist()}, {dq0.tolist()}"
+        )
     return q0, dq0
 
 
@@ -224,16 +226,20 @@ class Simulator:
         recorder = _Recorder(self, monitor)
         recorder.sample(0.0, np.concatenate([q0, dq0]))
         recorder.step(0.0, np.concatenate([q0, dq0]))
-        solver = Radau(
-            self._rhs,
-            0.0,
-            np.concatenate([q0, dq0]),
-            opts.horizon,
-            rtol=opts.rtol,
-            atol=opts.atol,
-            max_step=opts.max_step,
-            jac=self._jacobian,
-        )
+        try:
+            solver = Radau(
+                self._rhs,
+                0.0,
+                np.concatenate([q0, dq0]),
+                opts.horizon,
+                rtol=opts.rtol,
+                atol=opts.atol,
+                max_step=opts.max_step,
+                jac=self._jacobian,
+            )
+        except FloatingPointError as exc:  # the closed loop is not finite at t = 0
+            logger.warning("simulation ended early: %s", exc)
+            return recorder.result("solver_failed", str(exc), 0.0, time.perf_counter() - start)
         _use_lapack_directly(solver)
         status, message, next_grid, rollbacks = "finished", "", 1, 0
         while solver.status == "running":
@@ -441,8 +447,8 @@ class _Recorder:
 
     def _consistent_torque(self, t: np.ndarray, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Inverse dynamics of the recorded motion, q̈ from differentiating q̇ over ``t``."""
-        if t.size < 2:
-            return np.zeros((0, q.shape[1]))
+        if t.size < 2:  # no derivative from a single sample: undefined, one row per time
+            return np.full((t.size, self.sim.dynamics.robot.nv), np.nan)
         ddq = np.gradient(dq, t, axis=0, edge_order=2 if t.size > 2 else 1)
         dyn = self.sim.dynamics
         return np.array([dyn.inverse_dynamics(q[i], dq[i], ddq[i]) for i in range(t.size)])
@@ -473,7 +479,7 @@ class _Recorder:
         kept = self._thinned_steps(arrays)
         consistent_t = arrays["step_t"][kept]
         return {
-            "u_consistent": grid_u if len(grid_u) else arrays["u"].copy(),
+            "u_consistent": grid_u if arrays["t"].size >= 2 else arrays["u"].copy(),
             "consistent_t": consistent_t,
             "consistent_u": self._consistent_torque(
                 consistent_t, arrays["step_q"][kept], arrays["step_dq"][kept]
