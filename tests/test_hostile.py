@@ -770,6 +770,21 @@ def campaign_not_utf8(tmp):
     return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
 
 
+@case(2, "pp-pin: error: c.toml: seed: expected an integer from 0 to 2**63 - 1, got -1")
+def campaign_negative_seed(tmp):
+    (tmp / "c.toml").write_text('scenario = "paper"\nsamples = 2\nseed = -1\n[set]\n'
+                                '"contact.friction.mu" = "0:1"\n')  # fmt: skip
+    return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
+
+
+@case(2, "pp-pin: error: c.toml: samples: expected an integer from 1 to 100000, got "
+      "100000000000")  # fmt: skip
+def campaign_with_1e11_samples(tmp):
+    (tmp / "c.toml").write_text('scenario = "paper"\nsamples = 100000000000\n[set]\n'
+                                '"contact.friction.mu" = "0:1"\n')  # fmt: skip
+    return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
+
+
 @case(2, "pp-pin: error: {tmp}/c.toml: not valid TOML (nested too deeply)")
 def campaign_nested_too_deeply(tmp):
     (tmp / "c.toml").write_text("samples = " + "[" * 5000 + "]" * 5000 + "\n")

@@ -26,7 +26,7 @@ from .runner import (
     dispatch,
     keep_dir,
 )
-from .spec import Parameter, grid, parse_parameter, random_samples
+from .spec import MAX_RUNS, Parameter, grid, parse_parameter, random_samples
 from .table import check_table_name, check_table_path, write_table
 
 TABLE_FILE = "runs.csv"
@@ -238,6 +238,12 @@ def load_campaign(source: str | Path) -> Sweep:
     for key, value in (("samples", samples), ("seed", seed)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
             raise SweepError(f"{path.name}: {key}: expected an integer, got {value!r}")
+    if samples is not None and not 1 <= samples <= MAX_RUNS:
+        raise SweepError(
+            f"{path.name}: samples: expected an integer from 1 to {MAX_RUNS}, got {samples}"
+        )
+    if not 0 <= seed < 2**63:
+        raise SweepError(f"{path.name}: seed: expected an integer from 0 to 2**63 - 1, got {seed}")
     return Sweep(
         scenario,
         tuple(parse_parameter(f"{k}={v}") for k, v in sets.items()),
