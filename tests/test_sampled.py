@@ -83,13 +83,97 @@ def test_zero_order_hold_and_flags_per_sample():
     assert m["n_effort_limited"] == a["effort_limited"].sum() > 0
     assert m["n_rate_limited"] == a["rate_limited"].sum() > 0
     np.testing.assert_array_equal(a["consistent_u"], a["u_applied"])  # the torque is exact
-    # the plant saw the held torque: its inverse dynamics over one period reproduces it
-    k = 20
-    dt = sim.physics_dt
-    i = np.searchsorted(a["step_t"], a["t"][k] + dt / 2)
-    ddq = (a["step_dq"][i + 1] - a["step_dq"][i - 1]) / (2 * dt)
-    tau = sim.dynamics.inverse_dynamics(a["step_q"][i], a["step_dq"][i], ddq)
-    np.testing.assert_allclose(tau, a["u_applied"][k], rtol=1e-3, atol=0.05)
+    # the plant saw the held torque: classical RK4 with u_applied[k] held over every physics
+    # step of period k, from the recorded state at t_k, lands on the recorded steps
+    n = round(1e-3 / sim.physics_dt)
+    assert n > 1 and a["step_t"].size == n * (a["t"].size - 1) + 1
+    np.testing.assert_allclose(a["step_t"][::n], a["t"], rtol=0, atol=1e-12)
+    changed = np.flatnonzero((a["u_applied"] != a["u"]).any(axis=1)[:-1])
+    assert changed.size > 5  # periods where holding the command would be wrong
+    for k in range(a["t"].size - 1):
+        x = np.r_[a["step_q"][k * n], a["step_dq"][k * n]]
+        held = rk4(sim.dynamics, x, a["u_applied"][k], sim.physics_dt, n)
+        recorded = np.c_[a["step_q"], a["step_dq"]][k * n + 1 : (k + 1) * n + 1]
+        np.testing.assert_allclose(held, recorded, rtol=1e-10, atol=1e-12)
+    k = changed[0]
+    x = np.r_[a["step_q"][k * n], a["step_dq"][k * n]]
+    commanded = rk4(sim.dynamics, x, a["u"][k], sim.physics_dt, n)
+    assert np.abs(commanded[-1] - recorded_state(a, (k + 1) * n)).max() > 1e-6
+
+
+def rk4(dynamics, x, u, h, n):
+    """n classical RK4 steps of the plant under the constant torque u; every step's state."""
+    nv = x.size // 2
+
+    def rate(x):
+        q, dq = x[:nv], x[nv:]
+        return np.r_[dq, dynamics.acceleration(q, dq, u, dynamics.contact_state(q, dq))]
+
+    states = []
+    for _ in range(n):
+        k1 = rate(x)
+        k2 = rate(x + 0.5 * h * k1)
+        k3 = rate(x + 0.5 * h * k2)
+        k4 = rate(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        states.append(x)
+    return np.array(states)
+
+
+def recorded_state(a, i):
+    return np.r_[a["step_q"][i], a["step_dq"][i]]
+
+
+@pytest.mark.parametrize(
+    "encoders",
+    [
+        JointEncoders(resolution=1e-3, velocity="difference"),
+        JointEncoders(resolution=1e-4, noise_std=2e-4, velocity_noise_std=0.05, seed=4),
+    ],
+    ids=["quantised-differenced", "noisy-measured"],
+)
+def test_the_controller_acts_on_the_encoder_readings(encoders):
+    """End to end: the recorded q_measured, q̇_measured are the encoder channel replayed on the
+    true states, and every command is the controller's torque at those readings, not at the
+    true state (with 1e-3 rad steps and differenced velocity they differ by up to ~1e3 N m)."""
+    sensors = Sensors(ForceSensor(seed=3), encoders)
+    sc = dataclasses.replace(
+        scenario(0.03), sensors=sensors, actuators=Actuators(effort_limit=math.inf)
+    )
+    _, result = run(sc)
+    a = result.arrays
+    assert a["t"].size > 5
+    channel = encoders.channel(1e-3)
+    readings = [channel.read(q, dq) for q, dq in zip(a["q"], a["dq"])]
+    q_m, dq_m = (np.array(r) for r in zip(*readings))
+    np.testing.assert_array_equal(a["q_measured"], q_m)
+    np.testing.assert_array_equal(a["dq_measured"], dq_m)
+    if encoders.noise_std == 0:  # the documented law, independently of the channel
+        np.testing.assert_array_equal(q_m, 1e-3 * np.round(a["q"] / 1e-3))
+        np.testing.assert_allclose(dq_m[1:], np.diff(q_m, axis=0) / 1e-3, rtol=1e-12)
+        np.testing.assert_array_equal(dq_m[0], a["dq"][0])
+    controller = build(sc).controller
+    controller.reset(q_m[0], dq_m[0], a["f_measured"][0], sc.simulation.horizon)
+    expected = [
+        controller.torque(t, q, dq, f) for t, q, dq, f in zip(a["t"], q_m, dq_m, a["f_measured"])
+    ]
+    np.testing.assert_allclose(a["u"], expected, rtol=1e-12, atol=1e-9)
+    at_truth = [
+        controller.torque(t, q, dq, f) for t, q, dq, f in zip(a["t"], a["q"], a["dq"], a["f_measured"])
+    ]
+    assert np.abs(a["u"] - at_truth).max() > 1.0  # the readings matter
+
+
+def test_exact_sensors_deliver_the_true_state():
+    _, result = run(scenario(0.01))
+    a = result.arrays
+    assert SAMPLED.sensors.encoders.resolution > 0  # the bundled scenario's are not exact
+    _, exact = run(dataclasses.replace(scenario(0.01), sensors=Sensors.ideal()))
+    e = exact.arrays
+    np.testing.assert_array_equal(e["q_measured"], e["q"])
+    np.testing.assert_array_equal(e["dq_measured"], e["dq"])
+    np.testing.assert_array_equal(e["f_measured"], e["f"])
+    assert not np.array_equal(a["q_measured"], a["q"])
 
 
 def test_rk4_converges_at_fourth_order():

@@ -16,15 +16,19 @@ from __future__ import annotations
 
 import ast
 import copy
+import math
+import numbers
 import re
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import pp_pin
 from pp_pin import scenario as scenario_module
 from pp_pin._resources import scenario_dir
+from pp_pin.exceptions import ScenarioError
 from pp_pin.scenario import _Table, list_scenarios, load_scenario, parse_scenario
 
 if sys.version_info >= (3, 11):
@@ -275,3 +279,203 @@ def test_bundled_scenarios_carry_unit_comments(name):
         if "[" not in comment:
             missing.append(f"line {i + 1}: {line.strip()} (unit {unit})")
     assert not missing, f"{name}.toml: values without a [unit] comment:\n" + "\n".join(missing)
+
+
+# --- the default column, checked against what the parser does without the key ---------------
+
+# defaults that are not a value but a rule; each is checked where the rule is implemented
+RULE_DEFAULTS = {
+    "robot.joint_damping": "the URDF's damping: tests/test_robot.py",
+    "contact.plane.point": "exactly one of point, initial_force: scenarios_malformed/",
+    "contact.plane.initial_force": "exactly one of point, initial_force: scenarios_malformed/",
+    "contact.plane.tangent": "Plane's default basis: tests/test_kinematics.py, test_scenario.py",
+    "simulation.physics_dt": "the step-size advice: tests/test_sampled.py",
+}
+INFINITE = ("no limit", "no filter")
+
+
+def default_clauses(cell: str) -> list[tuple[str, list[str]]]:
+    """A default cell as (value, contexts) clauses: "`1e-3` (`coulomb` only)" gives
+    [("`1e-3`", ["coulomb"])]; "required (`ppc`); `110` (`impedance`)" gives two clauses."""
+    clauses, depth, start = [], 0, 0
+    for i, char in enumerate(cell + ";"):
+        depth += {"(": 1, ")": -1}.get(char, 0)
+        if char == ";" and depth == 0:
+            clauses.append(cell[start:i].strip())
+            start = i + 1
+    parsed = []
+    for clause in clauses:
+        match = re.fullmatch(r"(.*?)\s*\(([^()]*)\)", clause)
+        head, context = (match.group(1), match.group(2)) if match else (clause, "")
+        names = re.findall(r'`(?:\w+ = )?"?(\w+)"?`', context.split(";")[0])
+        parsed.append((head, names))
+    return parsed
+
+
+def default_value(head: str):
+    """("value", v, relative tolerance), ("required", ...), or ("rule", ...)."""
+    literal = re.fullmatch(r"(.*≈\s*)?`([^`]+)`", head)
+    if literal:
+        value = tomllib.loads(f"v = {literal.group(2)}")["v"]
+        tolerance = 0.0
+        if literal.group(1):  # "2π/2¹⁸ ≈ `2.4e-5`": to the digits shown
+            digits = len(re.sub(r"[^0-9]", "", literal.group(2).split("e")[0]).lstrip("0"))
+            tolerance = 0.5 * 10.0 ** (1 - digits)
+        return "value", value, tolerance
+    if head == "required":
+        return "required", None, 0.0
+    if head in INFINITE:
+        return "value", math.inf, 0.0
+    if head == "zeros":
+        return "zeros", None, 0.0
+    if head.startswith("none"):
+        return "value", None, 0.0
+    return "rule", None, 0.0
+
+
+def differences(a, b, tolerance: float, path: str = "") -> list[tuple[str, object, object]]:
+    """Where two parsed scenarios differ, leaf by leaf (numbers to a relative tolerance)."""
+    if a is None or b is None:
+        return [] if a is b else [(path, a, b)]
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        same = x.shape == y.shape and np.allclose(x, y, rtol=tolerance, atol=0)
+        return [] if same else [(path, a, b)]
+    if isinstance(a, numbers.Real) and isinstance(b, numbers.Real):
+        same = type(a) is type(b) or not isinstance(a, bool) and not isinstance(b, bool)
+        same = same and (a == b or math.isclose(a, b, rel_tol=tolerance))
+        return [] if same else [(path, a, b)]
+    if type(a) is not type(b):
+        return [(path, a, b)]
+    if isinstance(a, (list, tuple)):
+        if len(a) != len(b):
+            return [(path, a, b)]
+        return [d for i, (x, y) in enumerate(zip(a, b)) for d in differences(x, y, tolerance, f"{path}[{i}]")]
+    if isinstance(a, dict):
+        if a.keys() != b.keys():
+            return [(path, a, b)]
+        return [d for k in a for d in differences(a[k], b[k], tolerance, f"{path}.{k}")]
+    if hasattr(a, "__dict__"):
+        return differences(vars(a), vars(b), tolerance, f"{path}<{type(a).__name__}>")
+    return [] if a == b else [(path, a, b)]
+
+
+def bases() -> list[tuple[str, dict]]:
+    """Scenario data that reach every table: the bundled scenarios and VARIANTS."""
+    named = [(n, tomllib.loads((scenario_dir() / f"{n}.toml").read_text())) for n in list_scenarios()]
+    return named + [(f"variant {i}", v) for i, v in enumerate(VARIANTS + DEFAULT_VARIANTS)]
+
+
+DEFAULT_VARIANTS = [
+    variant(**{"plant": {}}),
+    variant(**{"task.force": {"type": "line", "start": 3.0, "end": 4.0, "duration": 1.0}}),
+]  # fmt: skip
+
+
+def sites(key: str, contexts: list[str]):
+    """(base name, base data, the table holding ``key``, its leaf name) for every base in
+    which the key's table exists and matches the contexts (a value such as "coulomb" or
+    "sampled" among the table's strings)."""
+    table, _, leaf = key.rpartition(".")
+    concrete = placeholders().get(table.partition(".")[0], [table])
+    rest = table.partition(".")[2] if table.startswith("<") else ""
+    for name, data in bases():
+        for path in concrete:
+            node = data
+            for part in filter(None, f"{path}.{rest}".strip(".").split(".")):
+                node = node.get(part) if isinstance(node, dict) else None
+            for site in node if isinstance(node, list) else [node]:
+                if not isinstance(site, dict):
+                    continue
+                if contexts and not set(contexts) & {v for v in site.values() if isinstance(v, str)}:
+                    continue
+                yield f"{name}: {path}", data, site, leaf
+
+
+def parse_with(data: dict, site: dict, leaf: str, value) -> object:
+    """Parse ``data`` with ``site[leaf]`` set to ``value`` (removed for ``_ABSENT``)."""
+    saved = dict(site)
+    try:
+        site.pop(leaf, None)
+        if value is not _ABSENT:
+            site[leaf] = value
+        return parse_scenario(copy.deepcopy(data))
+    finally:
+        site.clear()
+        site.update(saved)
+
+
+_ABSENT = object()
+
+
+def test_the_default_column_parses():
+    kinds = {}
+    for key, row in doc_rows().items():
+        for head, _ in default_clauses(row["default"]):
+            kinds.setdefault(default_value(head)[0], []).append(key)
+    assert len(kinds["value"]) > 50 and len(kinds["required"]) > 30
+    rules = {k for k in kinds["rule"] if doc_rows()[k]["type"] != "table"}
+    assert rules <= set(RULE_DEFAULTS) <= set(doc_rows()), "neither a value nor required"
+    assert default_clauses("`1e-3` (`coulomb` only)") == [("`1e-3`", ["coulomb"])]
+    assert default_value("2π/2¹⁸ ≈ `2.4e-5`") == ("value", 2.4e-5, 0.05)
+
+
+def test_every_documented_default_is_what_the_parser_uses():
+    """For every key and context: the scenario parsed without the key equals the one parsed
+    with the documented default written out (or, for a default no TOML value can write,
+    such as "no limit", it differs from one with the key set only where it has that value)."""
+    checked, unreached, wrong = [], [], []
+    for key, row in doc_rows().items():
+        if row["type"] == "table" or key.endswith(">") or key in RULE_DEFAULTS:
+            continue
+        for head, contexts in default_clauses(row["default"]):
+            kind, value, tolerance = default_value(head)
+            if kind == "required":
+                continue
+            for context in contexts or [None]:
+                reached = 0
+                for where, data, site, leaf in sites(key, [context] if context else []):
+                    try:
+                        absent = parse_with(data, site, leaf, _ABSENT)
+                    except ScenarioError:  # the key is needed here (simulation.mode, sampled)
+                        continue
+                    reached += 1
+                    if kind == "zeros":
+                        value = [0.0] * len(data["robot"]["q0"])
+                    if value is None or value == math.inf:  # no TOML literal: set it to 1
+                        other = parse_with(data, site, leaf, 1.0 if value else [0.1, 0.2, 0.3])
+                        diff = differences(absent, other, 0.0)
+                        if not diff or any(d[1] != value for d in diff):
+                            wrong.append(f"{where}.{leaf}: documented {head}, parser: {diff}")
+                    else:
+                        given = parse_with(data, site, leaf, value)
+                        diff = differences(absent, given, tolerance)
+                        if diff:
+                            wrong.append(f"{where}.{leaf}: documented {head}, parser: {diff}")
+                    checked.append(key)
+                if not reached:
+                    unreached.append(f"{key} ({context})")
+    assert not unreached, f"no scenario reaches these keys' tables: {unreached}"
+    assert not wrong, "\n".join(wrong)
+    assert len(set(checked)) > 50
+
+
+def test_every_required_key_is_required():
+    """Removing a key documented as required is an error that names it."""
+    checked = 0
+    for key, row in doc_rows().items():
+        if key.endswith(">"):
+            continue
+        for head, contexts in default_clauses(row["default"]):
+            if default_value(head)[0] != "required":
+                continue
+            for context in contexts or [None]:
+                reached = list(sites(key, [context] if context else []))
+                assert reached, f"no scenario reaches {key} ({context})"
+                for where, data, site, leaf in reached:
+                    if leaf not in site:
+                        continue
+                    with pytest.raises(ScenarioError, match=re.escape(leaf)):
+                        parse_with(data, site, leaf, _ABSENT)
+                    checked += 1
+    assert checked > 30

@@ -243,6 +243,8 @@ class SampledSimulator:
             extra = {
                 "u_applied": output.torque,
                 "f_measured": reading.value,
+                "q_measured": q_m,
+                "dq_measured": dq_m,
                 "force_valid": float(reading.valid),
                 "force_saturated": float(reading.saturated),
                 "effort_limited": float(output.effort_limited),
@@ -293,10 +295,8 @@ class SampledSimulator:
                 f"reached the horizon under envelope_policy = {sampling.envelope_policy}, but "
                 f"{monitor.first_violation.describe()}"
             )
-        elif recorder.contact_lost_at is not None:
-            message = (
-                f"reached the horizon, but contact was lost at t = {recorder.contact_lost_at:.6g} s"
-            )
+        else:
+            message = recorder.contact_note()
         result = recorder.result(status, message, recorder.last_step_time, wall)
         # the drives' limits, against the controller's command (the applied torque is clipped)
         peak_command = result.metrics["peak_torque"]["all"]

@@ -289,6 +289,8 @@ class Simulator:
         wall = time.perf_counter() - start
         if status != "finished":
             logger.warning("simulation ended early: %s", message)
+        else:
+            message = recorder.contact_note()
         return recorder.result(
             status, message, solver.t if status != "diverged" else recorder.last_step_time, wall
         )
@@ -360,6 +362,17 @@ class _Recorder:
         self.min_force = min(self.min_force, f)
         if f <= 0 and self.contact_lost_at is None:
             self.contact_lost_at = t
+
+    def contact_note(self) -> str:
+        """The message of a run that reached its horizon: empty, or when contact was lost.
+
+        A loss of contact is also logged as a warning.
+        """
+        if self.contact_lost_at is None:
+            return ""
+        note = f"reached the horizon, but contact was lost at t = {self.contact_lost_at:.6g} s"
+        logger.warning("%s", note)
+        return note
 
     def sample(self, t: float, x: np.ndarray) -> None:
         """Record an output-grid sample (full signals), the controller at the true state."""
