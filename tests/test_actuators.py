@@ -44,3 +44,49 @@ def test_wrong_size_is_named():
     with pytest.raises(InfeasibleSpecificationError) as info:
         Actuators(effort_limit=(1.0, 2.0)).drive(np.ones(3), 1e-3)
     assert str(info.value) == "actuator effort_limit: expected a scalar or 3 values, got (1.0, 2.0)"
+
+
+def test_effort_limit_is_symmetric_and_per_joint():
+    drive = Actuators(effort_limit=(10.0, 5.0, 2.0)).drive(np.full(3, 100.0), 1e-3)
+    cases = [  # command, applied, limited
+        ([-12.0, 3.0, 0.0], [-10.0, 3.0, 0.0], True),
+        ([9.0, -6.0, 1.0], [9.0, -5.0, 1.0], True),
+        ([0.0, 0.0, -2.5], [0.0, 0.0, -2.0], True),
+        ([-10.0, 5.0, -2.0], [-10.0, 5.0, -2.0], False),  # at the limit is not beyond it
+        ([-9.0, -4.0, 1.5], [-9.0, -4.0, 1.5], False),
+    ]
+    for command, applied, limited in cases:
+        out = drive.apply(np.array(command))
+        np.testing.assert_array_equal(out.torque, applied)
+        assert out.effort_limited is limited and out.rate_limited is False, command
+
+
+def test_rate_limit_is_symmetric_per_joint_and_relative_to_the_applied_torque():
+    # 2000 N m/s at 1 ms: 2 N m per period on joint 1, unlimited on joint 2
+    drive = Actuators(effort_limit=10.0, rate_limit=(2000.0, math.inf)).drive(np.ones(2), 1e-3)
+    out = drive.apply(np.array([50.0, -50.0]))  # first sample: only the torque limit
+    np.testing.assert_array_equal(out.torque, [10.0, -10.0])
+    assert out.effort_limited and not out.rate_limited
+    out = drive.apply(np.array([-50.0, 50.0]))  # from the applied 10, not the command 50
+    np.testing.assert_array_equal(out.torque, [8.0, 10.0])
+    assert out.rate_limited and out.effort_limited
+    out = drive.apply(np.array([7.0, 3.0]))  # within 2 N m of 8: no limit active
+    np.testing.assert_array_equal(out.torque, [7.0, 3.0])
+    assert not out.rate_limited and not out.effort_limited
+    out = drive.apply(np.array([3.0, 3.0]))
+    np.testing.assert_array_equal(out.torque, [5.0, 3.0])
+    assert out.rate_limited and not out.effort_limited
+
+
+def test_a_non_finite_command_is_refused():
+    drive = Actuators().drive(np.array([2.0, 3.0]), 1e-3)
+    with pytest.raises(ValueError, match="must be finite"):
+        drive.apply(np.array([np.nan, 0.0]))
+
+
+@pytest.mark.parametrize("value", [0.0, -1.0, math.nan, (1.0, 0.0)])
+def test_limits_must_be_positive(value):
+    with pytest.raises(InfeasibleSpecificationError, match="must be > 0"):
+        Actuators(effort_limit=value)
+    with pytest.raises(InfeasibleSpecificationError, match="must be > 0"):
+        Actuators(rate_limit=value)

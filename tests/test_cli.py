@@ -97,11 +97,19 @@ def test_run_metrics(paper_run):
     assert metrics["n_rhs"] > 0
     assert isinstance(metrics["wall_time_s"], float)  # a number, never compared to a clock
     with np.load(out / "result.npz") as data:
-        nq = data["q"].shape[1]
-    peak = metrics["peak_torque"]
-    for key in ("all", f"after_{HORIZON:g}s"):
-        assert isinstance(peak[key], list) and len(peak[key]) == nq, peak
-        assert all(v >= 0 for v in peak[key])
+        t, u = data["t"], data["u"]
+        consistent_t, consistent_u = data["consistent_t"], data["consistent_u"]
+    # the peaks are those of the written torques, over the whole run and after 50 ms
+    for name, times, torques in (
+        ("peak_torque", t, u),
+        ("peak_torque_consistent", consistent_t, consistent_u),
+    ):
+        peak = metrics[name]
+        assert set(peak) == {"all", "after_0.05s"}, peak
+        np.testing.assert_allclose(peak["all"], np.abs(torques).max(axis=0), rtol=1e-12)
+        late = np.abs(torques[times >= 0.05]).max(axis=0)
+        np.testing.assert_allclose(peak["after_0.05s"], late, rtol=1e-12)
+        assert np.any(np.array(peak["all"]) > late)  # the start-up spike is in "all" only
     assert set(metrics["steady_state_error"]) == set(metrics["errors"])
 
 

@@ -241,9 +241,16 @@ def test_controller_holds_only_a_stripped_copy(paper_setup):
     kin = paper_setup.controller.kinematics
     assert isinstance(kin, KinematicModel)
     assert kin._model is not paper_setup.robot.model
-    assert all(i.mass == 0 for i in kin._model.inertias)
-    assert all(i.mass == 0 for i in paper_setup.controller.kinematics._model.inertias)
+    assert all(i.mass == 0 and np.all(i.inertia == 0) for i in kin._model.inertias)
+    assert np.all(kin._model.gravity.vector == 0)
     assert sum(i.mass for i in paper_setup.robot.model.inertias) == pytest.approx(1.1)
+    assert np.any(paper_setup.robot.model.gravity.vector != 0)  # the copy, not the model
+    # the same kinematic tree: the tip where the full model puts it
+    model, data = paper_setup.robot.model, paper_setup.robot.model.createData()
+    q = np.array([0.3, 0.9, 1.2])
+    pin.framesForwardKinematics(model, data, q)
+    tip = data.oMf[paper_setup.robot.tip_frame_id].translation
+    np.testing.assert_allclose(kin.tip_position(q), tip, rtol=0, atol=1e-15)
 
 
 def test_identical_torques_on_the_panda_with_other_inertias(rng):

@@ -81,7 +81,9 @@ def test_main_command_runs_a_bundled_scenario(main_steps):
     args = parser().parse_args(runs[0][1:])
     assert args.command == "run"
     assert args.scenario in list_scenarios()
-    assert args.out is not None
+    # the files the README says the command writes are where it writes them
+    readme = (REPO / "README.md").read_text()
+    assert f"writes `{args.out.as_posix()}/result.npz`" in readme
 
 
 def test_ci_script_is_an_executable_bash_script():

@@ -159,7 +159,8 @@ def test_the_controller_acts_on_the_encoder_readings(encoders):
     ]
     np.testing.assert_allclose(a["u"], expected, rtol=1e-12, atol=1e-9)
     at_truth = [
-        controller.torque(t, q, dq, f) for t, q, dq, f in zip(a["t"], a["q"], a["dq"], a["f_measured"])
+        controller.torque(t, q, dq, f)
+        for t, q, dq, f in zip(a["t"], a["q"], a["dq"], a["f_measured"])
     ]
     assert np.abs(a["u"] - at_truth).max() > 1.0  # the readings matter
 
@@ -214,7 +215,11 @@ def test_step_advice_is_the_arms_normal_inertia_on_the_contact_stiffness():
     assert advice.step < advice.stable_step
 
 
-def test_saturate_policy_counts_and_reports_and_never_stops_at_the_envelope():
+def test_saturate_policy_goes_on_past_the_envelope_until_the_plant_runs_away():
+    """The paper's values at 1 kHz under ``saturate``: T_s λ_max(M⁻¹K) = 2.4 > 2 from t = 0,
+    so the sampled velocity loop is unstable and the command grows without bound; the drives
+    clip it at 1000 N m, the force error leaves its envelope (reported, the run goes on, ξ
+    clipped) and the clipped torque then drives the tip through the surface: diverged."""
     paper = load_scenario("paper")
     sc = dataclasses.replace(
         paper,
@@ -223,16 +228,19 @@ def test_saturate_policy_counts_and_reports_and_never_stops_at_the_envelope():
     )
     sim, result = run(sc)
     m, a = result.metrics, result.arrays
-    assert m["n_xi_saturated"] == (a["saturated"] > 0).sum() > 0
-    assert m["inside_envelope"] is False and m["first_violation"] is not None
-    assert np.all(np.isfinite(a["u"])) and np.all(np.isfinite(a["u_applied"]))
+    gain = [w for w in m["warnings"] if w["kind"] == "loop_gain"]
+    assert gain[0]["t"] == 0 and gain[0]["ratio"] > 2  # why: the loop cannot hold
+    assert m["status"] == "diverged" and m["event"]["kind"] == "diverged"
+    assert "the tip went through the surface" in m["message"]
+    assert "(actuator torque limit active)" in m["message"]
+    assert f"at t = {m['event']['t']:.6g} s" in m["message"]
     violation = m["first_violation"]
-    if m["status"] == "finished":  # it went on, and says what happened
-        assert m["message"].startswith("reached the horizon under envelope_policy = saturate")
-        assert f"at t = {violation['t']:.6g} s" in m["message"]
-    else:  # or the plant ran away: said when and why
-        assert m["status"] == "diverged" and m["event"]["kind"] == "diverged"
-        assert f"at t = {m['event']['t']:.6g} s" in m["message"]
+    assert m["inside_envelope"] is False and violation["signal"] == "f"
+    assert violation["t"] < m["event"]["t"]  # not stopped at the envelope
+    assert m["n_xi_saturated"] == (a["saturated"] > 0).sum() > 0
+    assert np.all(a["saturated"][a["t"] < violation["t"] - 1e-3] == 0)
+    assert m["n_effort_limited"] >= a["t"].size - 2  # the command is clipped throughout
+    assert np.all(np.isfinite(a["u"])) and np.all(np.abs(a["u_applied"]) <= 1000.0)
 
 
 @pytest.mark.parametrize("policy", ["hold", "skip", "stop"])

@@ -30,6 +30,18 @@ def paper_data():
     return tomllib.loads((scenario_dir() / "paper.toml").read_text())
 
 
+def test_one_position_envelope_serves_both_axes_and_a_list_gives_each_its_own(paper_data):
+    single = parse_scenario(paper_data).task.position_envelopes
+    assert single[0] == single[1]
+    data = copy.deepcopy(paper_data)
+    first = dict(data["task"]["envelope"]["position"])
+    second = {**first, "rho_inf": 2e-6, "decay": 4.0}
+    data["task"]["envelope"]["position"] = [first, second]
+    px, py = parse_scenario(data).task.position_envelopes
+    assert px == single[0]
+    assert (py.rho_inf, py.decay) == (2e-6, 4.0) and py.rho0 == px.rho0
+
+
 def test_bundled_scenarios_are_listed():
     assert "paper" in list_scenarios()
 
@@ -44,7 +56,6 @@ def test_paper_scenario_has_the_papers_numbers(paper_scenario):
     assert s.contact.friction.mu == 0.5
     assert s.contact.plane.initial_force == 3.0
     px, py = s.task.position_envelopes
-    assert px == py
     assert (px.rho0, px.rho_inf, px.decay, px.overshoot, px.scale) == (
         0.2 * math.sqrt(2),
         1e-6,

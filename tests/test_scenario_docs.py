@@ -350,7 +350,11 @@ def differences(a, b, tolerance: float, path: str = "") -> list[tuple[str, objec
     if isinstance(a, (list, tuple)):
         if len(a) != len(b):
             return [(path, a, b)]
-        return [d for i, (x, y) in enumerate(zip(a, b)) for d in differences(x, y, tolerance, f"{path}[{i}]")]
+        return [
+            d
+            for i, (x, y) in enumerate(zip(a, b))
+            for d in differences(x, y, tolerance, f"{path}[{i}]")
+        ]
     if isinstance(a, dict):
         if a.keys() != b.keys():
             return [(path, a, b)]
@@ -362,7 +366,9 @@ def differences(a, b, tolerance: float, path: str = "") -> list[tuple[str, objec
 
 def bases() -> list[tuple[str, dict]]:
     """Scenario data that reach every table: the bundled scenarios and VARIANTS."""
-    named = [(n, tomllib.loads((scenario_dir() / f"{n}.toml").read_text())) for n in list_scenarios()]
+    named = [
+        (n, tomllib.loads((scenario_dir() / f"{n}.toml").read_text())) for n in list_scenarios()
+    ]
     return named + [(f"variant {i}", v) for i, v in enumerate(VARIANTS + DEFAULT_VARIANTS)]
 
 
@@ -387,7 +393,9 @@ def sites(key: str, contexts: list[str]):
             for site in node if isinstance(node, list) else [node]:
                 if not isinstance(site, dict):
                     continue
-                if contexts and not set(contexts) & {v for v in site.values() if isinstance(v, str)}:
+                if contexts and not set(contexts) & {
+                    v for v in site.values() if isinstance(v, str)
+                }:
                     continue
                 yield f"{name}: {path}", data, site, leaf
 
@@ -472,7 +480,7 @@ def test_every_required_key_is_required():
             for context in contexts or [None]:
                 reached = list(sites(key, [context] if context else []))
                 assert reached, f"no scenario reaches {key} ({context})"
-                for where, data, site, leaf in reached:
+                for _, data, site, leaf in reached:
                     if leaf not in site:
                         continue
                     with pytest.raises(ScenarioError, match=re.escape(leaf)):

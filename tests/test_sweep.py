@@ -121,7 +121,10 @@ def test_a_run_is_a_row_of_its_metrics():
     assert row["t_end"] == pytest.approx(0.02)
     for signal in ("x", "y", "f"):
         assert row[f"min_margin_{signal}"] > 0
-        assert row[f"xi_min_{signal}"] <= row[f"xi_max_{signal}"]
+    # the paper's envelopes' sides: e_x(0), e_y(0) < 0 bound ξ in (−1, 0), e_f(0) > 0 in (0, 1)
+    assert -1 < row["xi_min_x"] < row["xi_max_x"] < 0 and -1 < row["xi_min_y"] < row["xi_max_y"] < 0
+    assert 0 < row["xi_min_f"] < row["xi_max_f"] < 1
+    assert row["min_margin_f"] == pytest.approx(min(row["xi_min_f"], 1 - row["xi_max_f"]))
     assert row["min_normal_force"] > 0 and row["contact_lost"] is False
     assert all(row[f"peak_torque_consistent_j{j}"] > 0 for j in (1, 2, 3))
     assert row["first_violation_t"] is None and row["run_wall_s"] >= row["wall_time_s"] > 0
