@@ -75,6 +75,34 @@ def test_contact_model_geometry_and_wrench():
     np.testing.assert_allclose(state.force, [-0.5 * f * np.tanh(1e3), 0, f], rtol=1e-12)
 
 
+@pytest.mark.parametrize("friction", [CoulombFriction(0.5, 1e-3), ViscousFriction(2.0)], ids=repr)
+def test_friction_acts_on_the_slip_of_the_contact_point(friction):
+    """The slip is that of the contact point, v + ω × (c − p): a ball rolling on the plane
+    (v = a ω_y along x, a = r − χ its lever) has none, one spun the other way slips at 2v;
+    a spin about the normal moves the contact point not at all."""
+    plane = Plane([0, 0, 0.1], [0, 0, -1])
+    contact = ContactModel(plane, PowerLaw(5000.0), friction, tip_radius=0.05)
+    p = np.array([0.3, 0.2, 0.14])  # χ = 0.01 m, lever a = 0.04 m
+    a, spin = 0.04, 5.0
+    rolling = contact.evaluate(p, np.array([a * spin, 0, 0]), np.array([0, spin, 0]))
+    np.testing.assert_allclose(rolling.force[:2], 0.0, atol=1e-12)
+    skidding = contact.evaluate(p, np.array([a * spin, 0, 0]), np.array([0, -spin, 0]))
+    slip = np.array([2 * a * spin, 0.0, 0.0])
+    np.testing.assert_allclose(skidding.force[:2], friction.force(skidding.normal_force, slip)[:2])
+    assert skidding.force[0] < 0
+    twisting = contact.evaluate(p, np.array([0.1, 0, 0]), np.array([0, 0, 7.0]))
+    still = contact.evaluate(p, np.array([0.1, 0, 0]), np.zeros(3))
+    np.testing.assert_allclose(twisting.force, still.force, rtol=1e-12)
+
+
+@pytest.mark.parametrize("friction", [CoulombFriction(0.5, 1e-3), ViscousFriction(2.0)], ids=repr)
+def test_no_force_at_all_out_of_contact(friction):
+    contact = ContactModel(Plane([0, 0, 0.1], [0, 0, -1]), PowerLaw(5000.0), friction, 0.05)
+    state = contact.evaluate(np.array([0.3, 0.2, 0.16]), np.array([1.0, 0.5, 0.2]), np.ones(3))
+    assert state.penetration == pytest.approx(-0.01) and state.normal_force == 0.0
+    np.testing.assert_array_equal(state.force, np.zeros(3))
+
+
 def test_plane_under_tip_gives_the_requested_force():
     law = PowerLaw(5000.0)
     plane = plane_under_tip(np.array([0.8, 0.8, 0.0]), [0, 0, -1], 0.05, law, 3.0)

@@ -177,6 +177,36 @@ def test_exact_sensors_deliver_the_true_state():
     assert not np.array_equal(a["q_measured"], a["q"])
 
 
+@pytest.mark.parametrize("period", [1e-3, 5e-4, 3e-4])
+def test_the_loop_gain_is_checked_at_the_first_sample(period):
+    """T_s λ_max(M⁻¹ K) at t = 0 with the paper's ζ_r = 1 is ≈ 2.4 at 1 kHz: a warning when it
+    passes 1 (at 1 and 2 kHz), none below (3.3 kHz). 9 periods: evaluated once, at t = 0."""
+    paper = load_scenario("paper")
+    sc = dataclasses.replace(
+        paper,
+        simulation=dataclasses.replace(paper.simulation, horizon=9 * period),
+        sampling=SamplingOptions(period),
+    )
+    setup = build(sc)
+    result = setup.simulator.run(sc.q0, sc.dq0)
+    m = result.metrics
+    controller = build(sc).controller
+    controller.reset(sc.q0, sc.dq0, result.arrays["f"][0], sc.simulation.horizon)
+    gain = controller.velocity_gain()
+    mass = pin.crba(setup.dynamics.model, setup.dynamics.model.createData(), sc.q0)
+    mass = np.triu(mass) + np.triu(mass, 1).T
+    ratio = period * np.linalg.eigvals(np.linalg.solve(mass, gain)).real.max()
+    assert m["max_loop_gain_ratio"] == pytest.approx(ratio, rel=1e-9)
+    assert m["max_loop_gain_ratio_t"] == 0.0
+    warnings = [w for w in m["warnings"] if w["kind"] == "loop_gain"]
+    if ratio > 1:
+        assert warnings == [
+            {"t": 0.0, "kind": "loop_gain", "ratio": pytest.approx(ratio), "limit": 2.0}
+        ]
+    else:
+        assert warnings == [] and ratio > 0.5
+
+
 def test_rk4_converges_at_fourth_order():
     """The plant between samples: the arm falls on the table and slides (u = 0)."""
     setup = build(SAMPLED)
@@ -241,6 +271,32 @@ def test_saturate_policy_goes_on_past_the_envelope_until_the_plant_runs_away():
     assert np.all(a["saturated"][a["t"] < violation["t"] - 1e-3] == 0)
     assert m["n_effort_limited"] >= a["t"].size - 2  # the command is clipped throughout
     assert np.all(np.isfinite(a["u"])) and np.all(np.abs(a["u_applied"]) <= 1000.0)
+
+
+@pytest.mark.parametrize("policy", ["saturate", "stop"])
+def test_the_envelope_is_judged_on_the_true_force_not_the_measured_one(policy):
+    """A sensor biased by +1.5 N: the controller keeps its measured force error inside
+    (0, ρ_f), so the true error, 1.5 N lower, leaves the envelope through its lower bound 0.
+    ``stop`` ends the run at that true violation; ``saturate`` (nothing to clip: the measured
+    ξ stays inside) reaches the horizon and says when the envelope was left."""
+    sensors = Sensors(ForceSensor(noise_std=0.0, bias=1.5), JointEncoders.ideal())
+    sc = dataclasses.replace(scenario(0.1, envelope_policy=policy), sensors=sensors)
+    _, result = run(sc)
+    m, a = result.metrics, result.arrays
+    np.testing.assert_allclose(a["f_measured"] - a["f"], 1.5, rtol=0, atol=1e-12)
+    violation = m["first_violation"]
+    assert m["inside_envelope"] is False and violation["signal"] == "f" and violation["xi"] < 0
+    assert m["n_xi_saturated"] == 0
+    where = (
+        f"xi_f = {violation['xi']:.6g} crossed its lower bound (0, 1) at t = {violation['t']:.6g} s"
+    )
+    if policy == "stop":
+        assert m["status"] == "envelope_violated" and m["event"]["kind"] == "envelope"
+        assert m["event"]["t"] == violation["t"] and m["message"].startswith(where)
+    else:
+        assert m["status"] == "finished" and m["event"] is None
+        assert m["t_end"] == pytest.approx(0.1)
+        assert m["message"] == f"reached the horizon under envelope_policy = saturate, but {where}"
 
 
 @pytest.mark.parametrize("policy", ["hold", "skip", "stop"])

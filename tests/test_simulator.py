@@ -113,6 +113,16 @@ def test_monitor_reports_the_first_violation(paper_setup):
     monitor.check(0.3, np.array([-0.5, -0.5, 1.5]))
     assert monitor.first_violation.signal == "y"
     np.testing.assert_allclose(monitor.min_margin, [0.5, -0.01, -0.5])
+    np.testing.assert_allclose(monitor.max_xi, [-0.5, 0.01, 1.5])
+    np.testing.assert_allclose(monitor.min_xi, [-0.5, -0.5, 0.5])
+    later = monitor.check(0.4, np.array([-1.2, -0.5, 0.5]), interpolated=True)
+    assert later == Violation(0.4, "x", -1.2, -1.0, 0.0, interpolated=True)
+    assert later.describe() == (
+        "xi_x = -1.2 crossed its lower bound (-1, 0) at t = 0.4 s "
+        "(output sample between accepted steps)"
+    )
+    assert monitor.first_violation.t == 0.2  # the first is kept
+    assert monitor.violation(0.5, np.array([-0.5, np.nan, 0.5])).signal == "y"  # NaN is outside
 
 
 @pytest.mark.parametrize(
