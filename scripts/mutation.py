@@ -42,8 +42,8 @@ PYTEST = "python -m pytest -x -q -p no:cacheprovider -m 'not slow'"
 GROUPS = {
     "control kernel": (
         ["pp_pin/control/_ppc_kernel.py"],
-        ["tests/test_controller.py", "tests/test_redundancy.py"],
-        240,
+        ["tests/test_controller.py", "tests/test_redundancy.py", "tests/test_orientation.py"],
+        300,
     ),
     "performance functions": (
         ["pp_pin/performance/functions.py", "pp_pin/performance/envelope_set.py"],

@@ -273,6 +273,24 @@ def test_saturate_policy_goes_on_past_the_envelope_until_the_plant_runs_away():
     assert np.all(np.isfinite(a["u"])) and np.all(np.abs(a["u_applied"]) <= 1000.0)
 
 
+def test_a_measured_force_outside_the_envelope_stops_the_run_as_such():
+    """2 N of sensor noise: the controller's measured ξ_f leaves the domain of T at 4 ms while
+    the true errors stay inside; the event says it was the measurement."""
+    sensors = Sensors(ForceSensor(noise_std=2.0, seed=0), JointEncoders.ideal())
+    _, result = run(dataclasses.replace(scenario(0.05), sensors=sensors))
+    m = result.metrics
+    event = m["event"]
+    assert m["status"] == "envelope_violated" and m["first_violation"] is None
+    assert event["kind"] == "measured_envelope" and event["signal"] == "f"
+    assert event["t"] == pytest.approx(0.004) and not event["effort_limited"]
+    assert not (0 < event["xi"] < 1)  # outside (0, 1), the positive side's domain
+    assert m["message"] == (
+        f"measured xi_f = {event['xi']:.6g} left the domain of T at t = 0.004 s "
+        "(no actuator limit active)"
+    )
+    assert result.arrays["t"][-1] == pytest.approx(0.003)  # the last sample it acted on
+
+
 @pytest.mark.parametrize("policy", ["saturate", "stop"])
 def test_the_envelope_is_judged_on_the_true_force_not_the_measured_one(policy):
     """A sensor biased by +1.5 N: the controller keeps its measured force error inside

@@ -189,3 +189,26 @@ def test_an_ill_conditioned_jacobian_is_a_warning_event(paper_robot):
         }
     ]
     assert m["status"] == "finished"
+
+
+def test_the_consistent_torque_of_a_passive_arm_on_its_table_is_zero(paper_setup, paper_scenario):
+    """u = 0 on the paper's table with joint damping: inverse dynamics of the recorded motion
+    (with the contact wrench and the damping) must give back ≈ 0, against gravity torques of
+    several N m; the accepted steps it uses are at least 10 µs apart."""
+    dynamics = GroundTruthDynamics(paper_setup.robot, paper_setup.dynamics.contact, 5.0)
+    options = SimulationOptions(horizon=0.05)
+    result = Simulator(dynamics, PassiveController(3), None, options).run(paper_scenario.q0)
+    a, m = result.arrays, result.metrics
+    gravity = dynamics.inverse_dynamics(paper_scenario.q0, np.zeros(3), np.zeros(3))
+    assert np.abs(gravity).max() > 1.0 and np.abs(a["step_dq"]).max() > 0.03  # it moves
+    assert np.abs(a["consistent_u"]).max() < 0.02
+    assert m["peak_torque_consistent"]["all"] == np.abs(a["consistent_u"]).max(axis=0).tolist()
+    assert m["n_steps"] == a["step_t"].size - 1  # the initial state is not a step
+    # the steps kept: the first, each one 10 µs or more after the last kept, and the last
+    kept = np.searchsorted(a["step_t"], a["consistent_t"])
+    np.testing.assert_array_equal(a["step_t"][kept], a["consistent_t"])
+    assert kept[0] == 0 and kept[-1] == a["step_t"].size - 1
+    assert np.all(np.diff(a["consistent_t"][:-1]) >= 1e-5)
+    for i in range(1, a["step_t"].size - 1):
+        previous = a["consistent_t"][a["consistent_t"] < a["step_t"][i]][-1]
+        assert (i in kept) == (a["step_t"][i] - previous >= 1e-5)
