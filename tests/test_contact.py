@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -166,3 +168,87 @@ def test_contact_wrench_with_moment_equals_contact_point_jacobian(paper_robot, r
     r = state.point - data.oMf[paper_robot.tip_frame_id].translation
     Jc = J6[:3] - pin.skew(r) @ J6[3:]
     np.testing.assert_allclose(ddq, pin.aba(model, data, q, dq, u + Jc.T @ state.force), atol=1e-9)
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: PowerLaw(0.0), "contact stiffness k must be > 0, got 0.0"),
+        (lambda: PowerLaw(5.0, 0.999), "power-law exponent n must be >= 1, got 0.999"),
+        (lambda: HuntCrossley(5.0, 1.5, -1e-9), "Hunt-Crossley damping d must be >= 0"),
+        (lambda: CoulombFriction(-1e-9), "friction coefficient mu must be >= 0"),
+        (lambda: CoulombFriction(0.5, 0.0), "friction slip_velocity must be > 0 m/s, got 0.0"),
+        (lambda: ViscousFriction(-0.5), "viscous friction coefficient must be >= 0 N s/m"),
+        (
+            lambda: ContactModel(Plane([0, 0, 0], [0, 0, -1]), PowerLaw(5.0), None, -1e-9),
+            "tip radius must be >= 0 m",
+        ),
+    ],
+)
+def test_contact_parameters_are_validated(make, message):
+    with pytest.raises(InfeasibleSpecificationError, match=message):
+        make()
+
+
+def test_the_limits_of_the_valid_ranges_are_valid():
+    """A soft contact (k < 1), a linear law (n = 1), no damping, no friction, a point tip."""
+    soft = PowerLaw(0.5, 1.0)
+    assert soft.force(0.2) == pytest.approx(0.1) and soft.stiffness(0.2) == 0.5
+    assert HuntCrossley(0.5, 1.0, 0.0).force(0.2, -3.0) == pytest.approx(0.1)
+    assert CoulombFriction(0.0).slope(3.0) == 0.0 and ViscousFriction(0.0).slope(3.0) == 0.0
+    contact = ContactModel(Plane([0, 0, 0], [0, 0, -1]), soft, None, 0.0)
+    assert contact.penetration(np.array([0.0, 0.0, -0.01])) == pytest.approx(0.01)
+
+
+@pytest.mark.parametrize("chi_dot", [-0.5, -0.6, -0.75, -1.0, -5.0])
+def test_hunt_crossley_is_clamped_wherever_the_damping_would_pull(chi_dot):
+    """d = 2 s/m: 1 + d χ̇ ≤ 0 for χ̇ ≤ −0.5 m/s, and no force, stiffness or damping there."""
+    law = HuntCrossley(5000.0, 1.5, 2.0)
+    assert law.force(0.01, chi_dot) == 0.0 and law.stiffness(0.01, chi_dot) == 0.0
+    assert law.force(0.01, -0.49) > 0
+
+
+def test_coulomb_friction_is_viscous_below_the_slip_velocity():
+    """|dF/dv| at zero slip is the law's slope μ f / v_s, down to the tiniest slip."""
+    friction = CoulombFriction(0.5, 1e-3)
+    assert friction.slope(3.0) == pytest.approx(0.5 * 3.0 / 1e-3)
+    for speed in (1e-6, 1e-13):
+        force = friction.force(3.0, np.array([0.0, speed, 0.0]))
+        np.testing.assert_allclose(force, [0.0, -friction.slope(3.0) * speed, 0.0], rtol=1e-6)
+    assert CoulombFriction(0.5) == CoulombFriction(0.5, 1e-3)  # the documented default
+
+
+def test_the_wrench_on_a_tilted_plane_with_a_spinning_tip(rng):
+    """Any plane, any motion: the force is −f n plus the law's friction on the slip of the
+    contact point c = p + (r − χ) n, v + ω × (c − p) without its normal part."""
+    for friction in (CoulombFriction(0.5, 1e-3), ViscousFriction(2.0)):
+        for _ in range(5):
+            normal = rng.normal(size=3)
+            normal /= np.linalg.norm(normal)
+            plane = Plane(rng.normal(size=3), normal)
+            contact = ContactModel(plane, PowerLaw(5000.0), friction, tip_radius=0.05)
+            # χ = 0.01 m, somewhere on the plane
+            p = plane.point - 0.04 * normal + 0.1 * np.cross(normal, rng.normal(size=3))
+            v, w = rng.normal(size=3), rng.normal(size=3) * 5
+            state = contact.evaluate(p, v, w)
+            chi = normal @ (p - plane.point) + 0.05
+            assert state.penetration == pytest.approx(chi) and chi > 0
+            c = p + (0.05 - chi) * normal
+            np.testing.assert_allclose(state.point, c, rtol=1e-12, atol=1e-15)
+            slip = v + np.cross(w, c - p)
+            slip -= (normal @ slip) * normal
+            expected = -state.normal_force * normal + friction.force(state.normal_force, slip)
+            np.testing.assert_allclose(state.force, expected, rtol=1e-10, atol=1e-12)
+
+
+def test_contact_laws_are_immutable():
+    plane = Plane([0, 0, 0], [0, 0, -1])
+    for law in (
+        PowerLaw(5.0),
+        HuntCrossley(5.0, 1.5, 0.1),
+        CoulombFriction(0.5),
+        ViscousFriction(1.0),
+        ContactModel(plane, PowerLaw(5.0)),
+    ):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            law.tip_radius = 1.0

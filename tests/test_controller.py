@@ -54,7 +54,7 @@ TILT = np.deg2rad(20.0)
 @pytest.fixture(params=["table", "tilted", "table, c = 2 N/s"])
 def relaxed(request, paper_setup):
     """The paper's controller with wide envelopes (position overshoot M = 0.3, so the side
-    matters), on the paper's table or on a plane tilted by 20° about y; and the
+    matters), on the paper's table or on a plane tilted by 20° (towards x and y); and the
     sampled-data-safe variant (ḟ_r² + c² in (18))."""
     task = paper_setup.task
     plane = task.plane
@@ -62,7 +62,8 @@ def relaxed(request, paper_setup):
     if request.param.endswith("c = 2 N/s"):
         gains = dataclasses.replace(gains, force_rate_floor=2.0)
     if request.param == "tilted":
-        normal = np.array([np.sin(TILT), 0.0, -np.cos(TILT)])
+        # tilted towards x and y, so that every component of the normal is used
+        normal = np.array([np.sin(TILT) * 0.8, np.sin(TILT) * 0.6, -np.cos(TILT)])
         plane = Plane(task.plane.point, normal, tangent=[0.0, 1.0, 0.0])
     position = Envelope(2.0, 1.0, 2.0, 0.3, 0.1)
     wide = ForcePositionTask(

@@ -115,3 +115,14 @@ def test_initial_error_outside_rho0_is_rejected(e0, message):
 def test_envelope_parameters_are_validated(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError, match=message):
         Envelope(**kwargs)
+
+
+@pytest.mark.parametrize("overshoot", [0.0, 0.5])
+@pytest.mark.parametrize("e0", [1.0, -1.0])
+def test_an_initial_error_on_its_bound_is_outside(e0, overshoot):
+    """The bounds are strict: e(0) = ±ρ0 lies on the far bound of its side."""
+    envelope = Envelope(1.0, 0.1, 1.0, overshoot)
+    with pytest.raises(EnvelopeError, match="infeasible at t = 0"):
+        EnvelopeSet([envelope], ["x"], [e0])
+    inside = EnvelopeSet([envelope], ["x"], [np.nextafter(e0, 0.0)])
+    assert inside.positive[0] == (e0 > 0)

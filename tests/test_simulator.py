@@ -212,3 +212,10 @@ def test_the_consistent_torque_of_a_passive_arm_on_its_table_is_zero(paper_setup
     for i in range(1, a["step_t"].size - 1):
         previous = a["consistent_t"][a["consistent_t"] < a["step_t"][i]][-1]
         assert (i in kept) == (a["step_t"][i] - previous >= 1e-5)
+
+
+@pytest.mark.parametrize("damping", [-0.5, [0.1, -1e-9, 0.0], np.inf])
+def test_joint_damping_must_be_finite_and_not_negative(paper_robot, damping):
+    with pytest.raises(InfeasibleSpecificationError, match="joint damping B must be finite"):
+        GroundTruthDynamics(paper_robot, None, damping)
+    assert GroundTruthDynamics(paper_robot, None, 0.0).joint_damping.tolist() == [0.0] * 3
