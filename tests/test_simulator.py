@@ -123,6 +123,10 @@ def test_monitor_reports_the_first_violation(paper_setup):
     )
     assert monitor.first_violation.t == 0.2  # the first is kept
     assert monitor.violation(0.5, np.array([-0.5, np.nan, 0.5])).signal == "y"  # NaN is outside
+    on_bound = monitor.violation(0.6, np.array([-1.0, -0.5, 0.5]))  # the bounds are strict
+    assert on_bound.describe() == "xi_x = -1 crossed its lower bound (-1, 0) at t = 0.6 s"
+    on_bound = monitor.violation(0.6, np.array([-0.5, -0.5, 1.0]))
+    assert on_bound.describe() == "xi_f = 1 crossed its upper bound (0, 1) at t = 0.6 s"
 
 
 @pytest.mark.parametrize(
@@ -219,3 +223,24 @@ def test_joint_damping_must_be_finite_and_not_negative(paper_robot, damping):
     with pytest.raises(InfeasibleSpecificationError, match="joint damping B must be finite"):
         GroundTruthDynamics(paper_robot, None, damping)
     assert GroundTruthDynamics(paper_robot, None, 0.0).joint_damping.tolist() == [0.0] * 3
+
+
+def test_the_last_step_replaces_a_kept_step_closer_than_10_us():
+    from pp_pin.simulation.simulator import _Recorder
+
+    thin = _Recorder(None, None)._thinned_steps
+    steps = np.array([0.0, 4e-6, 2e-5, 4e-5, 4.5e-5])
+    np.testing.assert_array_equal(thin({"step_t": steps}), [0, 2, 4])
+    np.testing.assert_array_equal(thin({"step_t": steps[:4]}), [0, 2, 3])
+
+
+def test_the_recorded_torque_is_the_controllers_at_the_recorded_state(paper_setup, paper_scenario):
+    options = SimulationOptions(horizon=0.02)
+    sim = Simulator(paper_setup.dynamics, paper_setup.controller, paper_setup.task, options)
+    a = sim.run(paper_scenario.q0).arrays
+    controller = paper_setup.controller
+    for i in range(0, a["t"].size, 4):
+        u = controller.torque(a["t"][i], a["q"][i], a["dq"][i], a["f"][i])
+        np.testing.assert_allclose(a["u"][i], u, rtol=1e-12)
+        state = paper_setup.dynamics.contact_state(a["q"][i], a["dq"][i])
+        assert a["f"][i] == state.normal_force and a["penetration"][i] == state.penetration
