@@ -111,6 +111,8 @@ KEEP = re.compile(
     r")$"
 )
 KEEP_DEFAULTS = re.compile(r"core/(NumberReplacer|ReplaceTrueWithFalse|ReplaceFalseWithTrue)$")
+# equivalent by construction: numba's on-disk cache changes the speed, not the result
+EQUIVALENT_LINES = re.compile(r"^\s*@njit\(cache=True\)")
 PORTS = (18761, 18762)
 COSMIC_RAY = str(Path(sys.executable).parent / "cosmic-ray")
 # cosmic-ray's http worker, bound to the loopback interface only
@@ -217,9 +219,14 @@ def select(db_path: Path, group: str, per_module: int, seed: int) -> tuple[int, 
     with use_db(str(db_path), WorkDB.Mode.open) as db:
         items = list(db.pending_work_items)
         by_module: dict[str, list] = {}
+        lines = {}
         for item in items:
             mutation = item.mutations[0]
-            if keep.match(mutation.operator_name):
+            path = str(mutation.module_path)
+            if path not in lines:
+                lines[path] = (ROOT / path).read_text().splitlines()
+            line = lines[path][mutation.start_pos[0] - 1]
+            if keep.match(mutation.operator_name) and not EQUIVALENT_LINES.match(line):
                 by_module.setdefault(str(mutation.module_path), []).append(item)
         chosen = set()
         rng = random.Random(seed)

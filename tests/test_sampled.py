@@ -207,6 +207,16 @@ def test_the_loop_gain_is_checked_at_the_first_sample(period):
         assert warnings == [] and ratio > 0.5
 
 
+def test_a_point_tip_pressing_on_the_plane_is_not_through_it():
+    """tip_radius = 0: any penetration is contact, not the tip having gone through."""
+    point_tip = dataclasses.replace(SAMPLED.contact, tip_radius=0.0)
+    sc = dataclasses.replace(scenario(0.02), contact=point_tip)
+    _, result = run(sc)
+    m = result.metrics
+    assert m["status"] == "finished" and m["contact_lost"] is False
+    assert np.all(result.arrays["penetration"] > 0)
+
+
 def test_rk4_converges_at_fourth_order():
     """The plant between samples: the arm falls on the table and slides (u = 0)."""
     setup = build(SAMPLED)

@@ -110,12 +110,15 @@ def test_encoder_velocity_noise_is_seeded():
             "force sensor dropout_policy must be one of hold, skip, stop, got 'guess'",
         ),
         ({"range": 0.0}, "force sensor range must be a number > 0, got 0.0"),
+        ({"bias": math.inf}, "force sensor bias must be a finite number [N], got inf"),
+        ({"bias": "1"}, "force sensor bias must be a finite number [N], got '1'"),
+        ({"cutoff_frequency": -1.0}, "force sensor cutoff_frequency must be a number > 0"),
     ],
 )
 def test_bad_sensor_settings_are_named(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError) as info:
         ForceSensor(**kwargs)
-    assert str(info.value) == message
+    assert str(info.value).startswith(message)
 
 
 def test_the_first_sample_is_never_dropped():
@@ -146,3 +149,24 @@ def test_latency_and_dropouts_together():
             last = r.value
         else:
             assert r.value == last  # held
+
+
+@pytest.mark.parametrize("latency", [0, 2])
+def test_the_channel_starts_settled_on_the_biased_true_force(latency):
+    """Filter and delay line start at f(0) + bias: a constant force reads f + bias at once."""
+    sensor = ForceSensor(0.0, bias=0.5, cutoff_frequency=10.0, latency=latency, range=10.0)
+    channel = sensor.channel(PERIOD, 3.0)
+    assert [channel.read(3.0).value for _ in range(4)] == [3.5] * 4
+    clipped = dataclasses.replace(sensor, range=3.2).channel(PERIOD, 3.0)
+    assert clipped.read(3.0).value == 3.2  # the start is clipped to the range too
+
+
+def test_ideal_sensors_are_exact(rng):
+    force = ForceSensor.ideal().channel(PERIOD, 2.0)
+    encoders = JointEncoders.ideal().channel(PERIOD)
+    for _ in range(5):
+        f, q, dq = rng.uniform(0, 9), rng.normal(size=4), rng.normal(size=4)
+        assert force.read(f) == (f, True, False)
+        q_m, dq_m = encoders.read(q, dq)
+        np.testing.assert_array_equal(q_m, q)
+        np.testing.assert_array_equal(dq_m, dq)
