@@ -84,7 +84,7 @@ GROUPS = {
             "pp_pin/sensors/joint_encoders.py",
             "pp_pin/sensors/_checks.py",
         ],
-        ["tests/test_sensors.py", "tests/test_scenario_docs.py"],
+        ["tests/test_sensors.py", "tests/test_scenario_docs.py", "tests/test_sampled.py"],
         120,
     ),
     "actuators": (
@@ -94,7 +94,13 @@ GROUPS = {
     ),
     "scenario defaults": (
         ["pp_pin/scenario.py", "pp_pin/simulation/options.py"],
-        ["tests/test_scenario_docs.py", "tests/test_scenario.py"],
+        [
+            "tests/test_scenario_docs.py",
+            "tests/test_scenario.py",
+            "tests/test_scenario_overrides.py",
+            "tests/test_simulator.py",
+            "tests/test_sampled.py",
+        ],
         120,
     ),
 }

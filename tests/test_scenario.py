@@ -1,4 +1,5 @@
 import copy
+import dataclasses
 import math
 import sys
 
@@ -536,3 +537,30 @@ def test_a_tip_deep_in_the_surface_is_an_error(paper_data, paper_setup):
         r"penetration chi\(0\) = 0.20711\d* m exceeds the tip radius 0.05 m",
     ):
         build(scenario).simulator.run(scenario.q0)
+
+
+@pytest.mark.parametrize("name", list_scenarios())
+def test_a_loaded_scenario_is_immutable(name):
+    """docs/scenarios.md: its dataclasses are frozen and its numpy arrays read-only."""
+    seen = {"dataclasses": 0, "arrays": 0}
+
+    def walk(value, path):
+        if isinstance(value, np.ndarray):
+            assert not value.flags.writeable, path
+            seen["arrays"] += 1
+        elif isinstance(value, (list, tuple)):
+            for i, v in enumerate(value):
+                walk(v, f"{path}[{i}]")
+        elif dataclasses.is_dataclass(value):
+            field = dataclasses.fields(value)[0].name
+            with pytest.raises(dataclasses.FrozenInstanceError):
+                setattr(value, field, getattr(value, field))
+            seen["dataclasses"] += 1
+            for f in dataclasses.fields(value):
+                walk(getattr(value, f.name), f"{path}.{f.name}")
+        elif hasattr(value, "__dict__") and type(value).__module__.startswith("pp_pin"):
+            for k, v in vars(value).items():
+                walk(v, f"{path}.{k}")
+
+    walk(load_scenario(name), name)
+    assert seen["dataclasses"] > 8 and seen["arrays"] > 3

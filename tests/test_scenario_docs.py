@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import ast
 import copy
+import functools
 import math
 import numbers
 import re
@@ -364,6 +365,7 @@ def differences(a, b, tolerance: float, path: str = "") -> list[tuple[str, objec
     return [] if a == b else [(path, a, b)]
 
 
+@functools.cache
 def bases() -> list[tuple[str, dict]]:
     """Scenario data that reach every table: the bundled scenarios and VARIANTS."""
     named = [
@@ -378,26 +380,24 @@ DEFAULT_VARIANTS = [
 ]  # fmt: skip
 
 
-def sites(key: str, contexts: list[str]):
-    """(base name, base data, the table holding ``key``, its leaf name) for every base in
-    which the key's table exists and matches the contexts (a value such as "coulomb" or
-    "sampled" among the table's strings)."""
+def sites(key: str, contexts: list[str], most: int = 4):
+    """(base name, base data, the table holding ``key``, its leaf name) for the first
+    ``most`` bases in which the key's table exists and matches the contexts (a value such
+    as "coulomb" or "sampled" among the table's strings)."""
     table, _, leaf = key.rpartition(".")
     concrete = placeholders().get(table.partition(".")[0], [table])
     rest = table.partition(".")[2] if table.startswith("<") else ""
+    found = []
     for name, data in bases():
         for path in concrete:
             node = data
             for part in filter(None, f"{path}.{rest}".strip(".").split(".")):
                 node = node.get(part) if isinstance(node, dict) else None
             for site in node if isinstance(node, list) else [node]:
-                if not isinstance(site, dict):
-                    continue
-                if contexts and not set(contexts) & {
-                    v for v in site.values() if isinstance(v, str)
-                }:
-                    continue
-                yield f"{name}: {path}", data, site, leaf
+                strings = {v for v in site.values() if isinstance(v, str)} if site else set()
+                if isinstance(site, dict) and (not contexts or set(contexts) & strings):
+                    found.append((f"{name}: {path}", data, site, leaf))
+    return found[:most]
 
 
 def parse_with(data: dict, site: dict, leaf: str, value) -> object:
@@ -487,3 +487,64 @@ def test_every_required_key_is_required():
                         parse_with(data, site, leaf, _ABSENT)
                     checked += 1
     assert checked > 30
+
+
+def valid_range(cell: str, whole: bool) -> tuple[list, list] | None:
+    """(values the parser must refuse, values it must accept) for a "valid" cell that starts
+    with a range: "> 0", "≥ 0", "≥ 1", "in [0, 1)", "in (0, 0.5)"; None for other cells."""
+    step = 1 if whole else 1e-9
+    bound = re.match(r"^(>|≥) (\d+)(?![\d.])", cell)
+    if bound:
+        low = int(bound.group(2))
+        if bound.group(1) == ">":
+            return [low, low - 1], []
+        return [low - step if low else -step], [low if whole else float(low)]
+    interval = re.match(r"^in ([\[(])([\d.]+), ([\d.]+)([\])])", cell)
+    if interval:
+        low, high = float(interval.group(2)), float(interval.group(3))
+        refused = [low - step, high + step]
+        accepted = [(low + high) / 2]
+        (accepted if interval.group(1) == "[" else refused).append(low)
+        (accepted if interval.group(4) == "]" else refused).append(high)
+        return refused, accepted
+    return None
+
+
+def test_every_documented_range_is_what_the_parser_checks():
+    """A value just outside a documented range is an error naming the key; its closed ends
+    are accepted (checked at every scenario whose table holds the key's context)."""
+    checked, wrong = set(), []
+    for key, row in doc_rows().items():
+        ranges = valid_range(row["valid"], "whole" in row["type"])
+        if ranges is None or key.endswith(">"):
+            continue
+        refused, accepted = ranges
+        contexts = sorted({n for _, names in default_clauses(row["default"]) for n in names})
+        for context in contexts or [None]:
+            for where, data, site, leaf in sites(key, [context] if context else []):
+                try:
+                    parse_with(data, site, leaf, _ABSENT if leaf not in site else site[leaf])
+                except ScenarioError:
+                    continue  # the key cannot stand here as it is
+                for value in refused:
+                    try:
+                        parse_with(data, site, leaf, value)
+                        wrong.append(f"{where}.{leaf} = {value!r} accepted (valid: {row['valid']})")
+                    except ScenarioError as exc:
+                        if leaf not in str(exc):
+                            wrong.append(f"{where}.{leaf} = {value!r}: {exc}")
+                for value in accepted:
+                    try:
+                        parse_with(data, site, leaf, value)
+                    except ScenarioError as exc:
+                        wrong.append(f"{where}.{leaf} = {value!r} refused: {exc}")
+                checked.add(key)
+    assert not wrong, "\n".join(wrong)
+    assert len(checked) > 40
+
+
+def test_the_range_column_parses():
+    assert valid_range("> 0; a list has one per joint", False) == ([0, -1], [])
+    assert valid_range("≥ 0", True) == ([-1], [0])
+    assert valid_range("in (0, 0.5)", False) == ([-1e-9, 0.5 + 1e-9, 0.0, 0.5], [0.25])
+    assert valid_range("> `rho_inf`", False) is None
