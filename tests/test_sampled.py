@@ -217,6 +217,16 @@ def test_a_point_tip_pressing_on_the_plane_is_not_through_it():
     assert np.all(result.arrays["penetration"] > 0)
 
 
+def test_the_default_physics_step_is_the_advice_rounded_down_to_a_fraction_of_the_period():
+    """docs/scenarios.md: physics_dt defaults to the step-size advice, ≤ T_s, as T_s / n."""
+    sim, result = run(scenario(0.002))
+    advice = sim.advice.step
+    n = round(1e-3 / sim.physics_dt)
+    assert sim.physics_dt == pytest.approx(1e-3 / n, rel=1e-15)
+    assert sim.physics_dt <= advice < 1e-3 / (n - 1)  # the largest such step under the advice
+    assert result.metrics["solver"]["physics_dt"] == sim.physics_dt
+
+
 def test_rk4_converges_at_fourth_order():
     """The plant between samples: the arm falls on the table and slides (u = 0)."""
     setup = build(SAMPLED)
