@@ -289,8 +289,8 @@ RULE_DEFAULTS = {
     "robot.joint_damping": "the URDF's damping: tests/test_robot.py",
     "contact.plane.point": "exactly one of point, initial_force: scenarios_malformed/",
     "contact.plane.initial_force": "exactly one of point, initial_force: scenarios_malformed/",
-    "contact.plane.tangent": "Plane's default basis: tests/test_kinematics.py, test_scenario.py",
-    "simulation.physics_dt": "the step-size advice: tests/test_sampled.py",
+    "contact.plane.tangent": "the plane's default basis: tests/test_contact.py",
+    "simulation.physics_dt": "the step-size advice, T_s / n: tests/test_sampled.py",
 }
 INFINITE = ("no limit", "no filter")
 

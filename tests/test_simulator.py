@@ -244,3 +244,16 @@ def test_the_recorded_torque_is_the_controllers_at_the_recorded_state(paper_setu
         np.testing.assert_allclose(a["u"][i], u, rtol=1e-12)
         state = paper_setup.dynamics.contact_state(a["q"][i], a["dq"][i])
         assert a["f"][i] == state.normal_force and a["penetration"][i] == state.penetration
+
+
+def test_a_two_sample_grid_differences_its_two_velocities(paper_robot):
+    """The consistent torque on the grid: inverse dynamics with q̈ from differencing q̇, which
+    for two samples is the one-sided quotient (not the raw output u = 0)."""
+    dyn = GroundTruthDynamics(paper_robot, None)
+    options = SimulationOptions(horizon=0.01, output_dt=0.01)
+    a = Simulator(dyn, PassiveController(3), None, options).run(Q0).arrays
+    assert a["t"].size == 2
+    ddq = (a["dq"][1] - a["dq"][0]) / 0.01
+    expected = [dyn.inverse_dynamics(a["q"][i], a["dq"][i], ddq) for i in range(2)]
+    np.testing.assert_allclose(a["u_consistent"], expected, rtol=1e-9)
+    assert np.abs(a["u_consistent"]).max() > 1e-3
