@@ -111,3 +111,17 @@ def test_run_command_takes_set(tmp_path):
     )  # fmt: skip
     assert bad.returncode == 2
     assert bad.stderr == "pp-pin: error: plant.mass_scale: must be > 0, got -1\n"
+
+
+def test_an_override_into_a_list_of_tables_needs_its_index():
+    data = {"task": {"envelope": {"position": [{"rho0": 1.0}, {"rho0": 2.0}]}}}
+    with pytest.raises(ScenarioError) as info:
+        apply_overrides(data, {"task.envelope.position.rho0": 3.0})
+    assert str(info.value) == (
+        "override 'task.envelope.position.rho0': task.envelope.position is a list of tables"
+    )
+    with pytest.raises(ScenarioError, match=r"task\.envelope\.position\.2 needs an index 0\.\.1"):
+        apply_overrides(data, {"task.envelope.position.2.rho0": 3.0})
+    changed = apply_overrides(data, {"task.envelope.position.1.rho0": 3.0})
+    assert changed["task"]["envelope"]["position"] == [{"rho0": 1.0}, {"rho0": 3.0}]
+    assert data["task"]["envelope"]["position"][1] == {"rho0": 2.0}  # a copy
