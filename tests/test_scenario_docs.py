@@ -10,6 +10,11 @@ Two views of the parser's keys:
 
 A key the parser reads must have a row; a row must name a key the parser reads. To add a
 key, add its row to docs/scenarios.md.
+
+The default and valid columns are checked against the parser too, generically: each
+documented default (a value, "no limit", "none", "zeros") against what a scenario
+without the key yields, each "required" key by removing it, and each documented range
+("> 0", "≥ 0", "in [0, 1)", ...) with values just outside and its closed ends.
 """
 
 from __future__ import annotations
