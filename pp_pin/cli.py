@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import logging
 import math
 import os
 import re
@@ -20,35 +21,56 @@ from .exceptions import PPPinError
 EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, EXIT_INTERNAL = 0, 1, 2, 3
 """Exit codes: done; the run (or some runs of a sweep) did not hold; bad input; a bug.
 
-A command stopped by a signal exits with 128 + its number (130 for Ctrl-C, 143 for SIGTERM).
+A run's exit code is its verdict's (`pp_pin.simulation.verdict.exit_code`: 0 or 1). A
+command stopped by a signal exits with 128 + its number (130 for Ctrl-C, 143 for SIGTERM).
 """
+
+
+class _Prefixed(logging.Formatter):
+    """``warning: message`` (the level in lower case, then the message)."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        return f"{record.levelname.lower()}: {record.getMessage()}"
+
+
+def _configure_logging() -> logging.Handler:
+    """Library warnings (pp_pin's and Python's ``warnings``) on stderr as ``warning: ...``."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_Prefixed())
+    handler.setLevel(logging.WARNING)
+    logging.captureWarnings(True)
+    for name in ("pp_pin", "py.warnings"):
+        logging.getLogger(name).addHandler(handler)
+    return handler
+
+
+def _simulation_overrides(args: argparse.Namespace, keys=("horizon", "rtol", "atol")) -> dict:
+    """The ``--set`` overrides and the ``--horizon``-style flags as dotted scenario keys."""
+    overrides = _overrides(getattr(args, "set", None))
+    for key in keys:
+        if getattr(args, key, None) is not None:
+            overrides[f"simulation.{key}"] = getattr(args, key)
+    return overrides
 
 
 def _run(args: argparse.Namespace) -> int:
     from ._output_dir import OutputDirectory
     from .plotting import FIGURES
     from .scenario import load_scenario, run_scenario
+    from .simulation import verdict
     from .simulation.result import METRICS_FILE, RESULT_FILE, SCENARIO_FILE
 
     output = OutputDirectory(args.out, args.force)
     output.check((RESULT_FILE, METRICS_FILE, SCENARIO_FILE, *FIGURES))
-    scenario = load_scenario(args.scenario, _overrides(args.set))
-    overrides = {k: getattr(args, k) for k in ("horizon", "rtol", "atol")}
-    overrides = {k: v for k, v in overrides.items() if v is not None}
-    if overrides:
-        simulation = dataclasses.replace(scenario.simulation, **overrides)
-        scenario = dataclasses.replace(scenario, simulation=simulation)
+    scenario = load_scenario(args.scenario, _simulation_overrides(args))
     progress = Progress(scenario.name, scenario.simulation.horizon)
     try:
         result = run_scenario(scenario, progress)
     finally:
         progress.close()
-    source = _scenario_file(args.scenario)
-    result.metrics["scenario_file"] = str(source)
+    result.metrics["scenario_file"] = str(_scenario_file(args.scenario))
     with output.transaction() as staging:  # complete, or nothing (see pp_pin._output_dir)
-        result.write(staging)
-        # `pp-pin view` / `export-html` rebuild the robot and the plane from this copy
-        (staging / SCENARIO_FILE).write_bytes(source.read_bytes())
+        result.write(staging)  # with scenario.toml: the scenario as run
         if not args.no_figures:
             from .plotting import plot_result
 
@@ -62,6 +84,7 @@ def _run(args: argparse.Namespace) -> int:
             "t_end",
             "inside_envelope",
             "first_violation",
+            "limit_crossings",
             "contact_lost",
             "min_normal_force",
             "steady_state_error",
@@ -71,10 +94,7 @@ def _run(args: argparse.Namespace) -> int:
     }
     print(json.dumps(summary, indent=2))
     print(f"wrote {out}", file=sys.stderr)
-    ok = m["status"] == "finished" and m["inside_envelope"] is not False and not m["contact_lost"]
-    if not ok:
-        print(f"pp-pin: run did not hold: {m['message'] or m['status']}", file=sys.stderr)
-    return EXIT_OK if ok else EXIT_RUN_FAILED
+    return verdict.exit_code(m)  # the verdict's warning line said why when it is not 0
 
 
 def _scenario_file(source: str) -> Path:
@@ -273,10 +293,7 @@ def _compare(args: argparse.Namespace) -> int:
     from .scenario import load_scenario
     from .simulation.result import METRICS_FILE, RESULT_FILE
 
-    scenario = load_scenario(args.scenario)
-    if args.horizon is not None:
-        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
-        scenario = dataclasses.replace(scenario, simulation=simulation)
+    scenario = load_scenario(args.scenario, _simulation_overrides(args, ("horizon",)))
     if args.stiffness_scale != 1.0:
         scenario = with_stiffness_scale(scenario, args.stiffness_scale)
     try:
@@ -326,10 +343,7 @@ def _advise(args: argparse.Namespace) -> int:
     from .sensors import Sensors
     from .simulation import SamplingOptions
 
-    scenario = load_scenario(args.scenario, overrides=_overrides(args.set))
-    if args.horizon is not None:
-        simulation = dataclasses.replace(scenario.simulation, horizon=args.horizon)
-        scenario = dataclasses.replace(scenario, simulation=simulation)
+    scenario = load_scenario(args.scenario, _simulation_overrides(args, ("horizon",)))
     if scenario.sampling is None:
         scenario = dataclasses.replace(scenario, sampling=SamplingOptions())
     if args.force_noise is not None:
@@ -349,7 +363,7 @@ def _advise(args: argparse.Namespace) -> int:
         if envelope.decay * horizon < 3:
             left = math.exp(-envelope.decay * horizon)
             print(
-                f"pp-pin: warning: at the horizon {horizon:g} s the {name} envelope is still "
+                f"warning: at the horizon {horizon:g} s the {name} envelope is still "
                 f"{left:.0%} of the way from rho0 to rho_inf (decay {envelope.decay:g} 1/s): "
                 "the advice says little about rho_inf",
                 file=sys.stderr,
@@ -400,9 +414,11 @@ def parser() -> argparse.ArgumentParser:
         "run",
         help="simulate a scenario and write its result files",
         description="Simulate a scenario; write DIR/result.npz, DIR/metrics.json, "
-        "DIR/scenario.toml and the figures, then DIR/manifest.json (the directory is complete). "
-        "Exit code 1 if the run left its envelope, lost contact or stopped early, 2 for bad "
-        "input, 130/143 when Ctrl-C/SIGTERM stopped it (nothing is written then).",
+        "DIR/scenario.toml (the scenario as run) and the figures, then DIR/manifest.json (the "
+        "directory is complete). Exit code 0 when the run finished (every envelope held, "
+        "contact kept, the joints inside their position, velocity and torque limits), 1 "
+        "otherwise (metrics.json says when and why), 2 for bad input, 130/143 when "
+        "Ctrl-C/SIGTERM stopped it (nothing is written then).",
     )
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
     run.add_argument("--out", required=True, type=Path, help="output directory")
@@ -603,6 +619,7 @@ def main(argv: list[str] | None = None) -> int:
     a bug (``PP_PIN_TRACEBACK=1`` shows its traceback).
     """
     args = parser().parse_args(argv)
+    handler = _configure_logging()
     with terminate_as_exception():
         try:
             code = args.handler(args)
@@ -628,6 +645,10 @@ def main(argv: list[str] | None = None) -> int:
                 "it with the command that caused it; PP_PIN_TRACEBACK=1 shows the traceback)"
             )
             return EXIT_INTERNAL
+        finally:
+            for name in ("pp_pin", "py.warnings"):
+                logging.getLogger(name).removeHandler(handler)
+            logging.captureWarnings(False)
 
 
 def _say(text: str) -> None:

@@ -25,8 +25,10 @@ import pytest
 
 from pp_pin import _urdf_graph
 from pp_pin._output_dir import MANIFEST, OutputDirectory
-from pp_pin._resources import scenario_dir, urdf_dir
+from pp_pin._resources import urdf_dir
+from pp_pin._text import read_toml
 from pp_pin.cli import main
+from pp_pin.exceptions import PPPinError
 from pp_pin.simulation import Simulator
 from pp_pin.simulation.sampled import SampledSimulator
 
@@ -831,7 +833,8 @@ def test_force_overwrites_a_file_pp_pin_did_not_write(tmp_path, capsys):
     (out / "notes.md").write_text("kept")
     argv = ["run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures", "--force"]
     assert cli(capsys, argv)[0] == 0
-    assert (out / "scenario.toml").read_text() == (scenario_dir() / "paper.toml").read_text()
+    written = read_toml(out / "scenario.toml", PPPinError)  # the scenario as run: replaced
+    assert written["simulation"]["horizon"] == 0.02 and written["robot"]["urdf"] == "paper_arm"
     assert (out / "notes.md").read_text() == "kept"  # not pp-pin's, not in its way: untouched
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == [
         "metrics.json",
@@ -864,11 +867,12 @@ def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
 @pytest.mark.parametrize(
     ("scenario", "setting", "message"),
     [
-        ("paper", "plant.mass_scale=1e-300", "Radau stopped at t = 0 s: Required step size is "
-         "less than spacing between numbers."),
-        ("paper", "controller.alpha=1e300", "closed loop undefined at its start, t = 0 s"),
+        ("paper", "plant.mass_scale=1e-300", "step_size_underflow: Radau stopped at t = 0 s: "
+         "Required step size is less than spacing between numbers."),
+        ("paper", "controller.alpha=1e300",
+         "solver_failed: closed loop undefined at its start, t = 0 s"),
         ("paper_sampled", "controller.alpha=1e300",
-         "the controller returned a non-finite torque at t = 0 s"),
+         "diverged: the controller returned a non-finite torque at t = 0 s"),
     ],
     ids=["step-size-underflow-at-once", "non-finite-closed-loop", "sampled-non-finite-command"],
 )  # fmt: skip
@@ -879,7 +883,7 @@ def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, s
     argv = ["run", scenario, "--out", str(out), "--horizon", "0.05", "--set", setting]
     code, stderr = cli(capsys, argv)
     assert code == 1, stderr
-    assert stderr.splitlines()[-1] == f"pp-pin: run did not hold: {message}"
+    assert f"warning: {message}" in stderr.splitlines()  # the verdict's line
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["t_end"] == 0.0 and metrics["status"] != "finished"
     assert cli(capsys, ["plot", str(out)])[0] == 0  # a complete, readable result

@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import re
 import shlex
+import subprocess
 import sys
 from pathlib import Path
 
@@ -81,7 +82,9 @@ def test_main_command_runs_a_bundled_scenario(main_steps):
     args = parser().parse_args(runs[0][1:])
     assert args.command == "run"
     assert args.scenario in list_scenarios()
-    assert args.out is not None
+    # the files the README says the command writes are where it writes them
+    readme = (REPO / "README.md").read_text()
+    assert f"writes `{args.out.as_posix()}/result.npz`" in readme
 
 
 def test_ci_script_is_an_executable_bash_script():
@@ -134,3 +137,25 @@ def test_python_example_runs(tmp_path, monkeypatch):
     exec(compile(found.group(1), "README example", "exec"), namespace)
     assert namespace["result"].metrics["status"] == "finished"
     assert (tmp_path / "out" / "paper" / "result.npz").is_file()
+
+
+def test_using_it_calls_the_venvs_pp_pin():
+    """The quick start does not put pp-pin on PATH: "Using it" activates the venv first or
+    calls .venv/bin/pp-pin."""
+    section = README.read_text().split("## Using it", 1)[1].split("\n## ", 1)[0]
+    block = re.search(r"```bash\n(.*?)\n```", section, re.DOTALL).group(1)
+    commands = [line.split("#")[0].strip() for line in block.splitlines() if line.strip()]
+    activated = commands[0] == "source .venv/bin/activate"
+    for command in commands[1:] if activated else commands:
+        assert command.split()[0] == ("pp-pin" if activated else ".venv/bin/pp-pin"), command
+
+
+def test_the_readme_quotes_the_numbers_its_script_wrote():
+    """scripts/readme_numbers.py --check: every marked number is the one the runs wrote."""
+    done = subprocess.run(
+        [sys.executable, str(REPO / "scripts" / "readme_numbers.py"), "--check"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 0, done.stdout

@@ -8,14 +8,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 
 from .._output_dir import OutputDirectory, check_complete
+from .._text import read_toml
+from ..exceptions import ResultDirectoryError
 from .result_files import check_arrays, read_arrays, read_metrics
 
 RESULT_FILE = "result.npz"
 METRICS_FILE = "metrics.json"
 SCENARIO_FILE = "scenario.toml"
-"""The scenario as `pp-pin run` was given it, copied into the result directory."""
+"""The scenario as run (overrides applied, robot path resolved), written with the result."""
 
 
 def _finite_or_null(value):
@@ -33,42 +36,58 @@ def _finite_or_null(value):
 class SimulationResult:
     """Arrays on the output grid (and per accepted step) plus the run's metrics.
 
-    Grid arrays (first axis: time): ``t`` [s], ``q`` [rad], ``dq`` [rad/s], ``u`` (raw
-    controller output at the sample) [N m], ``u_consistent`` (inverse dynamics of the
-    recorded motion) [N m], ``p`` (tip, world) [m], ``f`` (normal force) [N], ``p_d`` [m],
-    ``f_d`` [N], ``penetration`` [m]; with a task also ``e``, ``rho``, ``xi``, ``lower``,
-    ``upper`` (one column per enveloped error, names in ``metrics["errors"]``).
-    Per accepted step: ``step_t`` [s], ``step_xi``, ``step_f`` [N].
+    Grid arrays (first axis: time): ``t`` [s], ``q`` (joint coordinates θ) [rad], ``dq``
+    [rad/s], ``u`` (the motor torque: command + the drives' compensation, after their limits
+    in a sampled loop; in continuous time the inverse dynamics of the recorded motion)
+    [N m], ``u_command`` (the controller's command) [N m], ``u_drive`` (the drives'
+    compensation) [N m], in continuous time ``u_raw`` (the raw output of (27)–(28) at the
+    recorded states, a diagnostic) [N m], ``p`` (tip, world) [m], ``f`` (normal force) [N],
+    ``p_d`` [m], ``f_d`` [N], ``penetration`` [m]; with a task also ``e``, ``rho``, ``xi``,
+    ``lower``, ``upper`` (one column per enveloped error, names in ``metrics["errors"]``).
+    Per accepted step: ``step_t`` [s], ``step_q``, ``step_dq``, ``step_xi``, ``step_f`` [N];
+    ``consistent_t`` [s], ``consistent_u`` and ``consistent_drive`` [N m]: the motor torque
+    and the compensation at the accepted steps (at the samples of a sampled loop).
 
     Attributes:
         arrays: Name → array.
         metrics: JSON-serialisable summary (see `pp_pin.simulation.Simulator`).
+        scenario: The TOML data of the scenario as run, or None (not from a scenario).
     """
 
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
     metrics: dict = field(default_factory=dict)
+    scenario: dict | None = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.arrays[name]
 
     def save(self, directory: str | Path, force: bool = False) -> Path:
-        """Write ``result.npz`` and ``metrics.json`` into ``directory`` (created), atomically.
+        """Write ``result.npz``, ``metrics.json`` and ``scenario.toml`` into ``directory``.
 
+        The directory is created. ``scenario.toml`` is written when the result has its
+        scenario, so that ``pp-pin plot``, ``view`` and ``export-html`` rebuild the run.
         The protocol of `pp_pin._output_dir`: files pp_pin wrote there before are replaced
         (and stale ones removed); a file it did not write is never overwritten unless
         ``force``; the manifest that makes the directory complete is written last.
         """
         output = OutputDirectory(directory, force)
-        output.check((RESULT_FILE, METRICS_FILE))
+        output.check(self.file_names())
         with output.transaction() as staging:
             self.write(staging)
         return output.path
 
+    def file_names(self) -> tuple[str, ...]:
+        """The files `write` writes."""
+        names = (RESULT_FILE, METRICS_FILE)
+        return names if self.scenario is None else (*names, SCENARIO_FILE)
+
     def write(self, directory: Path) -> None:
-        """Write ``result.npz`` and ``metrics.json`` into an existing (staging) directory."""
+        """Write the files of `save` into an existing (staging) directory."""
         np.savez_compressed(directory / RESULT_FILE, **self.arrays)
         text = json.dumps(_finite_or_null(self.metrics), indent=2, allow_nan=False)
         (directory / METRICS_FILE).write_text(text + "\n")
+        if self.scenario is not None:
+            (directory / SCENARIO_FILE).write_text(tomli_w.dumps(self.scenario))
 
     @classmethod
     def load(cls, directory: str | Path) -> SimulationResult:
@@ -79,8 +98,13 @@ class SimulationResult:
                 inconsistent file; the message names the file and what is wrong.
         """
         directory = Path(directory)
-        check_complete(directory, (RESULT_FILE, METRICS_FILE), "write one with `pp-pin run`")
+        manifest = check_complete(
+            directory, (RESULT_FILE, METRICS_FILE), "write one with `pp-pin run`"
+        )
         metrics = read_metrics(directory / METRICS_FILE)
         arrays = read_arrays(directory / RESULT_FILE)
         check_arrays(arrays, metrics.get("errors", []), directory / RESULT_FILE)
-        return cls(arrays, metrics)
+        scenario = None
+        if SCENARIO_FILE in manifest["files"]:
+            scenario = read_toml(directory / SCENARIO_FILE, ResultDirectoryError)
+        return cls(arrays, metrics, scenario)
