@@ -57,6 +57,10 @@ def integer(low: int, high: int) -> Callable[[str], int]:
     return parse
 
 
+MAX_VALUES = 100
+"""The most values of one comma-separated list argument (e.g. the advisor's grid axes)."""
+
+
 def numbers(item: Callable[[str], float]) -> Callable[[str], list[float]]:
     """Comma-separated values, each checked by ``item`` (e.g. `number`), none twice."""
 
@@ -64,6 +68,8 @@ def numbers(item: Callable[[str], float]) -> Callable[[str], list[float]]:
         parts = [part for part in text.split(",") if part.strip()]
         if not parts:
             raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}")
+        if len(parts) > MAX_VALUES:
+            raise argparse.ArgumentTypeError(f"{len(parts)} values; at most {MAX_VALUES} are taken")
         try:
             values = [item(part) for part in parts]
         except argparse.ArgumentTypeError as exc:

@@ -27,10 +27,20 @@ command stopped by a signal exits with 128 + its number (130 for Ctrl-C, 143 for
 
 
 class _Prefixed(logging.Formatter):
-    """``warning: message`` (the level in lower case, then the message)."""
+    """``warning: message`` (the level in lower case, then the message), on one line.
+
+    A Python warning (``path:line: Category: message`` and its source line) becomes
+    ``warning: Category: message (file.py:line)``.
+    """
+
+    _PYTHON_WARNING = re.compile(r"(?s)^(?P<path>.*?):(?P<line>\d+): (?P<text>\w+: .*?)\n")
 
     def format(self, record: logging.LogRecord) -> str:
-        return f"{record.levelname.lower()}: {record.getMessage()}"
+        text = record.getMessage()
+        found = self._PYTHON_WARNING.match(text) if record.name == "py.warnings" else None
+        if found:
+            text = f"{found['text']} ({Path(found['path']).name}:{found['line']})"
+        return f"{record.levelname.lower()}: " + re.sub(r"\s*\n\s*", " ", text.strip())
 
 
 def _configure_logging() -> logging.Handler:

@@ -2,11 +2,24 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
+
+_NUMPY_SCALAR = re.compile(r"\bnp\.(?:float|int|uint|bool|complex|str)_?\d*\(([^()]*)\)")
 
 
 class PPPinError(Exception):
-    """Base class of every pp_pin error."""
+    """Base class of every pp_pin error.
+
+    Its message is for people: a numpy scalar's repr in it (``np.float64(0.5)``, from a
+    ``{value!r}`` of a number that came from an array) is shown as the number (``0.5``).
+    """
+
+    def __init__(self, *args):
+        if args and isinstance(args[0], str):
+            text = _NUMPY_SCALAR.sub(r"\1", args[0])
+            args = (re.sub(r"\bnp\.(True|False)_", r"\1", text), *args[1:])
+        super().__init__(*args)
 
 
 class RobotModelError(PPPinError, ValueError):

@@ -17,6 +17,11 @@ import pinocchio as pin
 from .exceptions import InfeasibleSpecificationError
 from .robot import Robot
 
+MASS_SCALE_RANGE = (1e-3, 1e3)
+"""The factors on the links' masses a plant may differ by (beyond them: a typo, not an arm)."""
+MAX_PAYLOAD_RATIO = 1e3
+"""The heaviest payload, as a multiple of the arm's mass."""
+
 
 @dataclass(frozen=True)
 class PlantPerturbation:
@@ -24,8 +29,9 @@ class PlantPerturbation:
 
     Attributes:
         mass_scale: Factor on every link's mass and rotational inertia (about its centre
-            of mass; the centres stay where they are) [-], > 0.
-        payload: The mass of a body rigidly held at the tip (a tool or a load) [kg], >= 0.
+            of mass; the centres stay where they are) [-], in `MASS_SCALE_RANGE`.
+        payload: The mass of a body rigidly held at the tip (a tool or a load) [kg], >= 0,
+            at most `MAX_PAYLOAD_RATIO` times the arm's mass.
         payload_offset: Where its centre of mass sits in the tip frame [m] (3 numbers); the
             tip centre by default.
         payload_inertia: Its principal moments of inertia about its centre of mass, along the
@@ -41,9 +47,11 @@ class PlantPerturbation:
     friction_scale: float = 1.0
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.mass_scale) and self.mass_scale > 0):
+        low, high = MASS_SCALE_RANGE
+        if not (math.isfinite(self.mass_scale) and low <= self.mass_scale <= high):
             raise InfeasibleSpecificationError(
-                f"mass_scale must be a finite number > 0, got {self.mass_scale!r}"
+                f"mass_scale must be a number from {low:g} to {high:g} (a factor on every "
+                f"link's mass and inertia), got {self.mass_scale!r}"
             )
         if not (math.isfinite(self.payload) and self.payload >= 0):
             raise InfeasibleSpecificationError(
@@ -86,6 +94,12 @@ class PlantPerturbation:
         ``robot`` itself is not changed: give the copy to the plant
         (`pp_pin.dynamics.GroundTruthDynamics`) only.
         """
+        arm = sum(inertia.mass for inertia in robot.model.inertias)
+        if self.payload > MAX_PAYLOAD_RATIO * arm:
+            raise InfeasibleSpecificationError(
+                f"payload = {self.payload:g} kg is more than {MAX_PAYLOAD_RATIO:g} times the "
+                f"arm's mass ({arm:.4g} kg): valid: 0 to {MAX_PAYLOAD_RATIO * arm:.4g} kg"
+            )
         model = pin.Model(robot.model)
         s = self.mass_scale
         for i in range(1, model.njoints):

@@ -309,9 +309,19 @@ def _check_mass_matrix(model: pin.Model, path: Path) -> None:
     q = pin.neutral(model)
     mass_matrix = pin.crba(model, model.createData(), q)
     mass_matrix = np.triu(mass_matrix) + np.triu(mass_matrix, 1).T
-    lowest = float(np.linalg.eigvalsh(mass_matrix)[0]) if model.nv else 1.0
-    if not lowest > 1e-12 * max(1.0, float(np.abs(mass_matrix).max())):
+    eigenvalues = np.linalg.eigvalsh(mass_matrix)
+    lowest, largest = float(eigenvalues[0]), float(eigenvalues[-1])
+    floor = 1e-12 * max(1.0, largest)
+    if not lowest > floor:
+        if lowest <= 0 or largest <= 1.0:
+            why = f"its smallest eigenvalue is {lowest:.3g}"
+        else:  # positive, but lost in the precision of the largest
+            why = (
+                f"its smallest eigenvalue {lowest:.3g} is below 1e-12 of its largest "
+                f"({largest:.3g}), so its inverse is lost in rounding"
+            )
         raise RobotModelError(
             f"{path}: the joint-space inertia matrix is singular at the neutral configuration "
-            f"(smallest eigenvalue {lowest:.3g}): some joint moves no mass or inertia"
+            f"({why}): some joint moves no mass or inertia, or the links' inertias differ by "
+            "more than 12 orders of magnitude"
         )

@@ -14,7 +14,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import preflight
 from ._resources import scenario_dir
+from ._text import read_toml
 from .actuators import GRAVITY_COMPENSATIONS, Actuators
 from .baselines import (
     GravityModel,
@@ -107,8 +109,11 @@ class _Table:
         value = self.get(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ScenarioError(f"{self._key(key)}: expected a number, got {value!r}")
-        if not math.isfinite(value):
-            raise ScenarioError(f"{self._key(key)}: expected a finite number, got {value!r}")
+        if not _finite(value):
+            shown = (
+                f"an integer of {len(str(abs(value)))} digits" if isinstance(value, int) else value
+            )
+            raise ScenarioError(f"{self._key(key)}: expected a finite number, got {shown}")
         if positive and not value > 0:
             raise ScenarioError(f"{self._key(key)}: must be > 0, got {value!r}")
         if minimum is not None and value < minimum:
@@ -131,6 +136,8 @@ class _Table:
             isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
         ):
             raise ScenarioError(f"{self._key(key)}: expected a list of numbers, got {value!r}")
+        if not all(_finite(v) for v in value):
+            raise ScenarioError(f"{self._key(key)}: expected finite numbers, got {value!r}")
         if size is not None and len(value) != size:
             raise ScenarioError(f"{self._key(key)}: expected {size} numbers, got {len(value)}")
         return np.array(value, dtype=float)
@@ -154,6 +161,14 @@ class _Table:
         if unknown:
             valid = ", ".join(sorted(self.used))
             raise ScenarioError(f"{self._key(unknown[0])}: unknown key (valid here: {valid})")
+
+
+def _finite(value: int | float) -> bool:
+    """A TOML number that is a finite float (an integer beyond 1.8e308 is not)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _read_only(array: np.ndarray) -> np.ndarray:
@@ -796,10 +811,7 @@ def load_scenario(source: str | Path, overrides: Mapping[str, object] | None = N
                 f"scenario ({', '.join(list_scenarios())})"
             )
         path = bundled
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    data = read_toml(path, ScenarioError)  # bounded, UTF-8 (a byte-order mark dropped)
     if overrides:
         data = apply_overrides(data, overrides)
     return parse_scenario(data, path.stem, path.resolve().parent)
@@ -819,6 +831,7 @@ class Setup(NamedTuple):
 
 def build(scenario: Scenario) -> Setup:
     """Load the robot, place the plane and assemble plant, controller and simulator."""
+    preflight.before_build(scenario)
     try:
         resolve_urdf(scenario.robot)
     except RobotModelError as exc:
@@ -846,6 +859,7 @@ def build(scenario: Scenario) -> Setup:
                 f"[{lower[i]:g}, {upper[i]:g}]"
             )
     kinematics = KinematicModel(robot.model, robot.tip_frame)
+    preflight.with_robot(scenario, kinematics.evaluate(scenario.q0, scenario.dq0).jacobian)
     plane = contact = None
     if scenario.contact is not None:
         spec = scenario.contact
@@ -865,7 +879,10 @@ def build(scenario: Scenario) -> Setup:
             raise ScenarioError(f"contact.plane: {exc}") from None
         contact = ContactModel(plane, spec.normal_law, spec.friction, spec.tip_radius)
     # the plant alone gets the perturbed arm; the controller's kinematics come from `robot`
-    plant_robot = robot if scenario.plant is None else scenario.plant.apply(robot)
+    try:
+        plant_robot = robot if scenario.plant is None else scenario.plant.apply(robot)
+    except InfeasibleSpecificationError as exc:  # a payload out of proportion to the arm
+        raise ScenarioError(f"plant: {exc}") from None
     dynamics = GroundTruthDynamics(
         plant_robot, contact, scenario.joint_damping, friction_velocity=scenario.friction_velocity
     )

@@ -123,9 +123,11 @@ class ForcePositionTask:
     ) -> None:
         """Check the paper's case A (M_f ρ_f(t) < f_d(t)) or case B (ρ_f(t) < f_d(t)).
 
-        Checked on a grid of spacing ``resolution`` [s] over [0, horizon].
+        Checked on a grid of spacing ``resolution`` [s] over [0, horizon], of at most 10⁶
+        intervals (a longer horizon is checked more coarsely).
         """
-        times = np.linspace(0.0, horizon, max(2, int(np.ceil(horizon / resolution)) + 1))
+        intervals = min(int(np.ceil(horizon / resolution)), 1_000_000)
+        times = np.linspace(0.0, horizon, max(2, intervals + 1))
         fd = self.force.sample(times)[:, 0]
         lower = envelopes.bounds(times)[0][:, -1]
         failing = np.flatnonzero(-lower >= fd)

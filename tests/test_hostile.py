@@ -867,7 +867,7 @@ def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
 @pytest.mark.parametrize(
     ("scenario", "setting", "message"),
     [
-        ("paper", "plant.mass_scale=1e-300", "step_size_underflow: Radau stopped at t = 0 s: "
+        ("paper", "controller.damping=1e200", "step_size_underflow: Radau stopped at t = 0 s: "
          "Required step size is less than spacing between numbers."),
         ("paper", "controller.alpha=1e300",
          "solver_failed: closed loop undefined at its start, t = 0 s"),
@@ -876,7 +876,7 @@ def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
     ],
     ids=["step-size-underflow-at-once", "non-finite-closed-loop", "sampled-non-finite-command"],
 )  # fmt: skip
-@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # numpy on a mass of 1e-300 kg
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # numpy on a damping of 1e200
 def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, scenario,
                                                              setting, message):  # fmt: skip
     out = tmp_path / "out"

@@ -1,4 +1,13 @@
-"""Settings of a continuous-time closed-loop simulation."""
+"""Settings of a closed-loop simulation, and the bounds on every size they imply.
+
+Every count a run implies is bounded (`check_sizes`), so that a typo (a horizon of 1e300 s,
+a period of 1e-300 s) is refused before any work instead of hanging or ending in
+``MemoryError``. The bounds are far above any real use: `MAX_HORIZON` simulated seconds,
+`MAX_OUTPUT_SAMPLES` output samples (horizon / output_dt; in a sampled loop one per
+control period) and `MAX_STEPS` integration steps (horizon / physics_dt; in continuous
+time horizon / max_step, the fewest steps Radau takes). Each message names the scenario key
+and its valid range.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +23,10 @@ from .verdict import LIMIT_POLICIES
 METHODS = ("Radau",)
 MAX_OUTPUT_SAMPLES = 5_000_000
 """The most samples of the output grid (horizon / output_dt) a run records."""
+MAX_HORIZON = 1e5
+"""The longest simulated time [s] (27 h)."""
+MAX_STEPS = 10_000_000
+"""The most integration steps a run may imply (10 s at a 1 µs physics step)."""
 
 
 @dataclass(frozen=True)
@@ -84,11 +97,16 @@ class SimulationOptions:
             raise InfeasibleSpecificationError(
                 f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s"
             )
+        if self.horizon > MAX_HORIZON:
+            raise InfeasibleSpecificationError(
+                f"horizon = {self.horizon:g} s: at most {MAX_HORIZON:g} s is simulated"
+            )
         if self.horizon / self.output_dt > MAX_OUTPUT_SAMPLES:
             raise InfeasibleSpecificationError(
-                f"horizon {self.horizon:g} s / output_dt {self.output_dt:g} s = "
+                f"output_dt = {self.output_dt:g} s: horizon / output_dt = "
                 f"{self.horizon / self.output_dt:.3g} output samples; at most "
-                f"{MAX_OUTPUT_SAMPLES} are recorded: raise output_dt or shorten the horizon"
+                f"{MAX_OUTPUT_SAMPLES:g} are recorded (valid: output_dt >= "
+                f"{self.horizon / MAX_OUTPUT_SAMPLES:.3g} s for this horizon)"
             )
 
 
@@ -139,3 +157,50 @@ class SamplingOptions:
             raise InfeasibleSpecificationError(
                 f"sampling saturation_margin must be in (0, 0.5), got {self.saturation_margin!r}"
             )
+
+
+def check_sizes(simulation: SimulationOptions, sampling: SamplingOptions | None) -> None:
+    """Refuse a run whose sample or step count exceeds its bound (see the module).
+
+    The horizon and the output grid are checked by `SimulationOptions` itself.
+
+    Raises:
+        InfeasibleSpecificationError: The message names the key, the count and the bound.
+    """
+    horizon = simulation.horizon
+    if sampling is None:
+        steps = horizon / simulation.max_step
+        if steps > MAX_STEPS:
+            raise InfeasibleSpecificationError(
+                f"simulation.max_step = {simulation.max_step:g} s: horizon / max_step = "
+                f"{steps:.3g} steps; at most {MAX_STEPS:g} (valid: max_step >= "
+                f"{horizon / MAX_STEPS:.3g} s for this horizon, or no max_step)"
+            )
+        return
+    period = sampling.control_period
+    if period >= horizon:
+        raise InfeasibleSpecificationError(
+            f"simulation.control_period = {period:g} s is not shorter than simulation.horizon "
+            f"= {horizon:g} s: the controller would run once, at t = 0 (valid: control_period "
+            "< horizon)"
+        )
+    samples = horizon / period
+    if samples > MAX_OUTPUT_SAMPLES:
+        raise InfeasibleSpecificationError(
+            f"simulation.control_period = {period:g} s: horizon / control_period = "
+            f"{samples:.3g} control samples; at most {MAX_OUTPUT_SAMPLES:g} are recorded "
+            f"(valid: control_period >= {horizon / MAX_OUTPUT_SAMPLES:.3g} s for this horizon)"
+        )
+    if sampling.physics_dt is not None:
+        check_physics_steps(horizon, sampling.physics_dt, "simulation.physics_dt")
+
+
+def check_physics_steps(horizon: float, step: float, key: str) -> None:
+    """Refuse a physics step [s] that makes more than `MAX_STEPS` over ``horizon`` [s]."""
+    steps = horizon / step
+    if steps > MAX_STEPS:
+        raise InfeasibleSpecificationError(
+            f"{key} = {step:g} s: horizon / physics_dt = {steps:.3g} physics steps; at most "
+            f"{MAX_STEPS:g} (valid: physics_dt >= {horizon / MAX_STEPS:.3g} s for this "
+            "horizon)"
+        )

@@ -18,7 +18,7 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import InfeasibleSpecificationError, OutsideDomainError, SingularJacobianError
 from ..sensors import Sensors
 from ..task import ForcePositionTask
-from .options import SamplingOptions, SimulationOptions
+from .options import SamplingOptions, SimulationOptions, check_physics_steps, check_sizes
 from .result import SimulationResult
 from .simulator import _Recorder, drive_of, initial_checks, initial_state, joint_limits
 from .step_size import StepSizeAdvice, advise_step
@@ -72,6 +72,7 @@ class SampledSimulator:
         self.sampling = sampling or SamplingOptions()
         self.sensors = sensors or Sensors.ideal()
         self.actuators = actuators or Actuators()
+        check_sizes(self.options, self.sampling)
         self.compensation = drive_of(dynamics, self.actuators, drive_model)
         self.limits = joint_limits(dynamics, self.actuators, self.options)
         self.scenario_data: dict | None = None  # written with the result (`pp_pin.scenario`)
@@ -116,6 +117,12 @@ class SampledSimulator:
                 "physics_dt = %g s exceeds RK4's stable step: %s", h, self.advice.describe()
             )
         h = min(h, ts)
+        key = (
+            "simulation.physics_dt"
+            if self.sampling.physics_dt is not None
+            else ("the physics step advised at q0 (set simulation.physics_dt)")
+        )
+        check_physics_steps(self.options.horizon, h, key)
         return ts / math.ceil(ts / h - 1e-9)
 
     def _rk4(self, x: np.ndarray, u: np.ndarray, h: float, state) -> np.ndarray:

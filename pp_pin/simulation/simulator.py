@@ -19,7 +19,7 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import InadmissibleStateError, InfeasibleSpecificationError
 from ..task import ForcePositionTask
 from .monitor import EnvelopeMonitor, Violation
-from .options import SimulationOptions
+from .options import SimulationOptions, check_sizes
 from .result import SimulationResult
 from .verdict import JointLimits, LimitCrossing, decide, over_limit
 
@@ -161,6 +161,7 @@ class Simulator:
     ):
         self.dynamics, self.controller, self.task = dynamics, controller, task
         self.options = options or SimulationOptions()
+        check_sizes(self.options, None)
         self.actuators = actuators or Actuators()
         self.compensation = drive_of(dynamics, self.actuators, drive_model)
         self.limits = joint_limits(dynamics, self.actuators, self.options)

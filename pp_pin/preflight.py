@@ -1,0 +1,302 @@
+"""Preflight: what a run's settings imply, checked before any work; every message names its key.
+
+Each check here needs more than one scenario key, so none of them belongs to the parsing of
+one table. `pp_pin.scenario.build` calls `before_build` (with the bounds on every size a run
+implies, `pp_pin.simulation.options.check_sizes`) before it loads the robot, and
+`with_robot` once the tip's Jacobian at q0 is known.
+
+- **Sensors that cannot deliver** (`check_sensors`) are refused: a control period at least
+  the horizon (the controller runs once), a latency of at least the run (the controller only
+  ever sees the settled f(0) + bias), dropouts that leave no sample after the first, a
+  low-pass that follows less than 1 % of a change within the run, noise or an encoder
+  resolution as large as the envelope the reading is held in. Degenerate ones run with one
+  ``warning:`` line saying what the controller will see: a low-pass slower than the run,
+  >= 50 % dropouts, a range below the desired force.
+- **References** (`check_references`): f_d > 0 over the horizon (the tip pushes; a plane
+  cannot pull); a transition (a line's or smooth step's duration, a circle's ramp, the
+  breakpoints of a piecewise reference) shorter than the loop's resolution (the control
+  period, or the output step in continuous time) is refused: the reference, promised C², is
+  a step there. A reference faster than two samples per period runs with a warning.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from .exceptions import InfeasibleSpecificationError, ScenarioError
+from .simulation.options import SamplingOptions, SimulationOptions, check_sizes
+from .trajectories import Circle, Line, Piecewise, Shifted, Sinusoid, SmoothStep, Trajectory
+
+logger = logging.getLogger(__name__)
+
+MAX_GRID_POINTS = 1_000_000
+"""The most points a reference is sampled at by these checks."""
+FILTER_FROZEN = 0.01
+"""A low-pass whose step response reaches less than this within the run freezes the reading."""
+DROPOUT_WARNING = 0.5
+
+
+def _fail(message: str) -> InfeasibleSpecificationError:
+    return InfeasibleSpecificationError(message)
+
+
+def before_build(scenario) -> None:
+    """The sizes and the references of a `pp_pin.scenario.Scenario`, before any work.
+
+    Raises:
+        ScenarioError: The message names the key and the valid range.
+    """
+    try:
+        check_sizes(scenario.simulation, scenario.sampling)
+        if scenario.task is not None:
+            check_references(scenario.task, scenario.simulation, scenario.sampling)
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
+def with_robot(scenario, tip_jacobian: np.ndarray) -> None:
+    """The sensors of a scenario, with the tip's Jacobian at q0 (6 x n, world-aligned).
+
+    Raises:
+        ScenarioError: A sensor the controller could never use; the message names its key.
+    """
+    try:
+        check_sensors(
+            scenario.simulation,
+            scenario.sampling,
+            scenario.sensors,
+            scenario.task,
+            tip_jacobian[:3],
+        )
+    except InfeasibleSpecificationError as exc:
+        raise ScenarioError(str(exc)) from None
+
+
+def check_sensors(
+    simulation: SimulationOptions,
+    sampling: SamplingOptions | None,
+    sensors,
+    task=None,
+    jacobian: np.ndarray | None = None,
+) -> None:
+    """Refuse sensors that cannot deliver; one ``warning`` for each degenerate setting.
+
+    Args:
+        simulation: The run's settings (its horizon).
+        sampling: The sampled loop, or None (continuous time: exact measurements).
+        sensors: Its `pp_pin.sensors.Sensors`, or None (exact).
+        task: The `pp_pin.scenario.TaskSpec` (its envelopes and force reference), or None.
+        jacobian: The tip's translational Jacobian at q0 [m/rad] (3 x n), for the encoders.
+
+    Raises:
+        InfeasibleSpecificationError: A sensor the controller could never use; the message
+            names the sensor key and what the controller would see.
+    """
+    if sampling is None or sensors is None:
+        return
+    period, horizon = sampling.control_period, simulation.horizon
+    samples = int(round(horizon / period))
+    force = sensors.force
+    if force.latency >= samples:
+        raise _fail(
+            f"sensors.force.latency = {force.latency} samples ({force.latency * period:g} s) "
+            f"is not shorter than the run's {samples} control samples ({horizon:g} s): the "
+            "controller would only ever see the settled initial reading f(0) + bias "
+            f"(valid: latency < {samples})"
+        )
+    gain = 1.0
+    if math.isfinite(force.cutoff_frequency):
+        gain = -math.expm1(-2 * math.pi * force.cutoff_frequency * period)
+        # the share of a step the filtered reading follows within the run
+        followed = -math.expm1(samples * math.log1p(-gain)) if gain < 1 else 1.0
+        tau = 1 / (2 * math.pi * force.cutoff_frequency)
+        where = f"sensors.force.cutoff_frequency = {force.cutoff_frequency:g} Hz"
+        if followed < FILTER_FROZEN:
+            raise _fail(
+                f"{where}: the low-pass's time constant {tau:.3g} s is {tau / horizon:.3g} x "
+                f"the horizon, so within the run the reading follows {100 * followed:.2g} % "
+                "of any change of the force: the controller would see a frozen reading "
+                f"(valid: cutoff_frequency >= {_cutoff_for(FILTER_FROZEN, samples, period):.3g}"
+                " Hz, or none)"
+            )
+        if tau > horizon:
+            logger.warning(
+                "%s: the low-pass's time constant %.3g s exceeds the horizon %g s: within the "
+                "run the controller sees at most %.3g %% of a change of the force",
+                where,
+                tau,
+                horizon,
+                100 * followed,
+            )
+    _check_dropouts(force, samples, period)
+    if task is not None:
+        _check_against_envelopes(sensors, gain, task, jacobian, simulation)
+
+
+def _cutoff_for(share: float, samples: int, period: float) -> float:
+    """The cut-off [Hz] whose step response reaches ``share`` after ``samples`` samples."""
+    gain = -math.expm1(math.log1p(-share) / samples)
+    return -math.log1p(-gain) / (2 * math.pi * period)
+
+
+def _check_dropouts(force, samples: int, period: float) -> None:
+    p = force.dropout_probability
+    if p < DROPOUT_WARNING:
+        return
+    where = f"sensors.force.dropout_probability = {p:.10g}"
+    arriving = (samples - 1) * (1 - p)
+    if arriving < 1:
+        raise _fail(
+            f"{where}: of the run's {samples} force samples about {arriving:.2g} would arrive "
+            "after the first: the controller would only ever see f(0) (valid: "
+            f"dropout_probability < {1 - 1 / max(samples - 1, 1):.6g})"
+        )
+    sees = {
+        "hold": f"the last delivered force, held {1 / (1 - p):.3g} control periods on average",
+        "skip": "no new command on a missing sample: the previous torque is held "
+        f"{1 / (1 - p):.3g} control periods on average",
+        "stop": "nothing: the run ends at its first missing sample, on average after "
+        f"{period / p:.3g} s",
+    }[force.dropout_policy]
+    logger.warning(
+        "%s: %.3g %% of the force samples are missing (about %.3g of %d arrive); with "
+        "dropout_policy = %s the controller sees %s",
+        where,
+        100 * p,
+        arriving + 1,
+        samples,
+        force.dropout_policy,
+        sees,
+    )
+
+
+def _band(envelope) -> float:
+    """The width of an envelope's band at t -> inf, (1 + M) rho_inf, in its error's unit."""
+    return (1 + envelope.overshoot) * envelope.rho_inf
+
+
+def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -> None:
+    """Noise, resolution and range the envelopes cannot hold the reading in: refused."""
+    force, encoders = sensors.force, sensors.encoders
+    band = _band(task.force_envelope)
+    # white noise through y_k = y_k-1 + a (x_k - y_k-1): its standard deviation
+    noise = force.noise_std * math.sqrt(gain / (2 - gain))
+    if noise >= band:
+        raise _fail(
+            f"sensors.force.noise_std = {force.noise_std:g} N ({noise:.3g} N after the "
+            f"low-pass) is as large as the force envelope's band (1 + M) rho_inf = "
+            f"{band:.3g} N: the measured force error would leave its envelope on about a "
+            f"third of the samples (valid: noise_std well below {band:.3g} N)"
+        )
+    peak = float(np.max(_sample(task.force, simulation)[:, 0]))
+    if force.range < peak:
+        logger.warning(
+            "sensors.force.range = %g N is below the desired force's peak %.6g N: the "
+            "controller sees at most %g N while f_d asks for more",
+            force.range,
+            peak,
+            force.range,
+        )
+    if jacobian is None:
+        return
+    band = min(_band(envelope) for envelope in task.position_envelopes)
+    gain_m = float(np.linalg.norm(jacobian, 2))  # [m/rad]: the most a joint error moves the tip
+    for key, error in (
+        ("resolution", encoders.resolution / 2),
+        ("noise_std", encoders.noise_std),
+    ):
+        tip = gain_m * error
+        if tip >= band:
+            raise _fail(
+                f"sensors.encoders.{key} = {getattr(encoders, key):g} rad: a joint error of "
+                f"{error:.3g} rad moves the tip up to {tip:.3g} m at q0, as much as the "
+                f"position envelope's band (1 + M) rho_inf = {band:.3g} m: the measured "
+                "position error would leave its envelope (valid: "
+                f"{key} well below {band / gain_m * (2 if key == 'resolution' else 1):.3g} rad)"
+            )
+
+
+def _grid(simulation: SimulationOptions) -> np.ndarray:
+    step = max(1e-3, simulation.horizon / MAX_GRID_POINTS)
+    return np.linspace(0.0, simulation.horizon, int(math.ceil(simulation.horizon / step)) + 1)
+
+
+def _sample(trajectory: Trajectory, simulation: SimulationOptions) -> np.ndarray:
+    return trajectory.sample(_grid(simulation))
+
+
+def check_references(task, simulation: SimulationOptions, sampling: SamplingOptions | None) -> None:
+    """f_d > 0 over the horizon, no transition shorter than the resolution; aliasing warned.
+
+    Args:
+        task: The `pp_pin.scenario.TaskSpec`.
+        simulation: The run's settings (horizon, output_dt).
+        sampling: The sampled loop (its control period is the resolution), or None.
+
+    Raises:
+        InfeasibleSpecificationError: f_d(t) <= 0 somewhere on [0, horizon], a reference
+            that is not finite, or a transition shorter than the resolution.
+    """
+    times = _grid(simulation)
+    fd = task.force.sample(times)[:, 0]
+    if not np.all(np.isfinite(fd)):
+        i = int(np.flatnonzero(~np.isfinite(fd))[0])
+        raise _fail(f"task.force: f_d(t) = {fd[i]} N at t = {times[i]:.6g} s; it must be finite")
+    if fd.min() <= 0:
+        i = int(np.argmin(fd))
+        raise _fail(
+            f"task.force: f_d must be > 0 (the tip pushes on the plane; a plane cannot pull), "
+            f"but f_d({times[i]:.6g} s) = {fd[i]:.6g} N"
+        )
+    position = task.position.sample(times)
+    if not np.all(np.isfinite(position)):
+        raise _fail("task.position: the desired position is not finite on [0, horizon]")
+    resolution, what = (
+        (simulation.output_dt, "output step")
+        if sampling is None
+        else (sampling.control_period, "control period")
+    )
+    for key, trajectory in (("task.position", task.position), ("task.force", task.force)):
+        for name, value in _transitions(trajectory):
+            if 0 < value < resolution:
+                raise _fail(
+                    f"{key}.{name} = {value:g} s is shorter than the {what} {resolution:g} s: "
+                    "at that resolution the reference is a step, which a controller that "
+                    "needs its first two derivatives cannot follow (valid: at least "
+                    f"{resolution:g} s, or a shorter {what})"
+                )
+        frequency = _frequency(trajectory)
+        if frequency * resolution > math.pi:
+            logger.warning(
+                "%s.frequency = %g rad/s: a period of %.3g s is less than two %ss (%g s): "
+                "the controller sees the reference aliased",
+                key,
+                frequency,
+                2 * math.pi / frequency,
+                what,
+                resolution,
+            )
+
+
+def _transitions(trajectory: Trajectory) -> list[tuple[str, float]]:
+    """The (key, duration [s]) of a reference's transitions."""
+    if isinstance(trajectory, Shifted):
+        return _transitions(trajectory.base)
+    if isinstance(trajectory, (Line, SmoothStep)):
+        return [("duration", trajectory.duration)]
+    if isinstance(trajectory, Circle):
+        return [("ramp_time", trajectory.ramp_time)]
+    if isinstance(trajectory, Piecewise) and len(trajectory.times) > 1:
+        return [("times", float(np.min(np.diff(trajectory.times))))]
+    return []
+
+
+def _frequency(trajectory: Trajectory) -> float:
+    if isinstance(trajectory, Shifted):
+        return _frequency(trajectory.base)
+    if isinstance(trajectory, (Circle, Sinusoid)):
+        return abs(trajectory.frequency)
+    return 0.0
