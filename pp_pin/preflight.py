@@ -8,10 +8,12 @@ implies, `pp_pin.simulation.options.check_sizes`) before it loads the robot, and
 - **Sensors that cannot deliver** (`check_sensors`) are refused: a control period at least
   the horizon (the controller runs once), a latency of at least the run (the controller only
   ever sees the settled f(0) + bias), dropouts that leave no sample after the first, a
-  low-pass that follows less than 1 % of a change within the run, noise or an encoder
-  resolution as large as the envelope the reading is held in. Degenerate ones run with one
-  ``warning:`` line saying what the controller will see: a low-pass slower than the run,
-  >= 50 % dropouts, a range below the desired force.
+  low-pass that follows less than 1 % of a change within the run, force noise (after the
+  low-pass) or an encoder resolution or noise (at the tip, through the Jacobian at q0) as
+  large as the envelope's band at t = 0. Degenerate ones run with one ``warning:`` line
+  saying what the controller will see: a low-pass slower than the run, >= 50 % dropouts,
+  a range below the desired force, noise or resolution as large as the envelope's final
+  band.
 - **References** (`check_references`): f_d > 0 over the horizon (the tip pushes; a plane
   cannot pull); a transition (a line's or smooth step's duration, a circle's ramp, the
   breakpoints of a piecewise reference) shorter than the loop's resolution (the control
@@ -26,7 +28,7 @@ import math
 
 import numpy as np
 
-from .exceptions import InfeasibleSpecificationError, ScenarioError
+from .exceptions import InfeasibleSpecificationError, ScenarioInfeasibleError
 from .simulation.options import SamplingOptions, SimulationOptions, check_sizes
 from .trajectories import Circle, Line, Piecewise, Shifted, Sinusoid, SmoothStep, Trajectory
 
@@ -47,21 +49,22 @@ def before_build(scenario) -> None:
     """The sizes and the references of a `pp_pin.scenario.Scenario`, before any work.
 
     Raises:
-        ScenarioError: The message names the key and the valid range.
+        ScenarioInfeasibleError: The message names the key and the valid range.
     """
     try:
         check_sizes(scenario.simulation, scenario.sampling)
         if scenario.task is not None:
             check_references(scenario.task, scenario.simulation, scenario.sampling)
     except InfeasibleSpecificationError as exc:
-        raise ScenarioError(str(exc)) from None
+        raise ScenarioInfeasibleError(str(exc)) from exc
 
 
 def with_robot(scenario, tip_jacobian: np.ndarray) -> None:
     """The sensors of a scenario, with the tip's Jacobian at q0 (6 x n, world-aligned).
 
     Raises:
-        ScenarioError: A sensor the controller could never use; the message names its key.
+        ScenarioInfeasibleError: A sensor the controller could never use; the message names
+            its key.
     """
     try:
         check_sensors(
@@ -72,7 +75,7 @@ def with_robot(scenario, tip_jacobian: np.ndarray) -> None:
             tip_jacobian[:3],
         )
     except InfeasibleSpecificationError as exc:
-        raise ScenarioError(str(exc)) from None
+        raise ScenarioInfeasibleError(str(exc)) from exc
 
 
 def check_sensors(
@@ -173,24 +176,61 @@ def _check_dropouts(force, samples: int, period: float) -> None:
     )
 
 
-def _band(envelope) -> float:
-    """The width of an envelope's band at t -> inf, (1 + M) rho_inf, in its error's unit."""
-    return (1 + envelope.overshoot) * envelope.rho_inf
+def _bands(envelope) -> tuple[float, float]:
+    """The width (1 + M) rho of an envelope's band at t = 0 and at t -> inf [its unit]."""
+    return (1 + envelope.overshoot) * envelope.rho0, (1 + envelope.overshoot) * envelope.rho_inf
+
+
+def _check_reading(
+    key: str, value: float, unit: str, scale: float, what: str, error_unit: str, envelopes
+) -> None:
+    """A reading's error, ``scale`` x ``value`` [the envelopes' unit], against their bands.
+
+    At least the narrowest band at t = 0: refused (the envelope is infeasible from the
+    start); at least its final band: a warning (the measured error leaves the envelope once
+    it shrinks).
+    """
+    start, final = min(_bands(e)[0] for e in envelopes), min(_bands(e)[1] for e in envelopes)
+    error = scale * value
+    if error >= start:
+        raise _fail(
+            f"{key} = {value:g} {unit}: {what} {error:.3g} {error_unit}, as much as the "
+            f"envelope's band (1 + M) rho0 = {start:.3g} {error_unit} at t = 0: the measured "
+            "error would leave its envelope "
+            f"from the start (valid: {key} < {start / scale:.3g} {unit}, and below "
+            f"{final / scale:.3g} {unit} to hold the final band)"
+        )
+    if error >= final:
+        logger.warning(
+            "%s = %g %s: %s %.3g %s, as much as the envelope's final band (1 + M) rho_inf = "
+            "%.3g %s: the measured error will leave its envelope once it has shrunk (below "
+            "%.3g %s it would not)",
+            key,
+            value,
+            unit,
+            what,
+            error,
+            error_unit,
+            final,
+            error_unit,
+            final / scale,
+            unit,
+        )
 
 
 def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -> None:
-    """Noise, resolution and range the envelopes cannot hold the reading in: refused."""
+    """Noise, resolution and range against the envelopes the readings are held in."""
     force, encoders = sensors.force, sensors.encoders
-    band = _band(task.force_envelope)
     # white noise through y_k = y_k-1 + a (x_k - y_k-1): its standard deviation
-    noise = force.noise_std * math.sqrt(gain / (2 - gain))
-    if noise >= band:
-        raise _fail(
-            f"sensors.force.noise_std = {force.noise_std:g} N ({noise:.3g} N after the "
-            f"low-pass) is as large as the force envelope's band (1 + M) rho_inf = "
-            f"{band:.3g} N: the measured force error would leave its envelope on about a "
-            f"third of the samples (valid: noise_std well below {band:.3g} N)"
-        )
+    _check_reading(
+        "sensors.force.noise_std",
+        force.noise_std,
+        "N",
+        math.sqrt(gain / (2 - gain)),
+        "the force reading's noise after the low-pass is",
+        "N",
+        (task.force_envelope,),
+    )
     peak = float(np.max(_sample(task.force, simulation)[:, 0]))
     if force.range < peak:
         logger.warning(
@@ -202,21 +242,17 @@ def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -
         )
     if jacobian is None:
         return
-    band = min(_band(envelope) for envelope in task.position_envelopes)
     gain_m = float(np.linalg.norm(jacobian, 2))  # [m/rad]: the most a joint error moves the tip
-    for key, error in (
-        ("resolution", encoders.resolution / 2),
-        ("noise_std", encoders.noise_std),
-    ):
-        tip = gain_m * error
-        if tip >= band:
-            raise _fail(
-                f"sensors.encoders.{key} = {getattr(encoders, key):g} rad: a joint error of "
-                f"{error:.3g} rad moves the tip up to {tip:.3g} m at q0, as much as the "
-                f"position envelope's band (1 + M) rho_inf = {band:.3g} m: the measured "
-                "position error would leave its envelope (valid: "
-                f"{key} well below {band / gain_m * (2 if key == 'resolution' else 1):.3g} rad)"
-            )
+    for key, share in (("resolution", 0.5), ("noise_std", 1.0)):  # the error: half a step
+        _check_reading(
+            f"sensors.encoders.{key}",
+            getattr(encoders, key),
+            "rad",
+            share * gain_m,
+            "the tip error it makes at q0 is up to",
+            "m",
+            task.position_envelopes,
+        )
 
 
 def _grid(simulation: SimulationOptions) -> np.ndarray:

@@ -793,6 +793,177 @@ def campaign_nested_too_deeply(tmp):
     return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
 
 
+# --- scenario values: sizes, sensors, references, plant (each refused before any work) ------
+
+
+def with_set(scenario: str, *settings: str) -> Callable[[Path], list[str]]:
+    def build(tmp: Path) -> list[str]:
+        sets = [part for setting in settings for part in ("--set", setting)]
+        return ["run", scenario, "--out", str(tmp / "out"), *sets]
+
+    return build
+
+
+E = "pp-pin: error: "
+SIZES = {
+    "horizon_of_1e300_s": (
+        ("paper", "simulation.horizon=1e300"),
+        "simulation: horizon = 1e+300 s: at most 100000 s is simulated",
+    ),
+    "output_step_of_1e_12_s": (
+        ("paper", "simulation.output_dt=1e-12"),
+        "simulation: output_dt = 1e-12 s: horizon / output_dt = 4e+12 output samples; at most "
+        "5e+06 are recorded (valid: output_dt >= 8e-07 s for this horizon)",
+    ),
+    "max_step_of_1e_300_s": (
+        ("paper", "simulation.max_step=1e-300"),
+        "simulation.max_step = 1e-300 s: horizon / max_step = 4e+300 steps; at most 1e+07 "
+        "(valid: max_step >= 4e-07 s for this horizon, or no max_step)",
+    ),
+    "control_period_of_1e_300_s": (
+        ("paper_sampled", "simulation.control_period=1e-300"),
+        "simulation.control_period = 1e-300 s: horizon / control_period = 4e+300 control "
+        "samples; at most 5e+06 are recorded (valid: control_period >= 8e-07 s for this horizon)",
+    ),
+    "physics_step_of_1e_300_s": (
+        ("paper_sampled", "simulation.physics_dt=1e-300"),
+        "simulation.physics_dt = 1e-300 s: horizon / physics_dt = 4e+300 physics steps; at most "
+        "1e+07 (valid: physics_dt >= 4e-07 s for this horizon)",
+    ),
+    "control_period_longer_than_the_horizon": (
+        ("paper_sampled", "simulation.control_period=5.0"),
+        "simulation.control_period = 5 s is not shorter than simulation.horizon = 4 s: the "
+        "controller would run once, at t = 0 (valid: control_period < horizon)",
+    ),
+    "a_long_horizon_at_the_default_output_step": (
+        ("paper", "simulation.horizon=99999.0"),
+        "simulation: output_dt = 0.001 s: horizon / output_dt = 1e+08 output samples; at most "
+        "5e+06 are recorded (valid: output_dt >= 0.02 s for this horizon)",
+    ),
+    "latency_of_1e12_samples": (
+        ("paper_sampled", "sensors.force.latency=1000000000000"),
+        "sensors.force.latency = 1000000000000 samples (1e+09 s) is not shorter than the run's "
+        "4000 control samples (4 s): the controller would only ever see the settled initial "
+        "reading f(0) + bias (valid: latency < 4000)",
+    ),
+    "latency_as_long_as_the_run": (
+        ("paper_sampled", "sensors.force.latency=4000"),
+        "sensors.force.latency = 4000 samples (4 s) is not shorter than the run's 4000 control "
+        "samples (4 s): the controller would only ever see the settled initial reading f(0) + "
+        "bias (valid: latency < 4000)",
+    ),
+    "force_filter_of_1e_300_hz": (
+        ("paper_sampled", "sensors.force.cutoff_frequency=1e-300"),
+        "sensors.force.cutoff_frequency = 1e-300 Hz: the low-pass's time constant 1.59e+299 s "
+        "is 3.98e+298 x the horizon, so within the run the reading follows 2.5e-297 % of any "
+        "change of the force: the controller would see a frozen reading (valid: "
+        "cutoff_frequency >= 0.0004 Hz, or none)",
+    ),
+    "dropouts_of_99_99999_percent": (
+        ("paper_sampled", "sensors.force.dropout_probability=0.9999999"),
+        "sensors.force.dropout_probability = 0.9999999: of the run's 4000 force samples about "
+        "0.0004 would arrive after the first: the controller would only ever see f(0) (valid: "
+        "dropout_probability < 0.99975)",
+    ),
+    "force_noise_of_1e6_n": (
+        ("paper_sampled", "sensors.force.noise_std=1e6"),
+        "sensors.force.noise_std = 1e+06 N: the force reading's noise after the low-pass is "
+        "1e+06 N, as much as the envelope's band (1 + M) rho0 = 4 N at t = 0: the measured error "
+        "would leave its envelope from the start (valid: sensors.force.noise_std < 4 N, and "
+        "below 1 N to hold the final band)",
+    ),
+    "encoder_resolution_of_1e300_rad": (
+        ("paper_sampled", "sensors.encoders.resolution=1e300"),
+        "sensors.encoders.resolution = 1e+300 rad: the tip error it makes at q0 is up to "
+        "6.47e+299 m, as much as the envelope's band (1 + M) rho0 = 0.283 m at t = 0: the "
+        "measured error would leave its envelope from the start (valid: "
+        "sensors.encoders.resolution < 0.437 rad, and below 0.00464 rad to hold the final band)",
+    ),
+    "encoder_noise_of_1_rad": (
+        ("paper_sampled", "sensors.encoders.noise_std=1.0"),
+        "sensors.encoders.noise_std = 1 rad: the tip error it makes at q0 is up to 1.29 m, as "
+        "much as the envelope's band (1 + M) rho0 = 0.283 m at t = 0: the measured error would "
+        "leave its envelope from the start (valid: sensors.encoders.noise_std < 0.219 rad, and "
+        "below 0.00232 rad to hold the final band)",
+    ),
+    "mass_scale_of_1e300": (
+        ("paper", "plant.mass_scale=1e300"),
+        "plant: mass_scale must be a number from 0.001 to 1000 (a factor on every link's mass "
+        "and inertia), got 1e+300",
+    ),
+    "mass_scale_of_1e_300": (
+        ("paper", "plant.mass_scale=1e-300"),
+        "plant: mass_scale must be a number from 0.001 to 1000 (a factor on every link's mass "
+        "and inertia), got 1e-300",
+    ),
+    "payload_of_1e300_kg": (
+        ("paper", "plant.payload=1e300"),
+        "plant: payload = 1e+300 kg is more than 1000 times the arm's mass (1.1 kg): valid: 0 "
+        "to 1100 kg",
+    ),
+    "desired_force_negative": (
+        ("paper", "task.force.offset=-1.0"),
+        "task.force: f_d must be > 0 (the tip pushes on the plane; a plane cannot pull), but "
+        "f_d(0 s) = -3 N",
+    ),
+    "desired_force_zero_at_the_start": (
+        ("paper", "task.force.offset=2.0"),
+        "task.force: f_d must be > 0 (the tip pushes on the plane; a plane cannot pull), but "
+        "f_d(0 s) = 0 N",
+    ),
+    "nan_in_the_position_reference": (
+        ("paper", "task.position.centre=[nan, 0.8, 0.0]"),
+        "task.position.centre: expected finite numbers, got [nan, 0.8, 0.0]",
+    ),
+    "infinite_circle_radius": (
+        ("paper", "task.position.radius=inf"),
+        "task.position.radius: expected a finite number, got inf",
+    ),
+    "integer_beyond_a_float": (
+        ("paper", "task.force.offset=" + "9" * 400),
+        "task.force.offset: expected a finite number, got an integer of 400 digits",
+    ),
+    "line_of_1e_300_s": (
+        ("ur5_line", "task.position.duration=1e-300"),
+        "task.position.duration = 1e-300 s is shorter than the output step 0.001 s: at that "
+        "resolution the reference is a step, which a controller that needs its first two "
+        "derivatives cannot follow (valid: at least 0.001 s, or a shorter output step)",
+    ),
+    "circle_ramp_of_1_us": (
+        ("paper", "task.position.ramp_time=1e-6"),
+        "task.position.ramp_time = 1e-06 s is shorter than the output step 0.001 s: at that "
+        "resolution the reference is a step, which a controller that needs its first two "
+        "derivatives cannot follow (valid: at least 0.001 s, or a shorter output step)",
+    ),
+    "horizon_not_a_whole_number_of_periods": (
+        ("paper_sampled", "simulation.horizon=0.0105"),
+        "simulation.horizon = 0.0105 s is not a whole number of control periods (0.001 s): use "
+        "e.g. 0.01 s",
+    ),
+}
+for _name, ((_scenario, *_settings), _message) in SIZES.items():
+    CASES[_name] = (with_set(_scenario, *_settings), 2, E + _message)
+
+
+@case(2, "pp-pin: error: {tmp}/bom.toml: not valid TOML (Invalid statement (at line 1, column 1))")
+def scenario_with_two_byte_order_marks(tmp):  # one is dropped, the second is not TOML
+    text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_bytes()
+    (tmp / "bom.toml").write_bytes(b"\xef\xbb\xbf" * 2 + text)
+    return ["run", str(tmp / "bom.toml"), "--out", str(tmp / "out")]
+
+
+@case(2, "pp-pin: error: {tmp}/latin1.toml: not UTF-8 text (invalid start byte at byte 16)")
+def scenario_in_latin_1(tmp):  # a Latin-1 u-umlaut
+    (tmp / "latin1.toml").write_bytes(b'description = "f\xfcr den Arm"\n')
+    return ["run", str(tmp / "latin1.toml"), "--out", str(tmp / "out")]
+
+
+@case(2, "pp-pin: error: {tmp}/file is a file, not a directory: give a directory for the output")
+def out_names_a_file(tmp):
+    (tmp / "file").write_text("mine")
+    return ["run", "paper", "--out", str(tmp / "file")]
+
+
 # --- the tests ---------------------------------------------------------------------------------
 
 
@@ -887,3 +1058,45 @@ def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, s
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["t_end"] == 0.0 and metrics["status"] != "finished"
     assert cli(capsys, ["plot", str(out)])[0] == 0  # a complete, readable result
+
+
+@pytest.mark.parametrize(
+    ("setting", "warning"),
+    [
+        ("sensors.force.cutoff_frequency=1.0",
+         "sensors.force.cutoff_frequency = 1 Hz: the low-pass's time constant 0.159 s exceeds "
+         "the horizon 0.05 s: within the run the controller sees at most 27 % of a change of "
+         "the force"),
+        ("sensors.force.dropout_probability=0.6",
+         "sensors.force.dropout_probability = 0.6: 60 % of the force samples are missing "
+         "(about 20.6 of 50 arrive); with dropout_policy = hold the controller sees the last "
+         "delivered force, held 2.5 control periods on average"),
+        ("sensors.force.range=1.001",  # above f_d(0) = 1 N: e(0) > 0 keeps case A feasible
+         "sensors.force.range = 1.001 N is below the desired force's peak 1.0025 N: the "
+         "controller sees at most 1.001 N while f_d asks for more"),
+        ("sensors.force.noise_std=2.0",
+         "sensors.force.noise_std = 2 N: the force reading's noise after the low-pass is 2 N, "
+         "as much as the envelope's final band (1 + M) rho_inf = 1 N: the measured error will "
+         "leave its envelope once it has shrunk (below 1 N it would not)"),
+        ("task.position.frequency=5000.0",
+         "task.position.frequency = 5000 rad/s: a period of 0.00126 s is less than two control "
+         "periods (0.001 s): the controller sees the reference aliased"),
+    ],
+    ids=["slow-filter", "dropouts", "range", "noise-above-final-band", "aliased-reference"],
+)  # fmt: skip
+def test_a_degenerate_setting_runs_with_a_warning_saying_what_the_controller_sees(
+    tmp_path, capsys, setting, warning
+):
+    out = tmp_path / "out"
+    argv = ["run", "paper_sampled", "--out", str(out), "--horizon", "0.05", "--no-figures"]
+    code, stderr = cli(capsys, [*argv, "--set", setting])
+    assert f"warning: {warning}" in stderr.splitlines(), stderr
+    assert code in (0, 1) and "Traceback" not in stderr  # a run with its verdict
+    assert json.loads((out / "metrics.json").read_text())["status"]
+
+
+def test_a_scenario_with_a_byte_order_mark_is_read(tmp_path, capsys):
+    text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_bytes()
+    (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + text)
+    argv = ["run", str(tmp_path / "bom.toml"), "--out", str(tmp_path / "out"), "--no-figures"]
+    assert cli(capsys, [*argv, "--horizon", "0.02"])[0] == 0

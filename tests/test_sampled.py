@@ -443,7 +443,8 @@ def test_a_horizon_that_is_not_a_whole_number_of_periods_is_refused():
     with pytest.raises(InfeasibleSpecificationError) as info:
         run(scenario(0.0105))
     assert str(info.value) == (
-        "the horizon 0.0105 s is not a whole number of control periods (0.001 s): use e.g. 0.01 s"
+        "simulation.horizon = 0.0105 s is not a whole number of control periods (0.001 s): use "
+        "e.g. 0.01 s"
     )
 
 

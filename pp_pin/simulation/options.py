@@ -185,6 +185,12 @@ def check_sizes(simulation: SimulationOptions, sampling: SamplingOptions | None)
             "< horizon)"
         )
     samples = horizon / period
+    whole = round(samples)
+    if abs(whole * period - horizon) > 1e-9 * max(horizon, period):
+        raise InfeasibleSpecificationError(
+            f"simulation.horizon = {horizon:g} s is not a whole number of control periods "
+            f"({period:g} s): use e.g. {max(whole, 1) * period:g} s"
+        )
     if samples > MAX_OUTPUT_SAMPLES:
         raise InfeasibleSpecificationError(
             f"simulation.control_period = {period:g} s: horizon / control_period = "

@@ -15,7 +15,7 @@ import scipy.linalg
 from ..actuators import Actuators
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
-from ..exceptions import InfeasibleSpecificationError, OutsideDomainError, SingularJacobianError
+from ..exceptions import OutsideDomainError, SingularJacobianError
 from ..sensors import Sensors
 from ..task import ForcePositionTask
 from .options import SamplingOptions, SimulationOptions, check_physics_steps, check_sizes
@@ -178,12 +178,7 @@ class SampledSimulator:
         ts = sampling.control_period
         self.physics_dt = h = self._physics_step(q0, f0)
         substeps = round(ts / h)
-        n_samples = round(opts.horizon / ts)
-        if abs(n_samples * ts - opts.horizon) > 1e-9 * max(opts.horizon, ts):
-            raise InfeasibleSpecificationError(
-                f"the horizon {opts.horizon:g} s is not a whole number of control periods "
-                f"({ts:g} s): use e.g. {max(n_samples, 1) * ts:g} s"
-            )
+        n_samples = round(opts.horizon / ts)  # a whole number (`check_sizes`)
         force_channel = self.sensors.force.channel(ts, f0)
         encoder_channel = self.sensors.encoders.channel(ts)
         drive = self.actuators.drive(dyn.robot.effort_limit, ts)
