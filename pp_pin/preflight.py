@@ -9,11 +9,11 @@ implies, `pp_pin.simulation.options.check_sizes`) before it loads the robot, and
   the horizon (the controller runs once), a latency of at least the run (the controller only
   ever sees the settled f(0) + bias), dropouts that leave no sample after the first, a
   low-pass that follows less than 1 % of a change within the run, force noise (after the
-  low-pass) or an encoder resolution or noise (at the tip, through the Jacobian at q0) as
-  large as the envelope's band at t = 0. Degenerate ones run with one ``warning:`` line
-  saying what the controller will see: a low-pass slower than the run, >= 50 % dropouts,
-  a range below the desired force, noise or resolution as large as the envelope's final
-  band.
+  low-pass), a force bias, an encoder resolution or noise (at the tip, through the
+  Jacobian at q0) as large as the envelope's band at t = 0. Degenerate ones run with one
+  ``warning:`` line saying what the controller will see: a low-pass slower than the run,
+  >= 50 % dropouts, a range below the desired force, a bias, noise or resolution as large
+  as the envelope's final band.
 - **References** (`check_references`): f_d > 0 over the horizon (the tip pushes; a plane
   cannot pull); a transition (a line's or smooth step's duration, a circle's ramp, the
   breakpoints of a piecewise reference) shorter than the loop's resolution (the control
@@ -228,6 +228,15 @@ def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -
         "N",
         math.sqrt(gain / (2 - gain)),
         "the force reading's noise after the low-pass is",
+        "N",
+        (task.force_envelope,),
+    )
+    _check_reading(
+        "sensors.force.bias",
+        abs(force.bias),
+        "N (in magnitude)",
+        1.0,
+        "the force reading's offset is",
         "N",
         (task.force_envelope,),
     )
