@@ -11,14 +11,15 @@ implies, `pp_pin.simulation.options.check_sizes`) before it loads the robot, and
   low-pass that follows less than 1 % of a change within the run, force noise (after the
   low-pass), a force bias, an encoder resolution or noise (at the tip, through the
   Jacobian at q0) as large as the envelope's band at t = 0. Degenerate ones run with one
-  ``warning:`` line saying what the controller will see: a low-pass slower than the run,
+  ``warning:`` line saying what the controller will see: a latency of at least half the
+  run, a low-pass slower than the run,
   >= 50 % dropouts, a range below the desired force, a bias, noise or resolution as large
   as the envelope's final band.
 - **References** (`check_references`): f_d > 0 over the horizon (the tip pushes; a plane
   cannot pull); a transition (a line's or smooth step's duration, a circle's ramp, the
   breakpoints of a piecewise reference) shorter than the loop's resolution (the control
   period, or the output step in continuous time) is refused: the reference, promised C², is
-  a step there. A reference faster than two samples per period runs with a warning.
+  a step there, and so is a sinusoid or circle with less than two samples per period.
 """
 
 from __future__ import annotations
@@ -109,6 +110,15 @@ def check_sensors(
             f"is not shorter than the run's {samples} control samples ({horizon:g} s): the "
             "controller would only ever see the settled initial reading f(0) + bias "
             f"(valid: latency < {samples})"
+        )
+    if 2 * force.latency >= samples:
+        logger.warning(
+            "sensors.force.latency = %d samples (%g s) is at least half the run's %d samples: "
+            "for its first %g s the controller sees the settled initial reading f(0) + bias",
+            force.latency,
+            force.latency * period,
+            samples,
+            force.latency * period,
         )
     gain = 1.0
     if math.isfinite(force.cutoff_frequency):
@@ -240,7 +250,14 @@ def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -
         "N",
         (task.force_envelope,),
     )
-    peak = float(np.max(_sample(task.force, simulation)[:, 0]))
+    desired = _sample(task.force, simulation, "task.force")[:, 0]
+    if force.range < desired[0]:
+        raise _fail(
+            f"sensors.force.range = {force.range:g} N is below the desired force at t = 0, "
+            f"{desired[0]:.6g} N: the reading could never reach f_d (valid: range > "
+            f"{float(np.max(desired)):.6g} N, the peak of f_d)"
+        )
+    peak = float(np.max(desired))
     if force.range < peak:
         logger.warning(
             "sensors.force.range = %g N is below the desired force's peak %.6g N: the "
@@ -269,12 +286,16 @@ def _grid(simulation: SimulationOptions) -> np.ndarray:
     return np.linspace(0.0, simulation.horizon, int(math.ceil(simulation.horizon / step)) + 1)
 
 
-def _sample(trajectory: Trajectory, simulation: SimulationOptions) -> np.ndarray:
-    return trajectory.sample(_grid(simulation))
+def _sample(trajectory: Trajectory, simulation: SimulationOptions, key: str) -> np.ndarray:
+    """The reference and its derivatives on the check grid; refused if they overflow."""
+    try:
+        return trajectory.sample(_grid(simulation))
+    except (OverflowError, FloatingPointError):
+        raise _fail(f"{key}: the reference overflows a float on [0, horizon]") from None
 
 
 def check_references(task, simulation: SimulationOptions, sampling: SamplingOptions | None) -> None:
-    """f_d > 0 over the horizon, no transition shorter than the resolution; aliasing warned.
+    """f_d > 0 over the horizon; no transition shorter than the resolution, no aliasing.
 
     Args:
         task: The `pp_pin.scenario.TaskSpec`.
@@ -283,10 +304,25 @@ def check_references(task, simulation: SimulationOptions, sampling: SamplingOpti
 
     Raises:
         InfeasibleSpecificationError: f_d(t) <= 0 somewhere on [0, horizon], a reference
-            that is not finite, or a transition shorter than the resolution.
+            that is not finite, a transition shorter than the resolution, or a frequency
+            above the resolution's Nyquist frequency.
     """
+    resolution, what = (
+        (simulation.output_dt, "output step")
+        if sampling is None
+        else (sampling.control_period, "control period")
+    )
+    for key, trajectory in (("task.position", task.position), ("task.force", task.force)):
+        frequency = _frequency(trajectory)
+        if frequency * resolution > math.pi:
+            raise _fail(
+                f"{key}.frequency = {frequency:g} rad/s: its period {2 * math.pi / frequency:.3g}"
+                f" s is less than two {what}s ({resolution:g} s): the controller would see the "
+                f"reference aliased (valid: frequency <= {math.pi / resolution:.6g} rad/s, or a "
+                f"shorter {what})"
+            )
     times = _grid(simulation)
-    fd = task.force.sample(times)[:, 0]
+    fd = _sample(task.force, simulation, "task.force")[:, 0]
     if not np.all(np.isfinite(fd)):
         i = int(np.flatnonzero(~np.isfinite(fd))[0])
         raise _fail(f"task.force: f_d(t) = {fd[i]} N at t = {times[i]:.6g} s; it must be finite")
@@ -296,14 +332,9 @@ def check_references(task, simulation: SimulationOptions, sampling: SamplingOpti
             f"task.force: f_d must be > 0 (the tip pushes on the plane; a plane cannot pull), "
             f"but f_d({times[i]:.6g} s) = {fd[i]:.6g} N"
         )
-    position = task.position.sample(times)
+    position = _sample(task.position, simulation, "task.position")
     if not np.all(np.isfinite(position)):
         raise _fail("task.position: the desired position is not finite on [0, horizon]")
-    resolution, what = (
-        (simulation.output_dt, "output step")
-        if sampling is None
-        else (sampling.control_period, "control period")
-    )
     for key, trajectory in (("task.position", task.position), ("task.force", task.force)):
         for name, value in _transitions(trajectory):
             if 0 < value < resolution:
@@ -313,17 +344,6 @@ def check_references(task, simulation: SimulationOptions, sampling: SamplingOpti
                     "needs its first two derivatives cannot follow (valid: at least "
                     f"{resolution:g} s, or a shorter {what})"
                 )
-        frequency = _frequency(trajectory)
-        if frequency * resolution > math.pi:
-            logger.warning(
-                "%s.frequency = %g rad/s: a period of %.3g s is less than two %ss (%g s): "
-                "the controller sees the reference aliased",
-                key,
-                frequency,
-                2 * math.pi / frequency,
-                what,
-                resolution,
-            )
 
 
 def _transitions(trajectory: Trajectory) -> list[tuple[str, float]]:

@@ -935,6 +935,23 @@ SIZES = {
         "resolution the reference is a step, which a controller that needs its first two "
         "derivatives cannot follow (valid: at least 0.001 s, or a shorter output step)",
     ),
+    "circle_faster_than_the_control_loop": (
+        ("paper_sampled", "task.position.frequency=5000.0"),
+        "task.position.frequency = 5000 rad/s: its period 0.00126 s is less than two control "
+        "periods (0.001 s): the controller would see the reference aliased (valid: frequency "
+        "<= 3141.59 rad/s, or a shorter control period)",
+    ),
+    "circle_at_1e300_rad_per_s": (
+        ("paper", "task.position.frequency=1e300"),
+        "task.position.frequency = 1e+300 rad/s: its period 6.28e-300 s is less than two output "
+        "steps (0.001 s): the controller would see the reference aliased (valid: frequency <= "
+        "3141.59 rad/s, or a shorter output step)",
+    ),
+    "force_range_below_the_initial_desired_force": (
+        ("paper_sampled", "sensors.force.range=1e-9"),
+        "sensors.force.range = 1e-09 N is below the desired force at t = 0, 1 N: the reading "
+        "could never reach f_d (valid: range > 5 N, the peak of f_d)",
+    ),
     "horizon_not_a_whole_number_of_periods": (
         ("paper_sampled", "simulation.horizon=0.0105"),
         "simulation.horizon = 0.0105 s is not a whole number of control periods (0.001 s): use "
@@ -1078,11 +1095,11 @@ def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, s
          "sensors.force.noise_std = 2 N: the force reading's noise after the low-pass is 2 N, "
          "as much as the envelope's final band (1 + M) rho_inf = 1 N: the measured error will "
          "leave its envelope once it has shrunk (below 1 N it would not)"),
-        ("task.position.frequency=5000.0",
-         "task.position.frequency = 5000 rad/s: a period of 0.00126 s is less than two control "
-         "periods (0.001 s): the controller sees the reference aliased"),
+        ("sensors.force.latency=30",
+         "sensors.force.latency = 30 samples (0.03 s) is at least half the run's 50 samples: for "
+         "its first 0.03 s the controller sees the settled initial reading f(0) + bias"),
     ],
-    ids=["slow-filter", "dropouts", "range", "noise-above-final-band", "aliased-reference"],
+    ids=["slow-filter", "dropouts", "range", "noise-above-final-band", "long-latency"],
 )  # fmt: skip
 def test_a_degenerate_setting_runs_with_a_warning_saying_what_the_controller_sees(
     tmp_path, capsys, setting, warning
