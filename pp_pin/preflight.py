@@ -42,10 +42,6 @@ FILTER_FROZEN = 0.01
 DROPOUT_WARNING = 0.5
 
 
-def _fail(message: str) -> InfeasibleSpecificationError:
-    return InfeasibleSpecificationError(message)
-
-
 def before_build(scenario) -> None:
     """The sizes and the references of a `pp_pin.scenario.Scenario`, before any work.
 
@@ -105,7 +101,7 @@ def check_sensors(
     samples = int(round(horizon / period))
     force = sensors.force
     if force.latency >= samples:
-        raise _fail(
+        raise InfeasibleSpecificationError(
             f"sensors.force.latency = {force.latency} samples ({force.latency * period:g} s) "
             f"is not shorter than the run's {samples} control samples ({horizon:g} s): the "
             "controller would only ever see the settled initial reading f(0) + bias "
@@ -128,7 +124,7 @@ def check_sensors(
         tau = 1 / (2 * math.pi * force.cutoff_frequency)
         where = f"sensors.force.cutoff_frequency = {force.cutoff_frequency:g} Hz"
         if followed < FILTER_FROZEN:
-            raise _fail(
+            raise InfeasibleSpecificationError(
                 f"{where}: the low-pass's time constant {tau:.3g} s is {tau / horizon:.3g} x "
                 f"the horizon, so within the run the reading follows {100 * followed:.2g} % "
                 "of any change of the force: the controller would see a frozen reading "
@@ -162,7 +158,7 @@ def _check_dropouts(force, samples: int, period: float) -> None:
     where = f"sensors.force.dropout_probability = {p:.10g}"
     arriving = (samples - 1) * (1 - p)
     if arriving < 1:
-        raise _fail(
+        raise InfeasibleSpecificationError(
             f"{where}: of the run's {samples} force samples about {arriving:.2g} would arrive "
             "after the first: the controller would only ever see f(0) (valid: "
             f"dropout_probability < {1 - 1 / max(samples - 1, 1):.6g})"
@@ -203,7 +199,7 @@ def _check_reading(
     start, final = min(_bands(e)[0] for e in envelopes), min(_bands(e)[1] for e in envelopes)
     error = scale * value
     if error >= start:
-        raise _fail(
+        raise InfeasibleSpecificationError(
             f"{key} = {value:g} {unit}: {what} {error:.3g} {error_unit}, as much as the "
             f"envelope's band (1 + M) rho0 = {start:.3g} {error_unit} at t = 0: the measured "
             "error would leave its envelope "
@@ -252,7 +248,7 @@ def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -
     )
     desired = _sample(task.force, simulation, "task.force")[:, 0]
     if force.range < desired[0]:
-        raise _fail(
+        raise InfeasibleSpecificationError(
             f"sensors.force.range = {force.range:g} N is below the desired force at t = 0, "
             f"{desired[0]:.6g} N: the reading could never reach f_d (valid: range > "
             f"{float(np.max(desired)):.6g} N, the peak of f_d)"
@@ -291,7 +287,9 @@ def _sample(trajectory: Trajectory, simulation: SimulationOptions, key: str) -> 
     try:
         return trajectory.sample(_grid(simulation))
     except (OverflowError, FloatingPointError):
-        raise _fail(f"{key}: the reference overflows a float on [0, horizon]") from None
+        raise InfeasibleSpecificationError(
+            f"{key}: the reference overflows a float on [0, horizon]"
+        ) from None
 
 
 def check_references(task, simulation: SimulationOptions, sampling: SamplingOptions | None) -> None:
@@ -315,7 +313,7 @@ def check_references(task, simulation: SimulationOptions, sampling: SamplingOpti
     for key, trajectory in (("task.position", task.position), ("task.force", task.force)):
         frequency = _frequency(trajectory)
         if frequency * resolution > math.pi:
-            raise _fail(
+            raise InfeasibleSpecificationError(
                 f"{key}.frequency = {frequency:g} rad/s: its period {2 * math.pi / frequency:.3g}"
                 f" s is less than two {what}s ({resolution:g} s): the controller would see the "
                 f"reference aliased (valid: frequency <= {math.pi / resolution:.6g} rad/s, or a "
@@ -325,20 +323,24 @@ def check_references(task, simulation: SimulationOptions, sampling: SamplingOpti
     fd = _sample(task.force, simulation, "task.force")[:, 0]
     if not np.all(np.isfinite(fd)):
         i = int(np.flatnonzero(~np.isfinite(fd))[0])
-        raise _fail(f"task.force: f_d(t) = {fd[i]} N at t = {times[i]:.6g} s; it must be finite")
+        raise InfeasibleSpecificationError(
+            f"task.force: f_d(t) = {fd[i]} N at t = {times[i]:.6g} s; it must be finite"
+        )
     if fd.min() <= 0:
         i = int(np.argmin(fd))
-        raise _fail(
+        raise InfeasibleSpecificationError(
             f"task.force: f_d must be > 0 (the tip pushes on the plane; a plane cannot pull), "
             f"but f_d({times[i]:.6g} s) = {fd[i]:.6g} N"
         )
     position = _sample(task.position, simulation, "task.position")
     if not np.all(np.isfinite(position)):
-        raise _fail("task.position: the desired position is not finite on [0, horizon]")
+        raise InfeasibleSpecificationError(
+            "task.position: the desired position is not finite on [0, horizon]"
+        )
     for key, trajectory in (("task.position", task.position), ("task.force", task.force)):
         for name, value in _transitions(trajectory):
             if 0 < value < resolution:
-                raise _fail(
+                raise InfeasibleSpecificationError(
                     f"{key}.{name} = {value:g} s is shorter than the {what} {resolution:g} s: "
                     "at that resolution the reference is a step, which a controller that "
                     "needs its first two derivatives cannot follow (valid: at least "
