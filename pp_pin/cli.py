@@ -297,11 +297,11 @@ def _plot(args: argparse.Namespace) -> int:
 
 def _compare(args: argparse.Namespace) -> int:
     from ._output_dir import OutputDirectory
-    from .comparison import CONTROLLERS, compare, with_stiffness_scale, write_csv, write_markdown
+    from .comparison import CONTROLLERS, compare, terminal_table, with_stiffness_scale, write_table
     from .comparison_plot import plot_comparison
     from .exceptions import UsageError
     from .scenario import load_scenario
-    from .simulation.result import METRICS_FILE, RESULT_FILE
+    from .simulation.result import METRICS_FILE, RESULT_FILE, SCENARIO_FILE
 
     scenario = load_scenario(args.scenario, _simulation_overrides(args, ("horizon",)))
     if args.stiffness_scale != 1.0:
@@ -312,12 +312,14 @@ def _compare(args: argparse.Namespace) -> int:
         raise UsageError(f"--controllers: {exc}") from None
     out = Path(args.out)
     output = OutputDirectory(out, args.force, kind="compare")
-    output.check(COMPARISON_FILES)
+    output.check(_comparison_files(args.format))
     for kind in controllers:
-        OutputDirectory(out / kind, args.force).check((RESULT_FILE, METRICS_FILE))
+        OutputDirectory(out / kind, args.force).check((RESULT_FILE, METRICS_FILE, SCENARIO_FILE))
     bars: list[Progress] = []
 
     def progress(kind: str) -> Progress:
+        for bar in bars:  # one bar at a time (rich draws one live display)
+            bar.close()
         bars.append(Progress(f"{scenario.name}/{kind}", scenario.simulation.horizon))
         return bars[-1]
 
@@ -333,18 +335,19 @@ def _compare(args: argparse.Namespace) -> int:
         f"{scenario.name}, contact stiffness x{args.stiffness_scale:g}, "
         f"horizon {scenario.simulation.horizon:g} s"
     )
-    markdown, table, figure = COMPARISON_FILES
     with output.transaction() as staging:
-        write_markdown(rows, staging / markdown, f"**{title}**")
-        write_csv(rows, staging / table)
-        plot_comparison(runs, staging / figure, title)
-    print((out / markdown).read_text(), end="")
-    for name in COMPARISON_FILES:
+        names = [write_table(rows, staging, fmt, title).name for fmt in args.format]
+        names.append(plot_comparison(runs, staging / "comparison.png", title).name)
+    print(terminal_table(rows, title), end="")
+    for name in names:
         print(f"wrote {out / name}", file=sys.stderr)
     return EXIT_OK
 
 
-COMPARISON_FILES = ("comparison.md", "comparison.csv", "comparison.png")
+def _comparison_files(formats: list[str]) -> list[str]:
+    """The files `pp-pin compare` writes in its directory for the table ``formats``."""
+    suffix = {"markdown": "md", "csv": "csv", "json": "json"}
+    return [*(f"comparison.{suffix[fmt]}" for fmt in formats), "comparison.png"]
 
 
 def _advise(args: argparse.Namespace) -> int:
@@ -416,6 +419,35 @@ def _add_force_option(command: argparse.ArgumentParser) -> None:
     )
 
 
+def _schema(args: argparse.Namespace) -> int:
+    from .scenario.docs import json_schema_text, markdown
+
+    if args.markdown:
+        if args.campaign:
+            raise PPPinError("--markdown documents scenario files; drop --campaign")
+        print(markdown(), end="")
+        return EXIT_OK
+    if args.campaign:
+        from .sweep.sweep import CampaignFile
+
+        print(json_schema_text(CampaignFile), end="")
+    else:
+        print(json_schema_text(), end="")
+    return EXIT_OK
+
+
+def _formats(text: str) -> list[str]:
+    from .comparison import FORMATS
+
+    formats = [f.strip() for f in text.split(",") if f.strip()]
+    bad = [f for f in formats if f not in FORMATS]
+    if bad or not formats:
+        raise argparse.ArgumentTypeError(
+            f"expected formats among {', '.join(FORMATS)}, got {text!r}"
+        )
+    return formats
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
     top = argparse.ArgumentParser(prog="pp-pin", description=__doc__)
@@ -465,8 +497,9 @@ def parser() -> argparse.ArgumentParser:
         "compare",
         help="run the PPC and baseline controllers on a scenario and tabulate them",
         description="Run each controller on the scenario (same task, plant and initial "
-        "state); write DIR/comparison.md, DIR/comparison.csv, DIR/comparison.png and each "
-        "run's result files in DIR/CONTROLLER/. "
+        "state); print the main columns, write the full table (DIR/comparison.md and "
+        ".csv, or --format), DIR/comparison.png and each run's result files in "
+        "DIR/CONTROLLER/. "
         "Exit code 0 once they are written: each run's status is in the table.",
     )
     comparison.add_argument("scenario", help="bundled scenario name or TOML file (type = 'ppc')")
@@ -484,6 +517,13 @@ def parser() -> argparse.ArgumentParser:
     comparison.add_argument("--horizon", type=_HORIZON, help="override the simulated time [s]")
     comparison.add_argument("--out", required=True, type=Path, help="output directory")
     _add_force_option(comparison)
+    comparison.add_argument(
+        "--format",
+        type=_formats,
+        default=["markdown", "csv"],
+        help="formats of the full table in DIR, comma-separated: markdown (comparison.md), "
+        "csv, json (default: markdown,csv); the terminal shows its main columns",
+    )
     comparison.set_defaults(handler=_compare)
     view = commands.add_parser(
         "view",
@@ -511,6 +551,18 @@ def parser() -> argparse.ArgumentParser:
     export.set_defaults(handler=_export_html)
     _add_sweep_parsers(commands)
     _add_advise_parser(commands)
+    schema = commands.add_parser(
+        "schema",
+        help="print the JSON Schema of scenario files (or the docs page)",
+        description="Print the JSON Schema of scenario files, the one schema the loader "
+        "checks them with; save it and name it on a scenario's first line "
+        "(#:schema path/to/scenario.json) for completion and checks in TOML editors.",
+    )
+    schema.add_argument("--campaign", action="store_true", help="of campaign files instead")
+    schema.add_argument(
+        "--markdown", action="store_true", help="print docs/scenarios.md (Markdown) instead"
+    )
+    schema.set_defaults(handler=_schema)
     return top
 
 

@@ -93,7 +93,7 @@ GROUPS = {
         120,
     ),
     "scenario defaults": (
-        ["pp_pin/scenario.py", "pp_pin/simulation/options.py"],
+        ["pp_pin/scenario/schema.py", "pp_pin/simulation/options.py"],
         [
             "tests/test_scenario_docs.py",
             "tests/test_scenario.py",

@@ -772,15 +772,14 @@ def campaign_not_utf8(tmp):
     return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
 
 
-@case(2, "pp-pin: error: c.toml: seed: expected an integer from 0 to 2**63 - 1, got -1")
+@case(2, "pp-pin: error: c.toml: seed: must be in [0, 9.22337e+18), got -1")
 def campaign_negative_seed(tmp):
     (tmp / "c.toml").write_text('scenario = "paper"\nsamples = 2\nseed = -1\n[set]\n'
                                 '"contact.friction.mu" = "0:1"\n')  # fmt: skip
     return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
 
 
-@case(2, "pp-pin: error: c.toml: samples: expected an integer from 1 to 100000, got "
-      "100000000000")  # fmt: skip
+@case(2, "pp-pin: error: c.toml: samples: must be in [1, 100000], got 100000000000")
 def campaign_with_1e11_samples(tmp):
     (tmp / "c.toml").write_text('scenario = "paper"\nsamples = 100000000000\n[set]\n'
                                 '"contact.friction.mu" = "0:1"\n')  # fmt: skip
@@ -913,7 +912,7 @@ SIZES = {
     ),
     "nan_in_the_position_reference": (
         ("paper", "task.position.centre=[nan, 0.8, 0.0]"),
-        "task.position.centre: expected finite numbers, got [nan, 0.8, 0.0]",
+        "task.position.centre: expected a list of numbers, got [nan, 0.8, 0.0]",
     ),
     "infinite_circle_radius": (
         ("paper", "task.position.radius=inf"),
@@ -921,7 +920,7 @@ SIZES = {
     ),
     "integer_beyond_a_float": (
         ("paper", "task.force.offset=" + "9" * 400),
-        "task.force.offset: expected a finite number, got an integer of 400 digits",
+        "task.force.offset: expected a finite number, got " + "9" * 400,
     ),
     "line_of_1e_300_s": (
         ("ur5_line", "task.position.duration=1e-300"),
@@ -969,7 +968,8 @@ def scenario_with_two_byte_order_marks(tmp):  # one is dropped, the second is no
     return ["run", str(tmp / "bom.toml"), "--out", str(tmp / "out")]
 
 
-@case(2, "pp-pin: error: {tmp}/latin1.toml: not UTF-8 text (invalid start byte at byte 16)")
+@case(2, "pp-pin: error: {tmp}/latin1.toml: not UTF-8 text (byte 0xfc on line 1); save the file "
+      "as UTF-8")  # fmt: skip
 def scenario_in_latin_1(tmp):  # a Latin-1 u-umlaut
     (tmp / "latin1.toml").write_bytes(b'description = "f\xfcr den Arm"\n')
     return ["run", str(tmp / "latin1.toml"), "--out", str(tmp / "out")]

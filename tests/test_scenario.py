@@ -2,10 +2,12 @@ import copy
 import dataclasses
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from scenario_variants import VARIANTS, mutate
 
 from pp_pin.exceptions import (
     ContactGuaranteeError,
@@ -84,19 +86,6 @@ def test_paper_scenario_builds_the_papers_initial_state(paper_setup, paper_scena
     np.testing.assert_allclose(p0[:2], [0.8, 0.8], atol=1e-6)
     e0 = paper_setup.task.errors(0.0, p0, 3.0)
     np.testing.assert_allclose(e0, [-0.1 * math.sqrt(2), -0.1 * math.sqrt(2), 2.0], atol=1e-6)
-
-
-def _mutate(data, path, value):
-    data = copy.deepcopy(data)
-    *parents, key = path.split(".")
-    node = data
-    for p in parents:
-        node = node[p]
-    if value is KeyError:
-        del node[key]
-    else:
-        node[key] = value
-    return data
 
 
 MALFORMED = [
@@ -199,8 +188,7 @@ MALFORMED = [
     (
         "task.envelope.position.overshoot",
         2.0,
-        r"task.envelope.position: envelope overshoot M "
-        r"must be in [0, 1], got 2.0",
+        "task.envelope.position.overshoot: must be in [0, 1], got 2.0",
     ),
     (
         "controller.type",
@@ -211,7 +199,7 @@ MALFORMED = [
     (
         "simulation.method",
         "RK45",
-        "simulation: integrator method must be one of Radau, got 'RK45'",
+        "simulation.method: 'RK45' is not one of Radau",
     ),
     ("simulation.rtol", "1e-6", "simulation.rtol: expected a number, got '1e-6'"),
 ]
@@ -220,13 +208,13 @@ MALFORMED = [
 @pytest.mark.parametrize(("path", "value", "message"), MALFORMED, ids=[m[0] for m in MALFORMED])
 def test_malformed_scenarios_name_the_key(paper_data, path, value, message):
     with pytest.raises(ScenarioError) as info:
-        parse_scenario(_mutate(paper_data, path, value))
+        parse_scenario(mutate(paper_data, path, value))
     assert str(info.value) == message
 
 
 def test_a_misspelled_required_key_is_pointed_out(paper_data):
     law = paper_data["contact"]["normal_force"]
-    data = _mutate(paper_data, "contact.normal_force.stiffness", KeyError)
+    data = mutate(paper_data, "contact.normal_force.stiffness", KeyError)
     data["contact"]["normal_force"]["stifness"] = law["stiffness"]
     with pytest.raises(ScenarioError) as info:
         parse_scenario(data)
@@ -236,7 +224,7 @@ def test_a_misspelled_required_key_is_pointed_out(paper_data):
 
 
 def test_hunt_crossley_needs_its_damping_and_linear_needs_no_exponent(paper_data):
-    data = _mutate(paper_data, "contact.normal_force.law", "hunt_crossley")
+    data = mutate(paper_data, "contact.normal_force.law", "hunt_crossley")
     with pytest.raises(
         ScenarioError,
         match=r"^contact.normal_force.damping: missing required "
@@ -246,7 +234,7 @@ def test_hunt_crossley_needs_its_damping_and_linear_needs_no_exponent(paper_data
     data["contact"]["normal_force"]["damping"] = 0.3
     law = parse_scenario(data).contact.normal_law
     assert (law.stiffness_coefficient, law.exponent, law.damping_coefficient) == (5000.0, 1.5, 0.3)
-    data = _mutate(paper_data, "contact.normal_force.law", "linear")
+    data = mutate(paper_data, "contact.normal_force.law", "linear")
     with pytest.raises(ScenarioError, match=r"contact.normal_force.exponent: unknown key"):
         parse_scenario(data)
     del data["contact"]["normal_force"]["exponent"]
@@ -269,8 +257,8 @@ STEP = {"type": "smooth_step", "before": 1.0, "after": 3.0, "time": 0.2, "durati
 
 
 def test_line_and_smooth_step_references(paper_data):
-    data = _mutate(
-        _mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
+    data = mutate(
+        mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
     )
     task = parse_scenario(data).task
     assert isinstance(task.position, Line) and isinstance(task.force, SmoothStep)
@@ -278,16 +266,16 @@ def test_line_and_smooth_step_references(paper_data):
         "Line(start=[0.9, 0.9, 0.0], end=[0.7, 0.9, 0.0], duration=1.0, start_time=0.1)"
     )
     assert repr(task.force) == "SmoothStep(before=[1.0], after=[3.0], time=0.2, duration=0.3)"
-    assert parse_scenario(_mutate(paper_data, "task.position", LINE)).task.position.start_time == 0
+    assert parse_scenario(mutate(paper_data, "task.position", LINE)).task.position.start_time == 0
     vector_step = dict(STEP, before=[0.9, 0.9, 0.0], after=[0.8, 0.8, 0.0])
-    assert parse_scenario(_mutate(paper_data, "task.position", vector_step)).task.position.dim == 3
+    assert parse_scenario(mutate(paper_data, "task.position", vector_step)).task.position.dim == 3
     line_force = {"type": "line", "start": 1.0, "end": 3.0, "duration": 0.5}
-    assert parse_scenario(_mutate(paper_data, "task.force", line_force)).task.force.dim == 1
+    assert parse_scenario(mutate(paper_data, "task.force", line_force)).task.force.dim == 1
 
 
 def test_ppc_tracks_a_line_and_a_force_step_inside_its_envelopes(paper_data):
-    data = _mutate(
-        _mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
+    data = mutate(
+        mutate(paper_data, "task.position", dict(LINE, start_time=0.1)), "task.force", STEP
     )
     data["simulation"]["horizon"] = 0.3
     scenario = parse_scenario(data)
@@ -348,12 +336,11 @@ def test_paper_tip_as_an_offset_from_the_forearm(paper_data, paper_setup, paper_
     assert setup.dynamics.contact_state(q0, paper_scenario.dq0).normal_force == pytest.approx(3.0)
 
 
-def test_an_unknown_locked_joint_is_reported_by_build(paper_data):
+def test_an_unknown_locked_joint_is_reported_when_loading(paper_data):
     data = copy.deepcopy(paper_data)
     data["robot"]["locked_joints"] = {"wrist_joint": 0.0}
-    scenario = parse_scenario(data)
     with pytest.raises(RobotModelError) as info:
-        build(scenario)
+        parse_scenario(data)
     assert str(info.value).endswith(
         "paper_arm.urdf: cannot lock joint 'wrist_joint': no such joint; the model has: "
         "turret_joint, shoulder_joint, elbow_joint"
@@ -373,7 +360,7 @@ def test_free_motion_scenario_without_plane_runs(paper_data):
 
 def test_initial_error_outside_the_envelope_is_caught_before_the_run(paper_data):
     """build() checks the start as the run will, and names the key (as the CLI does)."""
-    data = _mutate(paper_data, "task.envelope.position.rho0", 0.1)
+    data = mutate(paper_data, "task.envelope.position.rho0", 0.1)
     with pytest.raises(
         ScenarioInfeasibleError,
         match=r"^task.envelope.position: envelope of 'x' infeasible at t = 0: e\(0\) < 0 "
@@ -384,7 +371,7 @@ def test_initial_error_outside_the_envelope_is_caught_before_the_run(paper_data)
 
 
 def test_force_envelope_that_cannot_guarantee_contact_is_caught(paper_data):
-    data = _mutate(paper_data, "task.envelope.force.overshoot", 0.5)  # 0.5 rho_f(0) = 2 N > f_d(0)
+    data = mutate(paper_data, "task.envelope.force.overshoot", 0.5)  # 0.5 rho_f(0) = 2 N > f_d(0)
     scenario = parse_scenario(data)
     with pytest.raises(ScenarioInfeasibleError) as info:
         build(scenario)
@@ -396,7 +383,7 @@ def test_force_envelope_that_cannot_guarantee_contact_is_caught(paper_data):
 
 
 def test_case_b_is_checked_when_the_initial_force_is_low(paper_data):
-    data = _mutate(paper_data, "contact.plane.initial_force", 0.5)  # e_f(0) = -0.5 < 0
+    data = mutate(paper_data, "contact.plane.initial_force", 0.5)  # e_f(0) = -0.5 < 0
     scenario = parse_scenario(data)
     with pytest.raises(
         ScenarioInfeasibleError,
@@ -473,14 +460,14 @@ def test_a_singular_start_is_an_error(paper_setup):
 
 def test_jacobian_damping_is_an_optional_controller_key(paper_data):
     assert parse_scenario(paper_data).gains.jacobian_damping == 0.0
-    data = _mutate(paper_data, "controller.jacobian_damping", 0.02)
+    data = mutate(paper_data, "controller.jacobian_damping", 0.02)
     assert parse_scenario(data).gains.jacobian_damping == 0.02
     with pytest.raises(
         ScenarioError,
         match=r"^controller.jacobian_damping: must be >= 0.0, "
         r"got -1.0$",
     ):
-        parse_scenario(_mutate(paper_data, "controller.jacobian_damping", -1.0))
+        parse_scenario(mutate(paper_data, "controller.jacobian_damping", -1.0))
 
 
 @pytest.mark.parametrize(
@@ -512,7 +499,7 @@ def test_jacobian_damping_is_an_optional_controller_key(paper_data):
 )
 def test_inputs_checked_against_the_robot_name_the_key(paper_data, key, value, message):
     with pytest.raises(ScenarioError) as info:
-        build(parse_scenario(_mutate(paper_data, key, value)))
+        build(parse_scenario(mutate(paper_data, key, value)))
     assert str(info.value) == message
 
 
@@ -540,6 +527,99 @@ def test_a_tip_deep_in_the_surface_is_an_error(paper_data, paper_setup):
         match=r"^contact.plane: the tip starts inside the surface: "
         r"penetration chi\(0\) = 0.20711\d* m exceeds the tip radius 0.05 m",
     ):
+        build(scenario)
+
+
+VALID = Path(__file__).parent / "scenarios_malformed" / "_valid.toml"
+
+
+def test_a_utf8_byte_order_mark_is_skipped(tmp_path):
+    path = tmp_path / "bom.toml"
+    path.write_bytes(b"\xef\xbb\xbf" + VALID.read_bytes())
+    assert load_scenario(path).description == "the base of the malformed scenario files"
+
+
+def test_a_file_that_is_not_utf8_names_the_byte_and_line(tmp_path):
+    path = tmp_path / "latin1.toml"
+    path.write_bytes(VALID.read_bytes().replace(b"the base", b"caf\xe9 base"))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert str(info.value) == (
+        f"{path}: not UTF-8 text (byte 0xe9 on line 2); save the file as UTF-8"
+    )
+
+
+@pytest.mark.parametrize(
+    ("line", "message"),
+    [
+        (
+            "horizon = 1" + "0" * 400,
+            "simulation.horizon: expected a finite number, got 1" + "0" * 400,
+        ),
+        ("horizon = inf", "simulation.horizon: expected a finite number, got inf"),
+        ("horizon = nan", "simulation.horizon: expected a finite number, got nan"),
+    ],
+    ids=["integer too large for a float", "inf", "nan"],
+)
+def test_numbers_a_float_cannot_hold_are_errors_naming_the_key(tmp_path, line, message):
+    path = tmp_path / "big.toml"
+    path.write_text(VALID.read_text().replace("horizon = 0.01", line))
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(path)
+    assert str(info.value) == message
+
+
+def test_an_integer_too_long_to_read_is_invalid_toml(tmp_path):
+    path = tmp_path / "long.toml"
+    path.write_text(VALID.read_text().replace("horizon = 0.01", "horizon = 1" + "0" * 5000))
+    with pytest.raises(ScenarioError, match=r"long.toml: not valid TOML \("):
+        load_scenario(path)
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        (
+            "robot.q0",
+            [0.1, 0.2],
+            "robot.q0: expected 3 numbers (one angle or length per joint) for paper_arm",
+        ),
+        ("robot.q0", [0.7, 0.7, 3.5], "robot.q0: joint 'elbow_joint' = 3.5 is outside"),
+        ("robot.tip_frame", "nope", "robot.tip_frame: frame 'nope' not found"),
+        ("robot.urdf", "nope_arm", "robot.urdf: robot 'nope_arm' is not a file"),
+        ("controller.damping", [1.0, 2.0], "controller.damping: expected 3 numbers, got 2"),
+    ],
+)
+def test_errors_that_need_the_robot_are_raised_by_load_scenario(key, value, message):
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(VALID, {key: value})
+    assert str(info.value).startswith(message)
+
+
+def test_every_error_of_a_file_can_be_listed(paper_data):
+    from pydantic import ValidationError
+
+    from pp_pin.scenario.errors import describe_all
+    from pp_pin.scenario.schema import ScenarioFile
+
+    data = mutate(mutate(paper_data, "simulation.horizon", -1.0), "contact.friction.mu", "x")
+    with pytest.raises(ValidationError) as info:
+        ScenarioFile.model_validate(data)
+    assert describe_all(info.value, ScenarioFile, data) == [
+        "contact.friction.mu: expected a number, got 'x'",
+        "simulation.horizon: must be > 0, got -1.0",
+    ]
+
+
+@pytest.mark.parametrize("data", VARIANTS, ids=range(len(VARIANTS)))
+def test_every_kind_of_table_loads(data):
+    """Every trajectory type, law, controller and sensor table reaches its loaded object."""
+    scenario = parse_scenario(data)
+    if scenario.task is not None:
+        t = 0.3
+        assert scenario.task.position.evaluate(t)[0].shape == (3,)
+        assert scenario.task.force.evaluate(t)[0].shape == (1,)
+    if scenario.task is None or scenario.task.orientation is None:  # 3 joints: x, y, f only
         build(scenario)
 
 

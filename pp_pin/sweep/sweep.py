@@ -10,12 +10,16 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
+
+from pydantic import ConfigDict
 
 from .._output_dir import OutputDirectory
 from .._signals import Terminated, deferred, signal_name
 from .._text import read_toml
 from ..exceptions import SweepError
+from ..scenario.reading import validate
+from ..scenario.schema import Table, key, kind_of, one_of
 from ..simulation.result import METRICS_FILE, RESULT_FILE
 from .plot import plot_summary
 from .runner import (
@@ -197,12 +201,32 @@ def _reason(stop: BaseException) -> str:
     return f"{type(stop).__name__}: {stop}"
 
 
+class CampaignFile(Table):
+    """A campaign file: a sweep of one scenario, run by ``pp-pin campaign``."""
+
+    model_config = ConfigDict(title="pp_pin campaign")
+
+    description: str = key("", doc="one line: what the campaign asks")
+    scenario: str = key(doc="the scenario: a bundled name, or a file (relative: from here)")
+    samples: int | None = key(
+        None, doc="number of seeded random samples", absent="the grid", ge=1, le=MAX_RUNS
+    )
+    seed: int = key(0, doc="seed of the random samples", ge=0, lt=2**63)
+    set: dict[str, one_of(kind_of, __keyword=str, __number=float)] = key(
+        doc='the swept keys: dotted scenario key = "SPEC" (v1,v2,... | lo:hi[:N][:log])',
+        type_name="table of strings",
+    )
+    fixed: dict[str, Any] = key(
+        {}, doc="keys set in every run: dotted scenario key = value", type_name="table"
+    )
+
+
 def load_campaign(source: str | Path) -> Sweep:
     """A sweep from a campaign file: a path, or a bundled name (``pp_pin/scenarios/campaigns``).
 
     The file holds ``scenario``, optional ``description``, ``samples`` (random; omit for a
     grid) and ``seed``, a ``[set]`` table of KEY = "SPEC" (see `pp_pin.sweep.spec`) and an
-    optional ``[fixed]`` table of KEY = value set in every run.
+    optional ``[fixed]`` table of KEY = value set in every run (see `CampaignFile`).
     """
     from .._resources import scenario_dir
 
@@ -214,41 +238,18 @@ def load_campaign(source: str | Path) -> Sweep:
             names = ", ".join(sorted(p.stem for p in folder.glob("*.toml")))
             raise SweepError(f"campaign {str(source)!r} is neither a file nor bundled ({names})")
     data = read_toml(path, SweepError)
-    known = {"description", "scenario", "samples", "seed", "set", "fixed"}
-    unknown = sorted(set(data) - known)
-    if unknown:
-        raise SweepError(
-            f"{path.name}: {unknown[0]}: unknown key (valid: {', '.join(sorted(known))})"
-        )
-    scenario = data.get("scenario")
-    if not isinstance(scenario, str):
-        raise SweepError(
-            f"{path.name}: scenario: expected a scenario name or file, got {scenario!r}"
-        )
+    try:
+        campaign = validate(CampaignFile, data, SweepError)
+    except SweepError as exc:
+        raise SweepError(f"{path.name}: {exc}") from None
+    scenario = campaign.scenario
     if (path.parent / scenario).is_file():
         scenario = str((path.parent / scenario).resolve())
-    sets, fixed = data.get("set", {}), data.get("fixed", {})
-    if not isinstance(sets, dict) or not all(
-        isinstance(v, (str, int, float)) for v in sets.values()
-    ):
-        raise SweepError(f'{path.name}: set: expected a table of KEY = "SPEC"')
-    if not isinstance(fixed, dict):
-        raise SweepError(f"{path.name}: fixed: expected a table of KEY = value")
-    samples, seed = data.get("samples"), data.get("seed", 0)
-    for key, value in (("samples", samples), ("seed", seed)):
-        if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
-            raise SweepError(f"{path.name}: {key}: expected an integer, got {value!r}")
-    if samples is not None and not 1 <= samples <= MAX_RUNS:
-        raise SweepError(
-            f"{path.name}: samples: expected an integer from 1 to {MAX_RUNS}, got {samples}"
-        )
-    if not 0 <= seed < 2**63:
-        raise SweepError(f"{path.name}: seed: expected an integer from 0 to 2**63 - 1, got {seed}")
     return Sweep(
         scenario,
-        tuple(parse_parameter(f"{k}={v}") for k, v in sets.items()),
-        samples,
-        seed,
-        tuple(fixed.items()),
+        tuple(parse_parameter(f"{k}={v}") for k, v in campaign.set.items()),
+        campaign.samples,
+        campaign.seed,
+        tuple(campaign.fixed.items()),
         path.stem,
     )
