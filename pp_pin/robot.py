@@ -313,15 +313,11 @@ def _check_mass_matrix(model: pin.Model, path: Path) -> None:
     lowest, largest = float(eigenvalues[0]), float(eigenvalues[-1])
     floor = 1e-12 * max(1.0, largest)
     if not lowest > floor:
-        if lowest <= 0 or largest <= 1.0:
-            why = f"its smallest eigenvalue is {lowest:.3g}"
-        else:  # positive, but lost in the precision of the largest
-            why = (
-                f"its smallest eigenvalue {lowest:.3g} is below 1e-12 of its largest "
-                f"({largest:.3g}), so its inverse is lost in rounding"
-            )
+        relative = ""
+        if lowest > 0 and largest > 1.0:  # positive, but lost in the precision of the largest
+            relative = f", below 1e-12 of its largest, {largest:.3g}: lost in rounding"
         raise RobotModelError(
             f"{path}: the joint-space inertia matrix is singular at the neutral configuration "
-            f"({why}): some joint moves no mass or inertia, or the links' inertias differ by "
-            "more than 12 orders of magnitude"
+            f"(smallest eigenvalue {lowest:.3g}{relative}): some joint moves no mass or "
+            "inertia, or the links' inertias differ by more than 12 orders of magnitude"
         )

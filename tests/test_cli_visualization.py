@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 
@@ -78,11 +77,21 @@ def test_view_serves_then_exits_and_stops_its_server(result):
     listening = subprocess.run(["ss", "-ltnH", f"sport = :{port}"], capture_output=True, text=True)
     if listening.returncode == 0:
         assert listening.stdout.strip() == "", "the meshcat server outlived `pp-pin view`"
-    leftovers = subprocess.run(
-        ["pgrep", "-f", "pp_pin.visualization._bridge"], capture_output=True, text=True
-    )
-    assert str(os.getpid()) not in leftovers.stdout
-    assert leftovers.stdout.strip() == "", "a meshcat server process is left"
+    assert orphaned_bridges() == [], "a meshcat server process is left"
+
+
+def orphaned_bridges() -> list:
+    """meshcat server processes whose parent is gone (adopted by init): left behind.
+
+    Those of tests running in parallel still have their parent, and are not counted.
+    """
+    psutil = pytest.importorskip("psutil")
+    return [
+        process.pid
+        for process in psutil.process_iter(["cmdline", "ppid"])
+        if "pp_pin.visualization._bridge" in " ".join(process.info["cmdline"] or [])
+        and process.info["ppid"] == 1
+    ]
 
 
 @pytest.mark.parametrize("command", [["view"], ["export-html", "-o", "x.html"]])
@@ -100,7 +109,9 @@ def test_result_without_scenario_copy(result, tmp_path):
     from pp_pin.simulation import SimulationResult
 
     copy = tmp_path / "old"
-    SimulationResult.load(result).save(copy)  # the API writes no scenario copy
+    loaded = SimulationResult.load(result)
+    loaded.scenario = None  # a result made in Python: no scenario to copy
+    loaded.save(copy)
     done = pp_pin("export-html", str(copy), "-o", str(tmp_path / "x.html"))
     assert done.returncode == 2
     assert done.stderr == (

@@ -60,7 +60,11 @@ def test_identity_perturbation_changes_nothing(arm):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"mass_scale": 0.0}, "mass_scale must be a finite number > 0, got 0.0"),
+        (
+            {"mass_scale": 0.0},
+            "mass_scale must be a number from 0.001 to 1000 (a factor on every link's mass and "
+            "inertia), got 0.0",
+        ),
         ({"payload": -1.0}, "payload must be a finite number >= 0 kg, got -1.0"),
         (
             {"payload_offset": (0.0, 1.0)},

@@ -174,7 +174,8 @@ def test_a_joint_with_more_than_one_coordinate_is_refused_by_name(
     tmp_path, kind, pinocchio_type, nq, nv
 ):
     inertial = (
-        '<inertial><mass value="0.1" /><inertia ixx="1e-3" iyy="1e-3" izz="1e-3" /></inertial>'
+        '<inertial><mass value="0.1" /><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" '
+        'izz="1e-3" /></inertial>'
     )
     extra = PLANAR.replace('<link name="sled" />', f'<link name="sled">{inertial}</link>')
     path = edited_copy(tmp_path, "</robot>", extra.replace('"planar"', f'"{kind}"'))

@@ -9,10 +9,11 @@ from __future__ import annotations
 import json
 import os
 import pty
-import select
+import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -27,7 +28,11 @@ TIMEOUT = 300.0  # [s] for any one wait: generous for a loaded machine, never re
 
 
 class Command:
-    """A ``pp-pin`` process in its own session; stdout piped, stderr on a pseudo-terminal."""
+    """A ``pp-pin`` process in its own session; stdout piped, stderr on a pseudo-terminal.
+
+    A thread keeps reading the terminal (rich redraws its progress bar ten times a second:
+    a terminal nobody reads fills up and blocks the process).
+    """
 
     def __init__(self, *args: str, env: dict | None = None):
         master, slave = pty.openpty()
@@ -41,19 +46,27 @@ class Command:
         )
         os.close(slave)
         self.master, self.stderr = master, b""
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        while True:
+            try:
+                chunk = os.read(self.master, 4096)
+            except OSError:  # the process closed the terminal
+                return
+            if not chunk:
+                return
+            self.stderr += chunk
 
     def wait_for(self, text: bytes) -> None:
-        """Read stderr until ``text`` appears."""
+        """Wait until ``text`` appears on stderr; the process is killed if it never does."""
         deadline = time.monotonic() + TIMEOUT
         while text not in self.stderr:
-            assert time.monotonic() < deadline, self.stderr.decode(errors="replace")
-            if select.select([self.master], [], [], 1.0)[0]:
-                try:
-                    chunk = os.read(self.master, 4096)
-                except OSError:  # the process closed the terminal
-                    chunk = b""
-                assert chunk, f"exited before {text!r}: {self.stderr.decode(errors='replace')}"
-                self.stderr += chunk
+            if time.monotonic() > deadline or not self._reader.is_alive():
+                self.process.kill()
+                raise AssertionError(f"no {text!r} in: {self.stderr.decode(errors='replace')}")
+            time.sleep(0.05)
 
     def descendants(self) -> list:
         return psutil.Process(self.process.pid).children(recursive=True)
@@ -63,14 +76,7 @@ class Command:
         with self.process.stdout:
             stdout = self.process.stdout.read().decode()
         code = self.process.wait(TIMEOUT)
-        while select.select([self.master], [], [], 0.5)[0]:
-            try:
-                chunk = os.read(self.master, 4096)
-            except OSError:
-                break
-            if not chunk:
-                break
-            self.stderr += chunk
+        self._reader.join(TIMEOUT)
         os.close(self.master)
         return code, stdout, self.stderr.decode(errors="replace")
 
@@ -83,8 +89,13 @@ def assert_gone(processes) -> None:
         time.sleep(0.1)
 
 
+def lines(stderr: str) -> list[str]:
+    """The lines of a terminal's text, its control sequences (rich's cursor) removed."""
+    return re.sub(r"\x1b\[[0-9;?]*[A-Za-z]", "", stderr).replace("\r", "\n").splitlines()
+
+
 def last_line(stderr: str) -> str:
-    return stderr.replace("\r", "\n").strip().splitlines()[-1]
+    return [line for line in lines(stderr) if line.strip()][-1]
 
 
 # --- run -------------------------------------------------------------------------------------
@@ -102,7 +113,7 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         assert first.finish()[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()} if earlier else None
     command = Command("run", "paper", "--out", str(out), "--horizon", "60", "--no-figures")
-    command.wait_for(b"paper [")  # the progress bar: the simulation runs
+    command.wait_for(b" / 60 s")  # the progress bar: the simulation runs
     (os.killpg if sig == signal.SIGINT else os.kill)(command.process.pid, sig)
     exit_code, stdout, stderr = command.finish()
     assert exit_code == code, stderr
@@ -129,7 +140,11 @@ SWEEP = ("sweep", "paper", "--set", "simulation.horizon=0.02", "--workers", "2")
 def test_a_signal_stops_a_sweep_and_writes_what_finished(tmp_path, sig, group, code):
     out = tmp_path / "sweep"
     command = Command(*SWEEP, "--set", "contact.friction.mu=0:1:40", "--out", str(out))
-    command.wait_for(b" runs")  # the bar appears with the first finished run
+    journal = out / "runs.jsonl"  # a row is appended as each run finishes
+    deadline = time.monotonic() + TIMEOUT
+    while not (journal.is_file() and journal.read_text().strip()):
+        assert time.monotonic() < deadline, command.stderr.decode(errors="replace")
+        time.sleep(0.05)
     workers = command.descendants()
     assert len(workers) >= 2
     (os.killpg if group else os.kill)(command.process.pid, sig)
@@ -143,7 +158,7 @@ def test_a_signal_stops_a_sweep_and_writes_what_finished(tmp_path, sig, group, c
     assert last_line(stderr) == f"pp-pin: stopped by {sig.name}"
     assert (
         f"pp-pin: sweep interrupted: {record['runs']} of 40 runs finished; wrote {out / 'runs.csv'}"
-    ) in stderr.replace("\r", "\n").splitlines()
+    ) in lines(stderr)
     table = (out / "runs.csv").read_text().splitlines()
     journal = (out / "runs.jsonl").read_text().splitlines()
     assert len(table) == 1 + record["runs"] and len(journal) >= record["runs"]
@@ -198,7 +213,7 @@ def test_a_urdf_whose_joints_form_a_loop_is_a_row_not_a_crash(tmp_path):
     assert {r["run"]: r["status"] for r in rows} == {0: "finished", 1: "error"}
     (error,) = [r["message"] for r in rows if r["status"] == "error"]
     assert error == (
-        f"ScenarioRobotError: robot: {loop}: link 'upper_arm' is the child of two joints, "
+        f"ScenarioError: robot: {loop}: link 'upper_arm' is the child of two joints, "
         "'shoulder_joint' and 'loop'; in a URDF each link has at most one parent joint (a tree)"
     )
 

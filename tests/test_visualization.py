@@ -140,7 +140,9 @@ def test_missing_result_directory(tmp_path):
 
 def test_result_without_scenario_copy(paper_result, tmp_path):
     copy = tmp_path / "result"
-    SimulationResult.load(paper_result).save(copy)  # the API writes no scenario copy
+    loaded = SimulationResult.load(paper_result)
+    loaded.scenario = None  # a result made in Python: no scenario to copy
+    loaded.save(copy)
     with pytest.raises(ResultDirectoryError) as info:
         load_replay(copy)
     assert str(info.value) == f"{copy} holds no scenario.toml (write one with `pp-pin run`)"
