@@ -17,9 +17,8 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from .dynamics import joint_friction
+from ._compiled import describe, native
 from .exceptions import InfeasibleSpecificationError
-from .joint_coordinates import JointCoordinates
 
 GRAVITY_COMPENSATIONS = ("none", "drive")
 
@@ -121,32 +120,42 @@ class Actuators:
 class Compensation:
     """What the drives add to the command: g_d(θ) and F_c,d tanh(θ̇/v) of their own model.
 
+    The compiled drive model (`native`) evaluates it: Pinocchio's generalised gravity of
+    the drives' model and the plant's regularised friction law.
+
     Args:
         model: The drives' model of the arm (copied: later changes do not reach it).
         gravity: Add the model's generalised gravity.
         friction: Add the model's joint Coulomb friction (``model.friction``), regularised
-            as the plant's (`pp_pin.dynamics.joint_friction`).
+            as the plant's, F_c tanh(θ̇/v).
         friction_velocity: v of the regularisation [rad/s].
     """
 
     def __init__(self, model: pin.Model, gravity: bool, friction: bool, friction_velocity: float):
         self._model = pin.Model(model)
-        self._data = self._model.createData()
-        self._coordinates = JointCoordinates(self._model)
         self.gravity, self.friction = gravity, friction
-        self._coulomb = np.array(self._model.friction)
         self._velocity = float(friction_velocity)
-        self._zero = np.zeros(self._model.nv)
+        self.native = self._compile()
+
+    def _compile(self) -> native.Compensation:
+        coulomb = np.array(self._model.friction, dtype=float)
+        description = describe(self._model, 0)
+        return native.Compensation(
+            description, coulomb, self.gravity, self.friction, self._velocity
+        )
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """c(θ, θ̇) [N m] at joint coordinates θ [rad] and velocities θ̇ [rad/s]."""
-        tau = self._zero
-        if self.gravity:
-            configuration = self._coordinates.configuration(q)
-            tau = pin.computeGeneralizedGravity(self._model, self._data, configuration).copy()
-        if self.friction:
-            tau = tau + joint_friction(self._coulomb, self._velocity, dq)
-        return tau.copy() if tau is self._zero else tau
+        return self.native.torque(np.asarray(q, dtype=float), np.asarray(dq, dtype=float))
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["native"]  # rebuilt from the model
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.native = self._compile()
 
 
 class Drive:
@@ -159,20 +168,11 @@ class Drive:
 
     def __init__(self, effort: np.ndarray, step: np.ndarray):
         self.effort, self.step = effort, step
-        self._previous: np.ndarray | None = None
+        self._native = native.Drive(effort, step)
 
     def apply(self, command: np.ndarray) -> ActuatorOutput:
         """The motor torque [N m] for a requested torque [N m] (command + compensation)."""
+        command = np.asarray(command, dtype=float)
         if not np.all(np.isfinite(command)):
             raise ValueError(f"actuator command must be finite, got {command.tolist()}")
-        u = command
-        rate_limited = False
-        if self._previous is not None and np.isfinite(self.step).any():
-            change = np.clip(command - self._previous, -self.step, self.step)
-            rate_limited = bool(np.any(change != command - self._previous))
-            u = self._previous + change
-        effort_limited = bool(np.any(np.abs(u) > self.effort))
-        if effort_limited:
-            u = np.clip(u, -self.effort, self.effort)
-        self._previous = u.copy()
-        return ActuatorOutput(u.copy(), effort_limited, rate_limited)
+        return ActuatorOutput(*self._native.apply(command))

@@ -15,6 +15,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .._compiled import native
+
 logger = logging.getLogger(__name__)
 
 STATUSES = {
@@ -84,6 +86,8 @@ class LimitCrossing(NamedTuple):
 class JointLimits:
     """A run's joint limits and the first crossing of each kind.
 
+    The checks are compiled (`native`, which the compiled loops call at every step).
+
     Args:
         names: The joints' names, in the order of θ.
         lower: Lower position limits [rad or m] (−inf: none, a continuous joint).
@@ -109,40 +113,44 @@ class JointLimits:
         self.velocity = np.where(velocity > 0, velocity, np.inf)
         self.effort = np.asarray(effort, float)
         self.startup_window = float(startup_window)
-        self.crossings: dict[str, LimitCrossing] = {}
-        self._bounded = bool(np.isfinite(self.lower).any() or np.isfinite(self.upper).any())
-        self._fast = bool(np.isfinite(self.velocity).any())
+        self.native = native.JointLimits(
+            self.lower, self.upper, self.velocity, self.effort, self.startup_window
+        )
+
+    @property
+    def crossings(self) -> dict[str, LimitCrossing]:
+        """Kind → the first crossing of that kind, in the order they were found."""
+        return {c.kind: c for c in map(self._crossing, self.native.crossings)}
+
+    def clear(self) -> None:
+        """Forget the crossings (a new run)."""
+        self.native.clear()
 
     def check_state(self, t: float, q: np.ndarray, dq: np.ndarray) -> LimitCrossing | None:
         """Check positions [rad] and speeds [rad/s]; a new first crossing, or None."""
-        found = None
-        if self._bounded and "position" not in self.crossings:
-            outside = (q < self.lower) | (q > self.upper)
-            if outside.any():
-                j = int(np.argmax(outside))
-                limit = self.lower[j] if q[j] < self.lower[j] else self.upper[j]
-                found = self._cross("position", t, j, q[j], limit)
-        if self._fast and "velocity" not in self.crossings:
-            over = np.abs(dq) > self.velocity
-            if over.any():
-                j = int(np.argmax(over))
-                found = found or self._cross("velocity", t, j, dq[j], self.velocity[j])
-        return found
+        q, dq = np.asarray(q, float), np.asarray(dq, float)
+        return self._crossing(self.native.check_state(float(t), q, dq))
 
     def check_torque(self, t: float, u: np.ndarray) -> LimitCrossing | None:
         """Check a motor torque [N m] after the start-up window; a new first crossing."""
-        if "effort" in self.crossings or t < self.startup_window:
-            return None
-        over = np.abs(u) > self.effort
-        if not over.any():
-            return None
-        j = int(np.argmax(over))
-        return self._cross("effort", t, j, u[j], self.effort[j])
+        return self._crossing(self.native.check_torque(float(t), np.asarray(u, float)))
 
-    def _cross(self, kind: str, t: float, j: int, value: float, limit: float) -> LimitCrossing:
-        crossing = LimitCrossing(kind, float(t), self.names[j], float(value), float(limit))
-        self.crossings[kind] = crossing
-        return crossing
+    def _crossing(self, found: tuple | None) -> LimitCrossing | None:
+        if found is None:
+            return None
+        kind, t, joint, value, limit = found
+        return LimitCrossing(kind, t, self.names[joint], value, limit)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["native"]  # rebuilt (without its crossings)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.native = native.JointLimits(
+            self.lower, self.upper, self.velocity, self.effort, self.startup_window
+        )
 
     def metrics(self) -> dict:
         """The limits and their crossings (chronological), for ``metrics.json``."""
