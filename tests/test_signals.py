@@ -109,7 +109,7 @@ def last_line(stderr: str) -> str:
 def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, code, earlier):
     out = tmp_path / "out"
     if earlier:
-        first = Command("run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures")
+        first = Command("run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures")
         assert first.finish()[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()} if earlier else None
     command = Command("run", "paper", "--out", str(out), "--horizon", "60", "--no-figures")
@@ -127,9 +127,54 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         assert list(tmp_path.iterdir()) == []
 
 
+FREE_ARM = """
+[robot]
+urdf = "paper_arm"
+tip_frame = "fingertip"
+q0 = [0.7, 0.7, 1.5]
+[controller]
+type = "passive"
+[simulation]
+horizon = 1500.0
+limits = "report"
+"""
+
+
+@pytest.mark.parametrize("mode", ["continuous", "sampled"])
+def test_a_signal_stops_a_compiled_run_without_a_progress_callback(tmp_path, mode):
+    """The compiled loops run Python's signal handlers at every step (no waiting for the end).
+
+    The controller's reset (called as the run starts) has another thread send SIGINT to
+    this one 0.2 s later; a 1500 s run of a falling arm raises KeyboardInterrupt inside
+    `run`, not after it.
+    """
+    from pp_pin.scenario import build, load_scenario
+
+    (tmp_path / "free.toml").write_text(FREE_ARM)
+    more = {
+        "continuous": {"simulation.max_step": 1e-3, "simulation.output_dt": 0.1},
+        "sampled": {"simulation.mode": "sampled", "simulation.physics_dt": 2e-4},
+    }[mode]
+    scenario = load_scenario(str(tmp_path / "free.toml"), more)
+    setup = build(scenario)
+    main = threading.get_ident()
+    reset = setup.controller.reset
+
+    def reset_and_interrupt(*args):
+        reset(*args)
+        threading.Timer(0.2, signal.pthread_kill, (main, signal.SIGINT)).start()
+
+    setup.controller.reset = reset_and_interrupt
+    returned = False
+    with pytest.raises(KeyboardInterrupt):
+        setup.simulator.run(scenario.q0)
+        returned = True
+    assert not returned
+
+
 # --- sweep -----------------------------------------------------------------------------------
 
-SWEEP = ("sweep", "paper", "--set", "simulation.horizon=0.02", "--workers", "2")
+SWEEP = ("sweep", "paper", "--set", "simulation.horizon=0.05", "--workers", "2")
 
 
 @pytest.mark.parametrize(
@@ -182,7 +227,7 @@ def test_a_crashed_worker_costs_only_its_row(tmp_path):
     assert crashed == [
         {
             "run": 1,
-            "simulation.horizon": 0.02,
+            "simulation.horizon": 0.05,
             "contact.friction.mu": 0.25,
             "status": "crashed",
             "holds": False,

@@ -33,6 +33,42 @@ namespace {
 using Ref = Eigen::Ref<const Eigen::VectorXd>;
 using MatRef = Eigen::Ref<const Eigen::MatrixXd>;
 
+// A Python exception that stops the program rather than the run: KeyboardInterrupt,
+// SystemExit, pp_pin's Terminated (a signal's handler raised it in a Python callback). It is
+// no std::exception, so that no handler of the loops (which end a run with a status on any
+// std::exception) takes it; Python sees it raised again (the translator in NB_MODULE).
+struct Stop {
+  nb::object value;
+};
+
+void raise_again(const nb::object& value) {
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(value.ptr())), value.ptr());
+}
+
+// The stop an error is, or was raised in (C code that a handler interrupted turns its
+// KeyboardInterrupt into a SystemError whose context it is); invalid if none.
+nb::object stop_of(nb::handle error) {
+  nb::object value = nb::borrow(error);
+  for (int depth = 0; depth < 2 && value.is_valid() && !value.is_none(); ++depth) {
+    if (PyObject_IsInstance(value.ptr(), PyExc_Exception) == 0) return value;
+    value = nb::steal(PyException_GetContext(value.ptr()));
+  }
+  return {};
+}
+
+// Call a loop; a Python error raised in one of its callbacks that was a stop, raised as it.
+template <typename Loop>
+RunSummary reraise_stop(Loop&& loop) {
+  try {
+    return loop();
+  } catch (nb::python_error& error) {
+    nb::object stop = stop_of(error.value());
+    if (!stop.is_valid() || stop.is(error.value())) throw;
+    raise_again(stop);
+    throw nb::python_error();
+  }
+}
+
 // A pp_pin.control.Controller written in Python, called from the compiled loops.
 class PythonController : public Controller {
  public:
@@ -55,6 +91,8 @@ class PythonController : public Controller {
       } else if (error.matches(inadmissible_)) {
         verdict.kind = ControlVerdict::kInadmissible;
       } else {
+        nb::object stop = stop_of(error.value());
+        if (stop.is_valid()) throw Stop{stop};
         throw;
       }
       verdict.message = nb::cast<std::string>(nb::str(error.value()));
@@ -255,6 +293,13 @@ NB_MODULE(_native, m) {
   m.doc() = "pp_pin's compiled core: Pinocchio's C++ for the arm, the controller and the loops";
   m.attr("pinocchio_version") = PP_PIN_PINOCCHIO_VERSION;  // the libpinocchio it was built on
   nb::exception<FloatingPointError>(m, "NativeFloatingPointError", PyExc_FloatingPointError);
+  nb::register_exception_translator([](const std::exception_ptr& error, void*) {
+    try {
+      std::rethrow_exception(error);
+    } catch (const Stop& stop) {
+      raise_again(stop.value);
+    }
+  });
 
   nb::class_<JointDescription>(m, "JointDescription")
       .def(nb::init<>())
@@ -642,9 +687,10 @@ NB_MODULE(_native, m) {
         recorder.torque = std::make_unique<StepTorque>(plant, compensation,
                                                        nb::cast<double>(options["spacing"]));
         recorder.compensation = compensation;
-        const RunSummary summary =
-            simulate_continuous(plant, *handle.controller, compensation, monitor, o, x0,
-                                recorder, progress_callback(progress));
+        const RunSummary summary = reraise_stop([&] {
+          return simulate_continuous(plant, *handle.controller, compensation, monitor, o, x0,
+                                     recorder, progress_callback(progress));
+        });
         return run_output(summary, recorder, monitor, handle);
       },
       "plant"_a, "controller"_a, "errors"_a, "monitor"_a.none(), "options"_a, "x0"_a,
@@ -688,9 +734,10 @@ NB_MODULE(_native, m) {
         const Reset reset_callback = [reset](const Vec& q, const Vec& dq, double f0) {
           reset(q, dq, f0);
         };
-        const RunSummary summary =
-            simulate_sampled(plant, *handle.controller, compensation, monitor, o, f, e, x0,
-                             recorder, reset_callback, progress_callback(progress));
+        const RunSummary summary = reraise_stop([&] {
+          return simulate_sampled(plant, *handle.controller, compensation, monitor, o, f, e, x0,
+                                  recorder, reset_callback, progress_callback(progress));
+        });
         return run_output(summary, recorder, monitor, handle);
       },
       "plant"_a, "controller"_a, "errors"_a, "monitor"_a.none(), "options"_a, "force"_a,
