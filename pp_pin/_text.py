@@ -32,18 +32,24 @@ def read_text(path: Path, error: type[PPPinError]) -> str:
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise error(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+        line = data[: exc.start].count(b"\n") + 1
+        raise error(
+            f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} on line {line}); save the "
+            "file as UTF-8"
+        ) from None
 
 
 def read_toml(path: Path, error: type[PPPinError]) -> dict:
     """The parsed TOML of ``path``.
 
     Raises:
-        error: As `read_text`, or the text is not valid TOML (or nested too deeply).
+        error: As `read_text`, or the text is not valid TOML (nested too deeply, or an
+            integer too long to read).
     """
+    text = read_text(path, error)
     try:
-        return tomllib.loads(read_text(path, error))
-    except tomllib.TOMLDecodeError as exc:
+        return tomllib.loads(text)
+    except (tomllib.TOMLDecodeError, ValueError) as exc:  # ValueError: an over-long integer
         raise error(f"{path}: not valid TOML ({exc})") from None
     except RecursionError:
         raise error(f"{path}: not valid TOML (nested too deeply)") from None

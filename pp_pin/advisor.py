@@ -10,11 +10,12 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from ._pool import Crash, imap_unordered
-from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError
+from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError, UsageError
 from .scenario import Scenario, run_scenario
 from .sensors import Sensors
 from .simulation import SamplingOptions
 from .simulation.verdict import holds
+from .sweep.spec import MAX_RUNS
 
 PERIODS = (1e-4, 5e-4, 1e-3, 2e-3, 4e-3)  # [s]
 OVERSHOOTS = (0.0, 0.2)
@@ -161,6 +162,23 @@ def advise(
     )
 
 
+def check_grid(periods: int, overshoots: int, iterations: int) -> None:
+    """Refuse a table of more than `MAX_RUNS` runs (a sweep's bound).
+
+    Each (T_s, M) case runs at most 2 (iterations + 1) times (two bisections).
+
+    Raises:
+        UsageError: The message names the options and the product.
+    """
+    runs = periods * overshoots * 2 * (iterations + 1)
+    if runs > MAX_RUNS:
+        raise UsageError(
+            f"advise: {periods} --periods x {overshoots} --overshoots x 2 (--iterations "
+            f"{iterations} + 1) = {runs} runs; at most {MAX_RUNS} (fewer periods, overshoots "
+            "or iterations)"
+        )
+
+
 def _advise_indexed(job: tuple) -> Advice:
     return advise(*job[1])
 
@@ -180,6 +198,7 @@ def advise_table(
     Raises:
         PPPinError: A worker process died (e.g. a crash in a native library).
     """
+    check_grid(len(periods), len(overshoots), iterations)
     jobs = [(scenario, ts, m, iterations) for ts in periods for m in overshoots]
     if workers == 1:
         results = []

@@ -14,6 +14,8 @@ from .joint_coordinates import JointCoordinates
 from .robot import Robot
 
 FRICTION_VELOCITY = 1e-2
+MAX_FRICTION_VELOCITY = 10.0
+"""The largest v [rad/s]: above the joints' speeds tanh(q̇/v) is linear (no Coulomb friction)."""
 """Default regularisation velocity v of the joint Coulomb friction F_c tanh(q̇/v) [rad/s]."""
 
 
@@ -43,7 +45,7 @@ class GroundTruthDynamics:
             ``<dynamics damping>``.
         joint_friction: F_c [N m], a scalar or one entry per joint. Default: the URDF's
             ``<dynamics friction>`` (Pinocchio's ``model.friction``).
-        friction_velocity: v [rad/s] of the regularisation, > 0.
+        friction_velocity: v [rad/s] of the regularisation, in (0, `MAX_FRICTION_VELOCITY`].
     """
 
     def __init__(
@@ -62,9 +64,10 @@ class GroundTruthDynamics:
         self.joint_damping = _per_joint("joint damping B", "N m s/rad", damping, robot.nv)
         friction = robot.model.friction if joint_friction is None else joint_friction
         self.joint_friction = _per_joint("joint friction F_c", "N m", friction, robot.nv)
-        if not (np.isfinite(friction_velocity) and friction_velocity > 0):
+        if not 0 < friction_velocity <= MAX_FRICTION_VELOCITY:
             raise InfeasibleSpecificationError(
-                f"joint friction velocity v must be finite and > 0 rad/s, got {friction_velocity!r}"
+                f"joint friction velocity v must be > 0 and <= {MAX_FRICTION_VELOCITY:g} rad/s, "
+                f"got {friction_velocity!r}"
             )
         self.friction_velocity = float(friction_velocity)
         self.native = native.Plant(

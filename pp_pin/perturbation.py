@@ -19,6 +19,8 @@ from .robot import Robot
 
 MASS_SCALE_RANGE = (1e-3, 1e3)
 """The factors on the links' masses a plant may differ by (beyond them: a typo, not an arm)."""
+FRICTION_SCALE_RANGE = (0.0, 1e3)
+"""The factors on the joints' Coulomb friction a plant may differ by (0: none)."""
 MAX_PAYLOAD_RATIO = 1e3
 """The heaviest payload, as a multiple of the arm's mass."""
 
@@ -37,7 +39,8 @@ class PlantPerturbation:
         payload_inertia: Its principal moments of inertia about its centre of mass, along the
             tip frame's axes [kg m²] (3 numbers, >= 0, obeying the triangle inequality);
             zeros: a point mass.
-        friction_scale: Factor on every joint's Coulomb friction [-], >= 0.
+        friction_scale: Factor on every joint's Coulomb friction [-], in
+            `FRICTION_SCALE_RANGE`.
     """
 
     mass_scale: float = 1.0
@@ -78,9 +81,11 @@ class PlantPerturbation:
             raise InfeasibleSpecificationError(
                 "payload_inertia needs a payload mass > 0 (a body without mass has no inertia)"
             )
-        if not (math.isfinite(self.friction_scale) and self.friction_scale >= 0):
+        low, high = FRICTION_SCALE_RANGE
+        if not (math.isfinite(self.friction_scale) and low <= self.friction_scale <= high):
             raise InfeasibleSpecificationError(
-                f"friction_scale must be a finite number >= 0, got {self.friction_scale!r}"
+                f"friction_scale must be a number from {low:g} to {high:g} (a factor on every "
+                f"joint's Coulomb friction), got {self.friction_scale!r}"
             )
 
     @property

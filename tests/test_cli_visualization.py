@@ -45,7 +45,7 @@ def test_a_replay_puts_the_plane_where_the_run_had_it(tmp_path):
 
     out = tmp_path / "stiff"
     done = pp_pin(
-        "run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures",
+        "run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures",
         "--set", "contact.plane.initial_force=4.0",
     )  # fmt: skip
     assert done.returncode == 0, done.stderr

@@ -334,7 +334,7 @@ CASES_PATCH = {"urdf_too_large": (_urdf_graph, "MAX_URDF_BYTES", 1000)}  # set d
 def paper_result(tmp_path_factory):
     """A short result of ``pp-pin run paper`` (no figures)."""
     out = tmp_path_factory.mktemp("hostile") / "paper"
-    assert main(["run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures"]) == 0
+    assert main(["run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures"]) == 0
     return out
 
 
@@ -417,7 +417,7 @@ def result_empty_arrays(tmp):
     return plot(tmp, **{"result.npz": npz(**empty)})
 
 
-@case(2, NPZ + "array 'q' has 20 rows but 't' has 21")
+@case(2, NPZ + "array 'q' has 50 rows but 't' has 51")
 def result_arrays_of_unequal_lengths(tmp):
     return plot(tmp, **{"result.npz": npz(q=arrays()["q"][:-1])})
 
@@ -442,7 +442,7 @@ def result_scalar_force(tmp):
     return plot(tmp, **{"result.npz": npz(f=np.array(3.0))})
 
 
-@case(2, NPZ + "array 'p' has shape (21, 2); expected (n, 3)")
+@case(2, NPZ + "array 'p' has shape (51, 2); expected (n, 3)")
 def result_planar_tip_positions(tmp):
     return plot(tmp, **{"result.npz": npz(p=arrays()["p"][:, :2].copy())})
 
@@ -766,7 +766,9 @@ def sweep_table_outside_its_directory(tmp):
     return [*SWEEP, "--table", "../runs.csv", "--out", str(tmp / "out")]
 
 
-@case(2, "pp-pin: error: {tmp}/c.toml: not UTF-8 text (invalid start byte at byte 12)")
+@case(
+    2, "pp-pin: error: {tmp}/c.toml: not UTF-8 text (byte 0xff on line 1); save the file as UTF-8"
+)
 def campaign_not_utf8(tmp):
     (tmp / "c.toml").write_bytes(b'scenario = "\xff"\n')
     return ["campaign", str(tmp / "c.toml"), "--out", str(tmp / "out")]
@@ -920,7 +922,7 @@ SIZES = {
     ),
     "integer_beyond_a_float": (
         ("paper", "task.force.offset=" + "9" * 400),
-        "task.force.offset: expected a finite number, got " + "9" * 400,
+        "task.force.offset: expected a finite number, got 999999… (an integer of 400 digits)",
     ),
     "line_of_1e_300_s": (
         ("ur5_line", "task.position.duration=1e-300"),
@@ -1019,10 +1021,10 @@ def test_force_overwrites_a_file_pp_pin_did_not_write(tmp_path, capsys):
     out.mkdir()
     (out / "scenario.toml").write_text("# my own scenario\n")
     (out / "notes.md").write_text("kept")
-    argv = ["run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures", "--force"]
+    argv = ["run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures", "--force"]
     assert cli(capsys, argv)[0] == 0
     written = read_toml(out / "scenario.toml", PPPinError)  # the scenario as run: replaced
-    assert written["simulation"]["horizon"] == 0.02 and written["robot"]["urdf"] == "paper_arm"
+    assert written["simulation"]["horizon"] == 0.05 and written["robot"]["urdf"] == "paper_arm"
     assert (out / "notes.md").read_text() == "kept"  # not pp-pin's, not in its way: untouched
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == [
         "metrics.json",
@@ -1116,4 +1118,4 @@ def test_a_scenario_with_a_byte_order_mark_is_read(tmp_path, capsys):
     text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_bytes()
     (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + text)
     argv = ["run", str(tmp_path / "bom.toml"), "--out", str(tmp_path / "out"), "--no-figures"]
-    assert cli(capsys, [*argv, "--horizon", "0.02"])[0] == 0
+    assert cli(capsys, [*argv, "--horizon", "0.05"])[0] == 0

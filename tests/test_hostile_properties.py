@@ -107,7 +107,7 @@ def test_a_mutated_urdf_loads_or_is_refused_with_a_message(worker, folder, data)
 @pytest.fixture(scope="module")
 def paper_result(tmp_path_factory):
     out = tmp_path_factory.mktemp("property") / "paper"
-    assert main(["run", "paper", "--out", str(out), "--horizon", "0.02", "--no-figures"]) == 0
+    assert main(["run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures"]) == 0
     return out
 
 

@@ -100,7 +100,7 @@ def test_pp_pin_run_draws_the_bar_on_a_terminal(tmp_path):
 def test_pp_pin_run_writes_no_progress_to_a_log(tmp_path):
     done = subprocess.run(
         [sys.executable, "-m", "pp_pin.cli", "run", "paper", "--out", str(tmp_path / "o")]
-        + ["--horizon", "0.02", "--no-figures"],
+        + ["--horizon", "0.05", "--no-figures"],
         capture_output=True,
         text=True,
         timeout=300,

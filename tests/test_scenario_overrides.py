@@ -98,7 +98,7 @@ def test_run_command_takes_set(tmp_path):
     done = subprocess.run(
         [
             sys.executable, "-m", "pp_pin.cli", "run", "paper", "--out", str(tmp_path),
-            "--no-figures", "--set", "simulation.horizon=0.02", "--set", "plant.mass_scale=2",
+            "--no-figures", "--set", "simulation.horizon=0.05", "--set", "plant.mass_scale=2",
         ],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip

@@ -26,7 +26,7 @@ from pp_pin.sweep import (
 )
 from pp_pin.sweep.runner import check_variations
 
-HORIZON = "simulation.horizon=0.02"  # [s]: a few hundred ms of wall per run
+HORIZON = "simulation.horizon=0.05"  # [s]: a few hundred ms of wall per run
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 Q0 = "[0.7853981633974483, 0.7849, 1.5707963267948966]"
 
@@ -115,10 +115,10 @@ def test_a_range_needs_random_and_a_count_needs_a_grid():
 
 
 def test_a_run_is_a_row_of_its_metrics():
-    row = run_variation(Variation(3, "paper", {"simulation.horizon": 0.02, "plant.payload": 0.1}))
+    row = run_variation(Variation(3, "paper", {"simulation.horizon": 0.05, "plant.payload": 0.1}))
     assert row["run"] == 3 and row["plant.payload"] == 0.1
     assert row["status"] == "finished" and row["holds"] is True and row["inside_envelope"]
-    assert row["t_end"] == pytest.approx(0.02)
+    assert row["t_end"] == pytest.approx(0.05)
     for signal in ("x", "y", "f"):
         assert row[f"min_margin_{signal}"] > 0
     # the paper's envelopes' sides: e_x(0), e_y(0) < 0 bound ξ in (−1, 0), e_f(0) > 0 in (0, 1)
@@ -136,7 +136,7 @@ def test_a_run_is_a_row_of_its_metrics():
 def test_holds_is_the_verdict_a_torque_the_drives_cannot_deliver_fails():
     """Every envelope holds, but the motor torque passes a 1 N m effort limit."""
     overrides = {
-        "simulation.horizon": 0.02,
+        "simulation.horizon": 0.05,
         "simulation.startup_window": 0.0,
         "actuators.effort_limit": 1.0,
     }
@@ -184,7 +184,7 @@ def test_local_dask_cluster_gives_the_rows_of_the_process_pool():
     variations = Sweep(
         "paper",
         (parse_parameter("contact.friction.mu=0,1"),),
-        fixed=(("simulation.horizon", 0.02),),
+        fixed=(("simulation.horizon", 0.05),),
     ).variations()
     local = run_all(variations, workers=2)
     dask = run_all(variations, workers=2, scheduler="local")
@@ -235,7 +235,7 @@ def test_sweep_command_writes_table_plot_and_record(tmp_path):
     assert rows[1]["message"].startswith(
         "ScenarioError: robot.q0: joint 'turret_joint' = 9 is outside"
     )
-    assert rows[0]["holds"] == "True" and float(rows[0]["t_end"]) == pytest.approx(0.02)
+    assert rows[0]["holds"] == "True" and float(rows[0]["t_end"]) == pytest.approx(0.05)
     assert (out / "summary.png").read_bytes()[:8] == PNG_MAGIC
     record = json.loads((out / "sweep.json").read_text())
     assert record["mode"] == "grid" and record["runs"] == 4 and record["errors"] == 2
@@ -329,7 +329,7 @@ def test_bundled_campaign_and_its_command(tmp_path):
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     rows = read_csv(out / "runs.csv")
-    assert len(rows) == 2 and all(r["simulation.horizon"] == "0.02" for r in rows)
+    assert len(rows) == 2 and all(r["simulation.horizon"] == "0.05" for r in rows)
     first = campaign.variations()[0].overrides
     assert float(rows[0]["plant.payload"]) == first["plant.payload"]
     assert all(math.isfinite(float(r["min_margin_f"])) for r in rows)

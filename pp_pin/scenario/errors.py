@@ -9,6 +9,7 @@ schema at its location to list the valid keys, choices and ranges (see the conve
 from __future__ import annotations
 
 import difflib
+import math
 import types
 import typing
 from typing import Any, Literal, Union
@@ -154,6 +155,22 @@ def _type_name(value: Any) -> str:
     return "table" if isinstance(value, dict) else type(value).__name__
 
 
+MAX_SHOWN = 60
+"""The longest value a message shows in full (characters); longer ones are cut."""
+
+
+def _shown(value: Any) -> str:
+    """``repr(value)``, a long one cut in the middle (an integer: its first digits and count)."""
+    long_int = isinstance(value, int) and not isinstance(value, bool) and value.bit_length() > 200
+    if long_int:  # more than 60 digits
+        if value.bit_length() < 10_000:  # str() refuses more than 4300 digits
+            text = str(abs(value))
+            return f"{'-' * (value < 0)}{text[:6]}… (an integer of {len(text)} digits)"
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    text = repr(value)
+    return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 12]}…{text[-8:]}"
+
+
 def _describe(error: dict, root: type[BaseModel], errors: list[dict], data: Any) -> str:
     """One error record as ``dotted.key: what is wrong, and what is valid``."""
     kind, loc, ctx, value = error["type"], error["loc"], error.get("ctx") or {}, error["input"]
@@ -179,37 +196,37 @@ def _describe(error: dict, root: type[BaseModel], errors: list[dict], data: Any)
         if field not in value:
             return at("missing required key" + _close(field, list(value)), field)
         names = ", ".join(t.split(TAG, 1)[1] for t in tags)
-        return at(f"{value[field]!r} is not one of {names}", field)
+        return at(f"{_shown(value[field])} is not one of {names}", field)
     if kind == "literal_error":
-        return at(f"{value!r} is not one of {', '.join(_choices(node))}")
+        return at(f"{_shown(value)} is not one of {', '.join(_choices(node))}")
     if kind in ("float_type", "int_type", "finite_number") and path and isinstance(path[-1], int):
         # a bad entry of a list of numbers: the whole list, as the user wrote it
         items = _at(data, path[:-1])
         parent = walk(root, loc[:-1])[1]
         if _items(parent) == "numbers":
-            return f"{dotted(path[:-1])}: expected a list of numbers, got {items!r}"
+            return f"{dotted(path[:-1])}: expected a list of numbers, got {_shown(items)}"
     if kind == "float_type":
         if isinstance(value, int) and not isinstance(value, bool):
-            return at(f"expected a finite number, got {value!r}")  # too large for a float
-        return at(f"expected a number, got {value!r}")
+            return at(f"expected a finite number, got {_shown(value)}")  # too large for a float
+        return at(f"expected a number, got {_shown(value)}")
     if kind == "finite_number":
-        return at(f"expected a finite number, got {value!r}")
+        return at(f"expected a finite number, got {_shown(value)}")
     if kind == "int_type":
-        return at(f"expected a whole number, got {value!r}")
+        return at(f"expected a whole number, got {_shown(value)}")
     if kind == "string_type":
-        return at(f"expected a string, got {value!r}")
+        return at(f"expected a string, got {_shown(value)}")
     if kind == "bool_type":
-        return at(f"expected true or false, got {value!r}")
+        return at(f"expected true or false, got {_shown(value)}")
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
         both = _bounds(node)
         if both:
-            return at(f"must be {both}, got {value!r}")
+            return at(f"must be {both}, got {_shown(value)}")
         # "> 0" (positive), ">= 1.0" (a minimum, as the number it is compared with)
         sign = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}
         sign["less_than_equal"] = "<="
         bound = next(iter(ctx.values()))
         shown = f"{bound:g}" if kind in ("greater_than", "less_than") else repr(bound)
-        return at(f"must be {sign[kind]} {shown}, got {value!r}")
+        return at(f"must be {sign[kind]} {shown}, got {_shown(value)}")
     if kind in ("too_short", "too_long"):
         low, high = _lengths(node)
         items = _items(node)
@@ -220,7 +237,7 @@ def _describe(error: dict, root: type[BaseModel], errors: list[dict], data: Any)
             return at(f"expected at least {low} {items}, got {count}")
         return at(f"expected at most {high} {items}, got {count}")
     if kind == "list_type":
-        return at(f"expected a list of {_items(node)}, got {value!r}")
+        return at(f"expected a list of {_items(node)}, got {_shown(value)}")
     if kind in ("dict_type", "model_type", "model_attributes_type"):
         return at(f"expected a table, got {_type_name(value)}")
     return at(error["msg"])  # pragma: no cover - a record this module does not phrase yet

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import sys
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -12,7 +11,7 @@ import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from .._resources import scenario_dir
-from .._text import MAX_TEXT_BYTES
+from .._text import read_toml
 from ..exceptions import (
     FrameNotFoundError,
     PPPinError,
@@ -33,41 +32,6 @@ from .spec import (
     TaskSpec,
     _freeze_arrays,
 )
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
-
-
-def read_toml(path: Path, error: type[PPPinError] = ScenarioError) -> dict:
-    """The TOML data of a file, or ``error`` saying why it is not a TOML file.
-
-    A UTF-8 byte-order mark is skipped; a file over `MAX_TEXT_BYTES`, text that is not
-    UTF-8, invalid or too deeply nested TOML and integers too long to read are each an
-    error naming the file.
-    """
-    try:
-        size = path.stat().st_size
-        if size > MAX_TEXT_BYTES:
-            raise error(f"{path}: {size} bytes; at most {MAX_TEXT_BYTES} are read")
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise error(f"{path}: cannot be read ({exc.strerror})") from None
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = raw[: exc.start].count(b"\n") + 1
-        raise error(
-            f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} on line {line}); save the "
-            "file as UTF-8"
-        ) from None
-    try:
-        return tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, ValueError) as exc:  # ValueError: an over-long integer
-        raise error(f"{path}: not valid TOML ({exc})") from None
-    except RecursionError:
-        raise error(f"{path}: not valid TOML (nested too deeply)") from None
 
 
 def validate(model: type[BaseModel], data: Any, error: type[PPPinError] = ScenarioError):
@@ -112,7 +76,7 @@ def load_scenario(source: str | Path, overrides: Mapping[str, object] | None = N
         ScenarioError: The first mistake, naming its key and what is valid.
     """
     path = scenario_path(source)
-    data = read_toml(path)
+    data = read_toml(path, ScenarioError)
     if overrides:
         data = apply_overrides(data, overrides)
     return parse_scenario(data, path.stem, path.resolve().parent)

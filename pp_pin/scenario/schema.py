@@ -38,11 +38,11 @@ from ..actuators import Actuators
 from ..baselines import ImpedanceGains, PDPIGains
 from ..contact import CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
 from ..control import PPCGains
-from ..dynamics import FRICTION_VELOCITY
+from ..dynamics import FRICTION_VELOCITY, MAX_FRICTION_VELOCITY
 from ..exceptions import InfeasibleSpecificationError
 from ..orientation import OrientationTarget
 from ..performance import Envelope
-from ..perturbation import PlantPerturbation
+from ..perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
 from ..plane import Plane
 from ..sensors import ForceSensor, JointEncoders
 from ..simulation import SamplingOptions, SimulationOptions
@@ -194,6 +194,7 @@ class RobotTable(Table):
         "friction>`), in the plant and in the drives' compensation",
         unit="[rad/s]",
         gt=0,
+        le=MAX_FRICTION_VELOCITY,
     )
     tip_offset: Vector3 | None = key(
         None, doc="the tip centre in `tip_frame`", unit="[m]", absent="none (the frame's origin)"
@@ -777,6 +778,7 @@ class SimulationTable(Table):
         _SIM.startup_window,
         doc="the motor torque is checked against the effort limits from this time on",
         unit="[s]",
+        valid="≤ `horizon`",
         ge=0.0,
     )
     mode: Literal["continuous", "sampled"] = key(
@@ -840,6 +842,13 @@ class SimulationTable(Table):
                         "default mode is continuous)",
                         name,
                     )
+        if self.startup_window > self.horizon:
+            raise invalid(
+                f"{self.startup_window:g} s is longer than the horizon {self.horizon:g} s: the "
+                "motor torque would never be checked against the effort limits (valid: 0 <= "
+                "startup_window <= horizon)",
+                "startup_window",
+            )
         self.options()
         self.sampling()
 
@@ -1012,7 +1021,8 @@ class PlantTable(Table):
         1.0,
         doc="the plant's joint Coulomb friction is the URDF's times this (the drives keep "
         "the URDF's)",
-        ge=0.0,
+        ge=FRICTION_SCALE_RANGE[0],
+        le=FRICTION_SCALE_RANGE[1],
     )
 
     def make(self) -> PlantPerturbation:

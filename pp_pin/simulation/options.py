@@ -48,7 +48,7 @@ class SimulationOptions:
         limits: ``"stop"``: the run ends at the first crossing of a joint position,
             velocity or torque limit; ``"report"``: it goes on, and the verdict names it.
         startup_window: The motor torque is checked against the effort limits from this
-            time on [s] (0: from the start).
+            time on [s] (0: from the start), at most the horizon.
     """
 
     horizon: float = 4.0
@@ -92,6 +92,12 @@ class SimulationOptions:
         if not (isinstance(window, numbers.Real) and math.isfinite(window) and window >= 0):
             raise InfeasibleSpecificationError(
                 f"simulation startup_window must be finite and >= 0 s, got {window!r}"
+            )
+        if window > self.horizon:
+            raise InfeasibleSpecificationError(
+                f"simulation startup_window = {window:g} s is longer than the horizon "
+                f"{self.horizon:g} s: the motor torque would never be checked against the "
+                f"effort limits (valid: 0 <= startup_window <= horizon)"
             )
         if self.output_dt > self.horizon:
             raise InfeasibleSpecificationError(
