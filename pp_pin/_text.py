@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import sys
 from pathlib import Path
 
@@ -39,6 +40,13 @@ def read_text(path: Path, error: type[PPPinError]) -> str:
         ) from None
 
 
+def too_long(exc: ValueError) -> str:
+    """What an over-long integer's ValueError (Python's 4300-digit limit) means, in words."""
+    digits = re.search(r"value has (\d+) digits", str(exc))
+    count = f"{digits[1]} digits" if digits else "too many digits"
+    return f"an integer of {count}; at most {sys.get_int_max_str_digits()} are read"
+
+
 def read_toml(path: Path, error: type[PPPinError]) -> dict:
     """The parsed TOML of ``path``.
 
@@ -49,7 +57,9 @@ def read_toml(path: Path, error: type[PPPinError]) -> dict:
     text = read_text(path, error)
     try:
         return tomllib.loads(text)
-    except (tomllib.TOMLDecodeError, ValueError) as exc:  # ValueError: an over-long integer
+    except tomllib.TOMLDecodeError as exc:
         raise error(f"{path}: not valid TOML ({exc})") from None
+    except ValueError as exc:  # an over-long integer
+        raise error(f"{path}: not valid TOML ({too_long(exc)})") from None
     except RecursionError:
         raise error(f"{path}: not valid TOML (nested too deeply)") from None

@@ -29,8 +29,9 @@ import math
 
 import numpy as np
 
+from .baselines import PDPIGains
 from .exceptions import InfeasibleSpecificationError, ScenarioInfeasibleError
-from .simulation.options import SamplingOptions, SimulationOptions, check_sizes
+from .simulation.options import MAX_OUTPUT_SAMPLES, SamplingOptions, SimulationOptions, check_sizes
 from .trajectories import Circle, Line, Piecewise, Shifted, Sinusoid, SmoothStep, Trajectory
 
 logger = logging.getLogger(__name__)
@@ -50,10 +51,29 @@ def before_build(scenario) -> None:
     """
     try:
         check_sizes(scenario.simulation, scenario.sampling)
+        check_integrator(scenario.gains, scenario.simulation)
         if scenario.task is not None:
             check_references(scenario.task, scenario.simulation, scenario.sampling)
     except InfeasibleSpecificationError as exc:
         raise ScenarioInfeasibleError(str(exc)) from exc
+
+
+def check_integrator(gains, simulation: SimulationOptions) -> None:
+    """The PD-PI baseline's force integrator keeps one sample per ``integral_period``: bounded.
+
+    Raises:
+        InfeasibleSpecificationError: More than `MAX_OUTPUT_SAMPLES` samples over the horizon.
+    """
+    if not isinstance(gains, PDPIGains):
+        return
+    samples = simulation.horizon / gains.integral_period
+    if samples > MAX_OUTPUT_SAMPLES:
+        raise InfeasibleSpecificationError(
+            f"controller.integral_period = {gains.integral_period:g} s: horizon / "
+            f"integral_period = {samples:.3g} integrator samples; at most "
+            f"{MAX_OUTPUT_SAMPLES:g} (valid: integral_period >= "
+            f"{simulation.horizon / MAX_OUTPUT_SAMPLES:.3g} s for this horizon)"
+        )
 
 
 def with_robot(scenario, tip_jacobian: np.ndarray) -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 import shutil
 import stat
@@ -31,6 +32,7 @@ from pp_pin.cli import main
 from pp_pin.exceptions import PPPinError
 from pp_pin.simulation import Simulator
 from pp_pin.simulation.sampled import SampledSimulator
+from pp_pin.simulation.verdict import STATUSES
 
 PAPER_URDF = urdf_dir() / "paper_arm.urdf"
 CASES: dict[str, tuple[Callable[[Path], list[str]], int, str]] = {}
@@ -843,9 +845,7 @@ SIZES = {
     ),
     "latency_of_1e12_samples": (
         ("paper_sampled", "sensors.force.latency=1000000000000"),
-        "sensors.force.latency = 1000000000000 samples (1e+09 s) is not shorter than the run's "
-        "4000 control samples (4 s): the controller would only ever see the settled initial "
-        "reading f(0) + bias (valid: latency < 4000)",
+        "sensors.force.latency: must be in [0, 5e+06], got 1000000000000",
     ),
     "latency_as_long_as_the_run": (
         ("paper_sampled", "sensors.force.latency=4000"),
@@ -958,9 +958,79 @@ SIZES = {
         "simulation.horizon = 0.0105 s is not a whole number of control periods (0.001 s): use "
         "e.g. 0.01 s",
     ),
+    "friction_velocity_of_1e300": (
+        ("paper", "robot.friction_velocity=1e300"),
+        "robot.friction_velocity: must be in (0, 10], got 1e+300",
+    ),
+    "friction_scale_of_1e300": (
+        ("paper", "plant.friction_scale=1e300"),
+        "plant.friction_scale: must be in [0, 1000], got 1e+300",
+    ),
+    "startup_window_of_1e300_s": (
+        ("paper", "simulation.startup_window=1e300"),
+        "simulation.startup_window: 1e+300 s is longer than the horizon 4 s: the motor torque "
+        "would never be checked against the effort limits (valid: 0 <= startup_window <= "
+        "horizon)",
+    ),
+    "startup_window_beyond_a_short_horizon": (
+        ("paper", "simulation.horizon=0.02"),
+        "simulation.startup_window: 0.05 s is longer than the horizon 0.02 s: the motor torque "
+        "would never be checked against the effort limits (valid: 0 <= startup_window <= "
+        "horizon)",
+    ),
+    "jacobian_damping_of_1e300": (
+        ("paper", "controller.jacobian_damping=1e300"),
+        "controller.jacobian_damping: must be in [0, 10], got 1e+300",
+    ),
+    "pd_pi_integrator_of_1e_300_s": (
+        ("paper", 'controller={type="pd_pi", integral_period=1e-300}'),
+        "controller.integral_period = 1e-300 s: horizon / integral_period = 4e+300 integrator "
+        "samples; at most 5e+06 (valid: integral_period >= 8e-07 s for this horizon)",
+    ),
+    "latency_of_80_digits": (
+        ("paper_sampled", "sensors.force.latency=" + "1" * 80),
+        "sensors.force.latency: must be in [0, 5e+06], got 111111… (an integer of 80 digits)",
+    ),
+    "seed_of_5000_digits": (
+        ("paper_sampled", "sensors.encoders.seed=" + "7" * 5000),
+        "sensors.encoders.seed: an integer of 5000 digits; at most 4300 are read",
+    ),
+    "seed_of_2_to_the_64": (
+        ("paper_sampled", f"sensors.force.seed={2**64}"),
+        "sensors.force.seed: must be in [0, 9.22337e+18), got 18446744073709551616",
+    ),
+    "effort_limits_one_short": (
+        ("paper_sampled", "actuators.effort_limit=[1.0, 2.0]"),
+        "actuators.effort_limit: expected 3 numbers (one per joint) for paper_arm (joints "
+        "turret_joint, shoulder_joint, elbow_joint), got 2",
+    ),
+    "contact_stiffness_of_1e300": (
+        ("paper", "contact.normal_force.stiffness=1e300"),
+        "contact.plane: initial_force = 3 N needs a penetration chi(0) = 2.08e-200 m, which a "
+        "plane at 1.13 m from the origin cannot hold in floating point (tip_radius 0.05 m; "
+        "placed: 0 m): soften contact.normal_force, raise initial_force or use a real "
+        "tip_radius",
+    ),
 }
 for _name, ((_scenario, *_settings), _message) in SIZES.items():
     CASES[_name] = (with_set(_scenario, *_settings), 2, E + _message)
+
+
+@case(2, "pp-pin: error: advise: 100 --periods x 100 --overshoots x 2 (--iterations 50 + 1) = "
+      "1020000 runs; at most 100000 (fewer periods, overshoots or iterations)")  # fmt: skip
+def advise_table_of_a_million_runs(tmp):
+    periods = ",".join(f"{0.1 + i / 100:g}" for i in range(100))
+    overshoots = ",".join(f"{i / 100:g}" for i in range(100))
+    return ["advise", "paper_sampled", "--periods", periods, "--overshoots", overshoots,
+            "--iterations", "50"]  # fmt: skip
+
+
+@case(2, "pp-pin: error: {tmp}/big.toml: not valid TOML (an integer of 6000 digits; at most "
+      "4300 are read)")  # fmt: skip
+def scenario_with_an_integer_of_6000_digits(tmp):
+    text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_text()
+    (tmp / "big.toml").write_text(text.replace("stiffness = 5000.0", "stiffness = " + "5" * 6000))
+    return ["run", str(tmp / "big.toml"), "--out", str(tmp / "out")]
 
 
 @case(2, "pp-pin: error: {tmp}/bom.toml: not valid TOML (Invalid statement (at line 1, column 1))")
@@ -1112,6 +1182,33 @@ def test_a_degenerate_setting_runs_with_a_warning_saying_what_the_controller_see
     assert f"warning: {warning}" in stderr.splitlines(), stderr
     assert code in (0, 1) and "Traceback" not in stderr  # a run with its verdict
     assert json.loads((out / "metrics.json").read_text())["status"]
+
+
+@pytest.mark.parametrize(
+    ("scenario", "setting"),
+    [
+        ("paper", "controller.zeta_f=1e300"),
+        ("paper_sampled", "controller.zeta_f=1e300"),
+        ("paper", "controller.zeta_r=1e300"),
+        ("paper", "controller.beta=1e300"),
+        ("paper_sampled", "controller.beta=1e300"),
+        ("paper_sampled", "controller.damping=[1e300, 1.0, 1.0]"),
+        ("paper_sampled", "controller.force_rate_floor=1e300"),
+        ("paper", "task.envelope.force.scale=1e300"),
+        ("paper", 'controller={type="pd_pi", position_stiffness=1e300}'),
+        ("paper_sampled", 'controller={type="impedance", damping=1e300}'),
+    ],
+)  # fmt: skip
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_an_absurd_gain_ends_the_run_with_a_defined_status(tmp_path, capsys, scenario, setting):
+    """Gains have no upper bound (what is absurd depends on the arm): a run ends, with a status."""
+    out = tmp_path / "out"
+    argv = ["run", scenario, "--out", str(out), "--horizon", "0.05", "--no-figures"]
+    code, stderr = cli(capsys, [*argv, "--set", setting])
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert code == 1 and metrics["status"] in STATUSES and metrics["status"] != "finished"
+    assert f"warning: {metrics['status']}: " in stderr and "Traceback" not in stderr
+    assert math.isfinite(metrics["t_end"]) and metrics["t_end"] < 0.05
 
 
 def test_a_scenario_with_a_byte_order_mark_is_read(tmp_path, capsys):

@@ -464,8 +464,7 @@ def test_jacobian_damping_is_an_optional_controller_key(paper_data):
     assert parse_scenario(data).gains.jacobian_damping == 0.02
     with pytest.raises(
         ScenarioError,
-        match=r"^controller.jacobian_damping: must be >= 0.0, "
-        r"got -1.0$",
+        match=r"^controller.jacobian_damping: must be in \[0, 10\], got -1.0$",
     ):
         parse_scenario(mutate(paper_data, "controller.jacobian_damping", -1.0))
 
@@ -482,7 +481,7 @@ def test_jacobian_damping_is_an_optional_controller_key(paper_data):
         (
             "robot.dq0",
             [0.0, 0.0],
-            "robot.dq0: expected 3 numbers (one angle or length per joint) for paper_arm "
+            "robot.dq0: expected 3 numbers (one velocity per joint) for paper_arm "
             "(joints turret_joint, shoulder_joint, elbow_joint), got 2",
         ),
         (
@@ -554,7 +553,7 @@ def test_a_file_that_is_not_utf8_names_the_byte_and_line(tmp_path):
     [
         (
             "horizon = 1" + "0" * 400,
-            "simulation.horizon: expected a finite number, got 1" + "0" * 400,
+            "simulation.horizon: expected a finite number, got 100000… (an integer of 401 digits)",
         ),
         ("horizon = inf", "simulation.horizon: expected a finite number, got inf"),
         ("horizon = nan", "simulation.horizon: expected a finite number, got nan"),

@@ -91,4 +91,14 @@ def plane_under_tip(
         )
     n = n / length
     chi = law.penetration(initial_force)
-    return Plane(np.asarray(tip_position, dtype=float) + (tip_radius - chi) * n, n)
+    tip = np.asarray(tip_position, dtype=float)
+    point = tip + (tip_radius - chi) * n
+    placed = tip_radius - float(np.dot(point - tip, n))  # the penetration floats can hold
+    if not abs(placed - chi) <= 0.01 * chi:
+        raise InfeasibleSpecificationError(
+            f"initial_force = {initial_force:g} N needs a penetration chi(0) = {chi:.3g} m, "
+            f"which a plane at {float(np.linalg.norm(point)):.3g} m from the origin cannot "
+            f"hold in floating point (tip_radius {tip_radius:g} m; placed: {placed:.3g} m): "
+            "soften contact.normal_force, raise initial_force or use a real tip_radius"
+        )
+    return Plane(point, n)

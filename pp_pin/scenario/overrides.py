@@ -6,6 +6,7 @@ import copy
 import sys
 from collections.abc import Mapping
 
+from .._text import too_long
 from ..exceptions import ScenarioError
 
 if sys.version_info >= (3, 11):
@@ -29,6 +30,8 @@ def parse_override(text: str) -> tuple[str, object]:
         value = tomllib.loads(f"value = {raw}")["value"]
     except tomllib.TOMLDecodeError:
         value = raw
+    except ValueError as exc:  # an over-long integer
+        raise ScenarioError(f"{key}: {too_long(exc)}") from None
     return key, value
 
 

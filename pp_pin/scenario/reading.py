@@ -205,23 +205,23 @@ def check_robot(scenario: Scenario, robot: Robot | None = None) -> Robot:
     robot = robot_of(scenario) if robot is None else robot
     joints = ", ".join(robot.joint_names)
 
-    def sized(key: str, values) -> None:
+    def sized(key: str, values, what: str = "one angle or length per joint") -> None:
         if values is not None and len(values) != robot.nv:
             raise ScenarioError(
-                f"{key}: expected {robot.nv} numbers (one angle or length per joint) for "
+                f"{key}: expected {robot.nv} numbers ({what}) for "
                 f"{scenario.robot} (joints {joints}), got {len(values)}"
             )
 
     sized("robot.q0", scenario.q0)
-    sized("robot.dq0", scenario.dq0)
+    sized("robot.dq0", scenario.dq0, "one velocity per joint")
     damping = getattr(scenario.gains, "damping", None)
     if scenario.controller == "ppc" and isinstance(damping, tuple):
-        sized("controller.damping", damping)
+        sized("controller.damping", damping, "one per joint")
     if scenario.actuators is not None:
         for name in ("effort_limit", "rate_limit"):
             value = getattr(scenario.actuators, name)
             if isinstance(value, tuple):
-                sized(f"actuators.{name}", value)
+                sized(f"actuators.{name}", value, "one per joint")
     lower, upper = robot.position_limits
     for i, name in enumerate(robot.joint_names):
         if not lower[i] <= scenario.q0[i] <= upper[i]:

@@ -46,9 +46,14 @@ from ..perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
 from ..plane import Plane
 from ..sensors import ForceSensor, JointEncoders
 from ..simulation import SamplingOptions, SimulationOptions
+from ..simulation.options import MAX_OUTPUT_SAMPLES
 from ..trajectories import Circle, Constant, Line, Piecewise, Sinusoid, SmoothStep
 
 NONE = "—"  # the unit of a pure number
+MAX_JACOBIAN_DAMPING = 10.0
+"""The largest λ [m]: J⁺ ≈ Jᵀ/λ² once λ exceeds J's singular values (an arm's reach)."""
+MAX_SEED = 2**63
+"""Seeds are below this (numpy's generators take any, a typo of 5000 digits is no seed)."""
 
 
 def key(
@@ -642,7 +647,10 @@ class PPCTable(Table):
         0.0,
         doc="λ of the damped pseudo-inverse Jᵀ(JJᵀ + λ²I)⁻¹; 0 is the paper's J⁻¹ (or J⁺)",
         unit="[m] (position rows), [rad] (orientation rows)",
+        valid="far below J's singular values (about the arm's reach): a larger λ leaves "
+        "next to no command",
         ge=0.0,
+        le=MAX_JACOBIAN_DAMPING,
     )
     force_rate_floor: float = key(
         0.0,
@@ -876,7 +884,12 @@ class ForceSensorTable(Table):
         gt=0,
     )
     latency: int = key(
-        ForceSensor().latency, doc="delay of the delivered value", unit="[samples]", ge=0
+        ForceSensor().latency,
+        doc="delay of the delivered value",
+        unit="[samples]",
+        valid="< the run's control samples",
+        ge=0,
+        le=MAX_OUTPUT_SAMPLES,
     )
     dropout_probability: float = key(
         0.0, doc="chance a sample is missing (never the first)", ge=0.0, lt=1
@@ -886,7 +899,9 @@ class ForceSensorTable(Table):
         doc="on a missing sample: the controller gets the last delivered force; the "
         "controller is not run (last torque held); the run ends",
     )
-    seed: int = key(ForceSensor().seed, doc="seed of the noise and dropout draws", ge=0)
+    seed: int = key(
+        ForceSensor().seed, doc="seed of the noise and dropout draws", ge=0, lt=MAX_SEED
+    )
 
     def make(self) -> ForceSensor:
         """The sensor."""
@@ -922,7 +937,7 @@ class EncodersTable(Table):
         JointEncoders().velocity,
         doc="q̇ + noise, or the difference quotient of the quantised q",
     )
-    seed: int = key(JointEncoders().seed, doc="seed of the noise draws", ge=0)
+    seed: int = key(JointEncoders().seed, doc="seed of the noise draws", ge=0, lt=MAX_SEED)
 
     def make(self) -> JointEncoders:
         """The encoders."""
@@ -976,7 +991,9 @@ class ActuatorsTable(Table):
 
     def make(self) -> Actuators:
         """The actuators."""
-        effort = {"urdf": None, "none": math.inf}.get(self.effort_limit, self.effort_limit)
+        effort = self.effort_limit
+        if isinstance(effort, str):
+            effort = {"urdf": None, "none": math.inf}[effort]
         rate = math.inf if self.rate_limit is None else self.rate_limit
         return Actuators(
             tuple(effort) if isinstance(effort, list) else effort,
