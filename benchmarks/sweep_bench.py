@@ -29,7 +29,7 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=16, help="runs in the sweep")
     parser.add_argument("--horizon", type=float, default=2.0, help="simulated time per run [s]")
     args = parser.parse_args()
-    runs, horizon = (4, 0.02) if args.quick else (args.runs, args.horizon)
+    runs, horizon = (4, 0.05) if args.quick else (args.runs, args.horizon)
     sweep = Sweep(
         "paper",
         (parse_parameter(f"contact.friction.mu=0:1:{runs}"),),

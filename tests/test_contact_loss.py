@@ -30,7 +30,7 @@ def lifting_scenario(sampled: bool):
         task=None,
         controller="passive",
         gains=None,
-        simulation=dataclasses.replace(paper.simulation, horizon=HORIZON),
+        simulation=dataclasses.replace(paper.simulation, horizon=HORIZON, startup_window=0.0),
         sampling=SamplingOptions(1e-3) if sampled else None,
     )
 

@@ -1211,6 +1211,21 @@ def test_an_absurd_gain_ends_the_run_with_a_defined_status(tmp_path, capsys, sce
     assert math.isfinite(metrics["t_end"]) and metrics["t_end"] < 0.05
 
 
+def test_a_continuous_run_ends_when_radau_has_taken_the_most_steps(tmp_path, capsys, monkeypatch):
+    """`MAX_STEPS` bounds the accepted steps too (a loop stiffer than any preflight sees)."""
+    monkeypatch.setattr("pp_pin.simulation.simulator.MAX_STEPS", 5)
+    out = tmp_path / "out"
+    argv = ["run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures"]
+    code, stderr = cli(capsys, argv)
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert code == 1 and metrics["status"] == "solver_failed" and metrics["n_steps"] == 5
+    t = metrics["t_end"]
+    assert (
+        f"warning: solver_failed: Radau took 5 steps by t = {t:.6g} s, the most a run may "
+        in stderr
+    )
+
+
 def test_a_scenario_with_a_byte_order_mark_is_read(tmp_path, capsys):
     text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_bytes()
     (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + text)

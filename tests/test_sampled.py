@@ -210,7 +210,7 @@ def test_the_loop_gain_is_checked_at_the_first_sample(period):
     paper = load_scenario("paper")
     sc = dataclasses.replace(
         paper,
-        simulation=dataclasses.replace(paper.simulation, horizon=9 * period),
+        simulation=dataclasses.replace(paper.simulation, horizon=9 * period, startup_window=0.0),
         sampling=SamplingOptions(period),
     )
     setup = build(sc)

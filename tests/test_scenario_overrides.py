@@ -103,7 +103,7 @@ def test_run_command_takes_set(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["t_end"] == pytest.approx(0.02)
+    assert json.loads(done.stdout)["t_end"] == pytest.approx(0.05)
     bad = subprocess.run(
         [sys.executable, "-m", "pp_pin.cli", "run", "paper", "--out", str(tmp_path),
          "--set", "plant.mass_scale=-1"],

@@ -20,7 +20,7 @@ def test_sweep_bench_prints_the_speed_up_and_the_dask_time():
     lines = out.strip().splitlines()
     assert len(lines) == 2, out
     assert re.fullmatch(
-        r"sweep of 4 runs \(paper, 0\.02 s each, [\d.]+ s wall per run\): 1 worker [\d.]+ s \| "
+        r"sweep of 4 runs \(paper, 0\.05 s each, [\d.]+ s wall per run\): 1 worker [\d.]+ s \| "
         r"2 workers [\d.]+ s \| speed-up [\d.]+x \(\d+ cores; statuses finished\)",
         lines[0],
     ), lines[0]

@@ -5,8 +5,8 @@ a period of 1e-300 s) is refused before any work instead of hanging or ending in
 ``MemoryError``. The bounds are far above any real use: `MAX_HORIZON` simulated seconds,
 `MAX_OUTPUT_SAMPLES` output samples (horizon / output_dt; in a sampled loop one per
 control period) and `MAX_STEPS` integration steps (horizon / physics_dt; in continuous
-time horizon / max_step, the fewest steps Radau takes). Each message names the scenario key
-and its valid range.
+time horizon / max_step, the fewest steps Radau takes; a run whose Radau takes more ends as
+``solver_failed``). Each message names the scenario key and its valid range.
 """
 
 from __future__ import annotations

@@ -16,7 +16,7 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import InfeasibleSpecificationError
 from ..task import ForcePositionTask
 from .monitor import EnvelopeMonitor
-from .options import SimulationOptions, check_sizes
+from .options import MAX_STEPS, SimulationOptions, check_sizes
 from .result import SimulationResult
 from .verdict import JointLimits, decide, over_limit
 
@@ -215,7 +215,9 @@ class Simulator:
                 "condition_warning",
             )
         }
-        settings.update(stop_at_limits=opts.limits == "stop", spacing=CONSISTENT_SPACING)
+        settings.update(
+            stop_at_limits=opts.limits == "stop", spacing=CONSISTENT_SPACING, max_steps=MAX_STEPS
+        )
         out = native.simulate_continuous(
             dyn.native,
             compiled_controller(self.controller),

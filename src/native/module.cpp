@@ -679,6 +679,7 @@ NB_MODULE(_native, m) {
         o.max_step = nb::cast<double>(options["max_step"]);
         o.max_speed = nb::cast<double>(options["max_speed"]);
         o.max_rollbacks = nb::cast<int>(options["max_rollbacks"]);
+        o.max_steps = nb::cast<long>(options["max_steps"]);
         o.condition_warning = nb::cast<double>(options["condition_warning"]);
         o.stop_at_limits = nb::cast<bool>(options["stop_at_limits"]);
         limits.clear();

@@ -184,7 +184,16 @@ RunSummary simulate_continuous(Plant& plant, Controller& controller,
   Radau& solver = *started;
   size_t next_grid = 1;
   int rollbacks = 0;
+  long accepted = 0;
   while (solver.s.status == Radau::kRunning) {
+    if (accepted == o.max_steps) {
+      status = "solver_failed";
+      message = format(
+          "Radau took %ld steps by t = %.6g s, the most a run may take: the closed loop is too "
+          "stiff or too fast for this horizon",
+          accepted, solver.s.t);
+      break;
+    }
     const Radau::State saved = solver.s;
     std::string failure;
     try {
@@ -224,6 +233,7 @@ RunSummary simulate_continuous(Plant& plant, Controller& controller,
       continue;
     }
     rollbacks = 0;
+    ++accepted;
     if (inadmissible && !violation) {
       status = "solver_failed";
       message = format("no admissible step from t = %.6g s", saved.t);
@@ -339,6 +349,21 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
     status = status_of(crossing.kind);
     summary.stopped_at = crossing.kind;
   };
+  // the row of a control sample at the state x: the command, the motor torque after the
+  // drives and their compensation, what the sensors delivered, which drive limits acted
+  auto record = [&](double t, const Vec& u_command, const Vec& u_motor, const Vec& u_compensation,
+                    const ForceReading& reading, bool effort, bool rate) {
+    motor.append(u_motor);
+    u_drive.append(u_compensation);
+    f_measured.append(reading.value);
+    q_measured.append(q_m);
+    dq_measured.append(dq_m);
+    force_valid.append(reading.valid ? 1.0 : 0.0);
+    force_saturated.append(reading.saturated ? 1.0 : 0.0);
+    effort_limited.append(effort ? 1.0 : 0.0);
+    rate_limited.append(rate ? 1.0 : 0.0);
+    recorder.record(t, x, u_command, diagnostics, false, true);
+  };
   ForceReading first{};  // the reading at t = 0
   for (long k = 0; k <= o.n_samples; ++k) {
     const double t = static_cast<double>(k) * ts;
@@ -430,16 +455,7 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
         recorder.warnings.push_back({t, "loop_gain", "ratio", ratio, o.loop_gain_limit});
       }
     }
-    motor.append(applied);
-    u_drive.append(compensated);
-    f_measured.append(reading.value);
-    q_measured.append(q_m);
-    dq_measured.append(dq_m);
-    force_valid.append(reading.valid ? 1.0 : 0.0);
-    force_saturated.append(reading.saturated ? 1.0 : 0.0);
-    effort_limited.append(drive.effort_limited ? 1.0 : 0.0);
-    rate_limited.append(drive.rate_limited ? 1.0 : 0.0);
-    recorder.record(t, x, command, diagnostics, false, true);
+    record(t, command, applied, compensated, reading, drive.effort_limited, drive.rate_limited);
     if (crossing && o.stop_at_limits) {
       crossed(*crossing);
       break;
@@ -490,16 +506,7 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
   if (recorder.rows["t"].data.empty() && status != "controller_raised") {
     // stopped at t = 0 before its first sample: record it, the command undefined
     const Vec undefined = Vec::Constant(nv, NAN);
-    motor.append(undefined);
-    u_drive.append(undefined);
-    f_measured.append(first.value);
-    q_measured.append(q_m);
-    dq_measured.append(dq_m);
-    force_valid.append(first.valid ? 1.0 : 0.0);
-    force_saturated.append(first.saturated ? 1.0 : 0.0);
-    effort_limited.append(0.0);
-    rate_limited.append(0.0);
-    recorder.record(0.0, x, undefined, diagnostics, false, true);
+    record(0.0, undefined, undefined, undefined, first, false, false);
   }
   summary.wall_time = now() - start;
   summary.t_end = recorder.last_step_time;

@@ -66,6 +66,7 @@ struct ContinuousOptions {
   double horizon = 4, rtol = 1e-6, atol = 1e-9, output_dt = 1e-3, max_step = INFINITY;
   double max_speed = 1e3, condition_warning = 1e3;
   int max_rollbacks = 20;
+  long max_steps = 10'000'000;  // accepted steps: a run that needs more ends as solver_failed
   bool stop_at_limits = true;
 };
 
