@@ -7,6 +7,7 @@ import dataclasses
 import json
 import logging
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -264,7 +265,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _advise(args: argparse.Namespace) -> int:
-    from .advisor import advise_table, markdown
+    from .advisor import advise_table, expected_wall_time, markdown
     from .scenario import build, load_scenario
     from .sensors import Sensors
     from .simulation import SamplingOptions
@@ -281,6 +282,9 @@ def _advise(args: argparse.Namespace) -> int:
         f0 = setup.dynamics.contact_state(scenario.q0, scenario.dq0).normal_force
         advice = setup.simulator.step_advice(scenario.q0, f0)
         print(f"step-size advice at q0, for the peak force of the run: {advice.describe()}")
+        tiny = advice.tiny(min(args.periods))
+        if tiny:
+            print(f"warning: {tiny}", file=sys.stderr)
     task, horizon = scenario.task, scenario.simulation.horizon
     for name, envelope in (
         ("position", task.position_envelopes[0]),
@@ -294,13 +298,18 @@ def _advise(args: argparse.Namespace) -> int:
                 "the advice says little about rho_inf",
                 file=sys.stderr,
             )
-    periods = [p * 1e-3 for p in args.periods]
-    progress = Progress(f"advise {scenario.name}", len(periods) * len(args.overshoots), "cases", 0)
-    finished = iter(range(1, len(periods) * len(args.overshoots) + 1))
+    cases = len(args.periods) * len(args.overshoots)
+    workers = args.workers or os.cpu_count() or 1
+    expected, how = expected_wall_time(
+        scenario, args.periods, args.overshoots, args.iterations, workers
+    )
+    print(f"expected run time <= {expected:.3g} s ({how})", file=sys.stderr, flush=True)
+    progress = Progress(f"advise {scenario.name}", cases, "cases", 0)
+    finished = iter(range(1, cases + 1))
     try:
         table = advise_table(
             scenario,
-            periods,
+            args.periods,
             args.overshoots,
             args.iterations,
             args.workers,
@@ -317,6 +326,15 @@ def _advise(args: argparse.Namespace) -> int:
         args.out.with_suffix(".json").write_text(json.dumps(trials, indent=1))
         print(f"wrote {args.out} and {args.out.with_suffix('.json')}", file=sys.stderr)
     return EXIT_OK
+
+
+def _periods(text: str) -> list[float]:
+    from .advisor import parse_periods
+
+    try:
+        return parse_periods(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _numbers(text: str) -> list[float]:
@@ -423,15 +441,19 @@ def _add_advise_parser(commands) -> None:
         help="find the tightest envelopes a sampled loop holds (bisection over runs)",
         description="For each control period and overshoot M, bisect rho_inf of the position "
         "errors (force at its loosest), then of the force error, over runs of the scenario "
-        "in sampled mode with its sensors (default: typical noise) and gains; print the "
-        "step-size advice and a table of the tightest values and what fails below them.",
+        "in sampled mode with its sensors (default: typical noise) and gains. Each search "
+        "starts at the scenario's own rho_inf and stays below its rho0; a range refused "
+        "before any run is reported as the range's failure, not the loop's. Prints the "
+        "step-size advice (and which term makes the physics step small), the expected run "
+        "time, then a table of the tightest values and what fails below them.",
     )
     advise.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
     advise.add_argument(
         "--periods",
-        type=_numbers,
-        default=[0.1, 0.5, 1.0, 2.0, 4.0],
-        help="control periods [ms] (default: 0.1,0.5,1,2,4)",
+        type=_periods,
+        default=[1e-4, 5e-4, 1e-3, 2e-3, 4e-3],
+        help="control periods [s], comma-separated; 1ms or 500us also work "
+        "(default: 1e-4,5e-4,1e-3,2e-3,4e-3)",
     )
     advise.add_argument(
         "--overshoots", type=_numbers, default=[0.0, 0.2], help="overshoots M (default: 0,0.2)"
