@@ -25,6 +25,7 @@ from .plane import Plane
 from .robot import Robot, load_robot
 from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
+from .tuning import TuneOptions, TuneResult, tune
 
 __version__ = "0.1.0"
 
@@ -56,6 +57,9 @@ __all__ = [
     "SimulationResult",
     "Simulator",
     "SingularJacobianError",
+    "TuneOptions",
+    "TuneResult",
     "ViscousFriction",
     "load_robot",
+    "tune",
 ]

@@ -432,6 +432,7 @@ def parser() -> argparse.ArgumentParser:
     export.set_defaults(handler=_export_html)
     _add_sweep_parsers(commands)
     _add_advise_parser(commands)
+    _add_tune_parser(commands)
     return top
 
 
@@ -467,6 +468,96 @@ def _add_advise_parser(commands) -> None:
     )
     advise.add_argument("--out", type=Path, help="also write the table (Markdown) and a JSON")
     advise.set_defaults(handler=_advise)
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario
+    from .tuning import TuneOptions, tune
+
+    scenario = load_scenario(args.scenario, _overrides(args.set))
+    corners = None if args.corners is None else tuple(args.corners)
+    options = TuneOptions(
+        args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
+        args.chains, corners,
+    )  # fmt: skip
+    command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
+    result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
+    t = result.timings
+    print(
+        f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search "
+        f"{t['search']:.1f} s, verification {t['verify']:.1f} s)"
+    )
+    name = "tuned.toml" if result.held else "best_tried.toml"
+    print(f"wrote {args.out / name} and {args.out / 'report.md'}", file=sys.stderr)
+    if not result.held:
+        from .tuning.report import failure_summary
+
+        print(f"pp-pin: tuning did not hold: {failure_summary(result)}", file=sys.stderr)
+        return 1
+    print(result.candidate.describe())
+    return EXIT_OK
+
+
+def _corners(text: str) -> list[str]:
+    values = []
+    for item in (v.strip() for v in text.split(",") if v.strip()):
+        if item == "nominal":
+            values.append(item)
+            continue
+        try:
+            factor = float(item)
+        except ValueError:
+            factor = math.nan
+        if not (math.isfinite(factor) and factor > 0):
+            raise argparse.ArgumentTypeError(
+                f"expected 'nominal' or contact stiffness factors > 0, got {item!r}"
+            )
+        values.append(f"stiffness x{factor:g}")
+    return values
+
+
+def _add_tune_parser(commands) -> None:
+    tune = commands.add_parser(
+        "tune",
+        help="find gains and envelopes that hold with a margin on this arm and loop",
+        description="Tune the PPC of a scenario for its arm, task, sampled loop (--period), "
+        "sensors, drive limits and plant perturbation: screen gain candidates (range, noise "
+        "floor, contact, torque and rate limits, and in twin mode the linearised sampled loop), "
+        "simulate the best in parallel to find the tightest envelopes that hold with max |xi| "
+        "<= --target of every bound and no torque or rate limit active, verify on every plant "
+        "corner, and write OUT/tuned.toml (a scenario `pp-pin run` takes as it is), "
+        "OUT/report.md and the verification run's figures. Prints the wall time. Exit code 0 "
+        "when the tuned scenario held, 1 when nothing held (OUT/best_tried.toml and the report "
+        "say why), 2 for bad input.",
+    )
+    tune.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
+    tune.add_argument("--out", required=True, type=Path, help="output directory")
+    tune.add_argument(
+        "--period", type=_positive, help="control period T_s [s] (default: the scenario's, or 1e-3)"
+    )
+    tune.add_argument(
+        "--mode",
+        choices=("twin", "model-free"),
+        default="twin",
+        help="twin: the simulator's plant screens and ranks the candidates; model-free: only "
+        "kinematics, T_s, sensor specs and limits (default: twin)",
+    )
+    tune.add_argument(
+        "--target", type=_positive, default=0.8, help="margin: max |xi| of every bound (0.8)"
+    )
+    tune.add_argument("--workers", type=int, help="processes for the simulations (default: all)")
+    tune.add_argument("--horizon", type=_positive, help="simulated time of every run [s]")
+    tune.add_argument("--rounds", type=int, default=3, help="envelope-search rounds (3)")
+    tune.add_argument("--chains", type=int, default=4, help="gain sets simulated (4)")
+    tune.add_argument(
+        "--corners",
+        type=_corners,
+        help="plant corners to verify on besides the scenario's plant: 'nominal' (without "
+        "the [plant] perturbation) and/or contact stiffness factors, e.g. nominal,0.5,2 "
+        "(default: nominal when the scenario has a [plant])",
+    )
+    tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    tune.set_defaults(handler=_tune, argv=None)
 
 
 _SWEEP_HELP = """\
@@ -534,6 +625,8 @@ def _add_sweep_parsers(commands) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``pp-pin``; returns the exit code."""
     args = parser().parse_args(argv)
+    if getattr(args, "argv", 0) is None:
+        args.argv = list(sys.argv[2:] if argv is None else argv[1:])
     handler = _configure_logging()
     try:
         return args.handler(args)

@@ -1,0 +1,198 @@
+"""One simulated trial of a candidate: run it, judge it against the margin, fit its envelopes.
+
+Runs go through the public scenario API (TOML data with dotted overrides → `parse_scenario`
+→ `run_scenario`), so they get whichever simulator implementation pp_pin has. A trial
+returns only what the search needs (its verdict, the usage of every envelope, the fitted
+ρ∞): the arrays stay in the worker unless the trial is asked to save them.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from typing import NamedTuple
+
+import numpy as np
+
+from ..advisor import describe_failure
+from ..exceptions import PPPinError
+from ..scenario import apply_overrides, parse_scenario, run_scenario
+from .candidate import Candidate, kind_of
+from .envelope_fit import fitted_rho_inf
+
+FASTER = (1.5, 2.0)  # decay factors whose fit a trial reports too
+
+
+class Trial(NamedTuple):
+    """The outcome of one run.
+
+    Attributes:
+        candidate: What ran.
+        corner: Which plant ("plant": the scenario's; "nominal": without its perturbation;
+            "stiffness xK": the contact stiffness times K).
+        status: The verdict's status (or "error" when the run could not start).
+        failure: Why it was not accepted ("" when it was).
+        accepted: Finished, every |ξ| within the margin target, no torque or rate limit
+            active at any sample.
+        usage: Per task error, the largest ξ over the bound of its side (1: on the bound).
+        fitted: Per envelope family, the smallest ρ∞ the run's errors fit with the margin
+            (meaningful when the run reached its horizon).
+        faster: Per family, the same fit with a faster decay: {decay factor: ρ∞}.
+        failing: The envelope families the failure points at (all for a limit or a
+            divergence).
+        t_end: Where the run ended [s].
+        wall: Its wall time (build and simulation) [s].
+    """
+
+    candidate: Candidate
+    corner: str
+    status: str
+    failure: str
+    accepted: bool
+    usage: dict
+    fitted: dict
+    faster: dict
+    failing: tuple[str, ...]
+    t_end: float
+    wall: float
+
+
+def corner_overrides(corner: str, data: dict) -> dict:
+    """The dotted keys of a plant corner (see `Trial.corner`)."""
+    if corner == "plant":
+        return {}
+    if corner == "nominal":
+        return {"plant": {}}
+    if corner.startswith("stiffness x"):
+        factor = float(corner.removeprefix("stiffness x"))
+        stiffness = data["contact"]["normal_force"]["stiffness"]
+        return {"contact.normal_force.stiffness": stiffness * factor}
+    raise PPPinError(f"unknown plant corner {corner!r}")
+
+
+def usage_of(arrays: dict) -> np.ndarray:
+    """Per error, max over the physics steps of ξ over the bound of its side."""
+    xi = np.atleast_2d(arrays["step_xi"])
+    rho = arrays["rho"][0]
+    lower, upper = arrays["lower"][0] / rho, arrays["upper"][0] / rho
+    with np.errstate(divide="ignore", invalid="ignore"):
+        above = np.where(xi > 0, xi / upper, 0.0)
+        below = np.where(xi < 0, np.where(lower < 0, xi / lower, math.inf), 0.0)
+    return np.maximum(above, below).max(axis=0)
+
+
+def run_trial(job: tuple) -> Trial:
+    """Simulate one candidate on one plant corner (a worker's job).
+
+    ``job`` is (TOML data, scenario name, candidate, corner, target, directory to save the
+    result in or None).
+    """
+    data, name, candidate, corner, target, keep = job
+    start = time.perf_counter()
+    quiet = logging.getLogger("pp_pin")
+    level = quiet.level
+    quiet.setLevel(logging.ERROR)  # the verdict's warning lines are the trial's failure here
+    try:
+        overrides = {**candidate.overrides(data), **corner_overrides(corner, data)}
+        scenario = parse_scenario(apply_overrides(data, overrides), name)
+        result = run_scenario(scenario)
+    except PPPinError as exc:
+        return Trial(
+            candidate,
+            corner,
+            "error",
+            f"{exc}",
+            False,
+            {},
+            {},
+            tuple(k for k, _ in candidate.envelopes),
+            0.0,
+            time.perf_counter() - start,
+        )
+    finally:
+        quiet.setLevel(level)
+    if keep is not None:
+        result.save(keep)
+    return judge(candidate, corner, scenario, result, target, time.perf_counter() - start)
+
+
+def judge(candidate: Candidate, corner: str, scenario, result, target: float, wall: float) -> Trial:
+    """The trial of a finished simulation."""
+    m, a = result.metrics, result.arrays
+    names = tuple(m["errors"])
+    usage = dict(zip(names, usage_of(a).tolist()))
+    over = [n for n in names if usage[n] > target]
+    limited = m.get("n_effort_limited", 0) or m.get("n_rate_limited", 0)
+    families = tuple(k for k, _ in candidate.envelopes)
+    if m["status"] != "finished":
+        failure = f"{m['status']}: {describe_failure(m)}"
+        violation = m.get("first_violation") or (m.get("event") or {})
+        signal = violation.get("signal")
+        failing = (kind_of(signal, names),) if signal in names else families
+    elif limited:
+        failure = (
+            f"a drive limit was active: {m.get('n_effort_limited', 0)} torque-limited, "
+            f"{m.get('n_rate_limited', 0)} rate-limited samples"
+        )
+        failing = families
+    elif over:
+        worst = max(over, key=usage.get)
+        failure = f"margin: max |xi_{worst}| = {usage[worst]:.3g} > {target:g}"
+        failing = tuple(dict.fromkeys(kind_of(n, names) for n in over))
+    else:
+        failure, failing = "", ()
+    fitted, faster = {}, {}
+    if m["status"] == "finished":
+        fitted = _fit(candidate, scenario, a, names, target)
+        faster = {
+            kind: {f: _fit(candidate, scenario, a, names, target, f)[kind] for f in FASTER}
+            for kind in fitted
+        }
+    return Trial(
+        candidate,
+        corner,
+        m["status"],
+        failure,
+        not failure,
+        usage,
+        fitted,
+        faster,
+        failing,
+        float(m["t_end"]),
+        wall,
+    )
+
+
+def _fit(
+    candidate: Candidate,
+    scenario,
+    arrays: dict,
+    names: tuple,
+    target: float,
+    speed_up: float = 1.0,
+) -> dict:
+    """The smallest ρ∞ of each family that the run's errors fit with the margin target.
+
+    ``speed_up``: the fit for the envelopes' decays times this factor.
+    """
+    t = arrays["step_t"]
+    xi = np.atleast_2d(arrays["step_xi"])
+    task = scenario.task
+    rho0 = {"position": task.position_envelopes[0].rho0, "force": task.force_envelope.rho0}
+    if task.orientation is not None:
+        rho0["orientation"] = task.orientation.envelope.rho0
+    rho_start = arrays["rho"][0]
+    lower = arrays["lower"][0] / rho_start
+    fitted: dict[str, float] = {}
+    for i, name in enumerate(names):
+        kind = kind_of(name, names)
+        choice = candidate.envelope(kind)
+        decaying = (rho0[kind] - choice.rho_inf) * np.exp(-choice.decay * t)
+        error = xi[:, i] * (decaying + choice.rho_inf)
+        positive = lower[i] > -1.0 or choice.overshoot == 1.0
+        value = fitted_rho_inf(
+            t, error, rho0[kind], choice.decay * speed_up, target, bool(positive), choice.overshoot
+        )
+        fitted[kind] = max(fitted.get(kind, 0.0), value)
+    return fitted

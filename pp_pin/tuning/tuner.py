@@ -1,0 +1,558 @@
+"""`tune`: from an arm, a task and a loop to gains and envelopes that hold with a margin.
+
+1. **Prepare** the scenario as the arm runs: sampled at T_s, its sensors (typical ones if
+   it has none), its drives and limits, its plant perturbation.
+2. **Generate and screen** gain candidates (`screen`): in stages, D and ζ_r, then α and β,
+   then ζ_f and c, each stage keeping the best few survivors. The twin ranks survivors by
+   the ρ∞ its linearised loop predicts; the model-free mode has no model to rank by and
+   tries a datasheet ladder of D with the paper's other gains.
+3. **Search the envelopes by simulation** (`trial_run`), in parallel: each of the best
+   gain sets starts at the scenario's own envelopes (never below the noise floor), and
+   each round moves them to the tightest ρ∞ its run's errors fit with the margin (or
+   back towards the last that held, after a failure).
+4. **Verify** the tightest on every plant corner over the full horizon (the scenario's
+   plant, the nominal one without its perturbation, the stiffness range), loosening
+   what fails; write ``tuned.toml``, ``report.md`` and the verification run's figures.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from ..exceptions import PPPinError
+from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
+from .candidate import Candidate, EnvelopeChoice, envelope_choices
+from .screen import MODES, Screen, ScreenResult
+from .trial_run import Trial, run_trial
+
+TARGET = 0.8  # default margin target: max |ξ| ≤ 0.8 of every bound
+TWIN_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.9)  # the twin's ladder of D: T_s λ_max(M⁻¹D) along
+# the task's path, D_j ∝ M_jj(q0)
+DATASHEET_LEVELS = (0.125, 0.25, 0.5, 1.0)  # D_j / (τ_max,j / θ̇_max,j), the model-free ladder
+ZETA_R = (1e-3, 1e-2, 0.1)
+RATES = (2.5, 5.0, 10.0)  # α and β [1/s]
+ZETA_F = (0.25, 0.5, 1.0)  # [m s/N]
+FLOORS = (1.0, 2.0, 4.0)  # c [N/s]
+KEEP = 2  # survivors kept from each screening stage
+CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends the search
+LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
+TIGHTEN = 4.0  # an accepted trial's next ρ∞ is at most this many times tighter
+BELOW_RHO0 = 0.98  # the loosest ρ∞ tried, as a fraction of ρ0
+
+
+@dataclass(frozen=True)
+class TuneOptions:
+    """How to tune.
+
+    Attributes:
+        period: T_s [s] (None: the scenario's, or 1e-3 for a continuous-time scenario).
+        mode: "twin" or "model-free" (see `pp_pin.tuning.screen`).
+        target: λ: every |ξ| must stay within this fraction of its bound.
+        workers: Processes for the simulations (None: all cores).
+        horizon: The simulated time of every run and of the tuned scenario [s] (None: the
+            scenario's, rounded to a whole number of periods).
+        rounds: Simulation rounds of the envelope search.
+        chains: How many of the best gain sets the search simulates.
+        corners: Extra plant corners the result must hold on besides the scenario's plant
+            (default: the nominal plant when the scenario has a perturbation).
+        attempts: Verification attempts (each loosens what failed by 25 %).
+    """
+
+    period: float | None = None
+    mode: str = "twin"
+    target: float = TARGET
+    workers: int | None = None
+    horizon: float | None = None
+    rounds: int = 3
+    chains: int = 4
+    corners: tuple[str, ...] | None = None
+    attempts: int = 3
+
+    def __post_init__(self) -> None:
+        if self.mode not in MODES:
+            raise PPPinError(f"tune --mode must be one of {', '.join(MODES)}, got {self.mode!r}")
+        if not 0.0 < self.target < 1.0:
+            raise PPPinError(f"tune --target must be in (0, 1), got {self.target!r}")
+        for name in ("period", "horizon"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise PPPinError(f"tune --{name} must be a finite number > 0 s, got {value!r}")
+        for name in ("rounds", "chains", "attempts"):
+            if getattr(self, name) < 1:
+                raise PPPinError(f"tune {name} must be >= 1, got {getattr(self, name)!r}")
+
+
+class TuneResult(NamedTuple):
+    """What `tune` found.
+
+    Attributes:
+        held: The tuned scenario was verified on every corner.
+        candidate: The chosen gains and envelopes (the best tried, if none held).
+        data: The tuned scenario's TOML data.
+        command: The command line that reproduces it (for the TOML's header).
+        screened: Every screened candidate.
+        trials: Every simulated trial, in order.
+        verification: The final trials, one per corner.
+        floor: The noise floor of each task error (`NoiseFloor`).
+        bound: The sampling-period bound of the chosen candidate (twin), or None.
+        timings: Wall times [s]: "screen", "search", "verify", "total".
+        options: The options used.
+        scenario: The prepared base scenario.
+    """
+
+    held: bool
+    candidate: Candidate
+    data: dict
+    command: str
+    screened: tuple[ScreenResult, ...]
+    trials: tuple[Trial, ...]
+    verification: tuple[Trial, ...]
+    floor: object
+    bound: object
+    timings: dict
+    options: TuneOptions
+    scenario: Scenario
+
+
+def prepare(scenario: Scenario, options: TuneOptions) -> tuple[dict, float, float]:
+    """The scenario's TOML data as the tuner runs it, its T_s [s] and horizon [s].
+
+    Sampled at T_s, with typical sensors where it has none, the envelope policy "stop",
+    the joint limits enforced ("stop") and a horizon of a whole number of periods.
+    """
+    if scenario.source is None:
+        raise PPPinError(f"scenario {scenario.name!r} has no TOML data: load it with load_scenario")
+    if scenario.controller != "ppc" or scenario.task is None:
+        raise PPPinError(
+            f"scenario {scenario.name!r}: tune needs [controller] type = 'ppc' with a [task]"
+        )
+    period = options.period
+    if period is None:
+        period = scenario.sampling.control_period if scenario.sampling else 1e-3
+    horizon = options.horizon or scenario.simulation.horizon
+    horizon = max(1, round(horizon / period)) * period
+    data = copy.deepcopy(scenario.source)
+    simulation = data.setdefault("simulation", {})
+    for key in ("rtol", "atol", "output_dt", "max_step", "method"):
+        simulation.pop(key, None)  # continuous-time settings: not used by a sampled loop
+    simulation.update(
+        mode="sampled",
+        control_period=period,
+        horizon=float(horizon),
+        envelope_policy="stop",
+        limits="stop",
+    )
+    sensors = data.setdefault("sensors", {})
+    sensors.setdefault("force", {})
+    sensors.setdefault("encoders", {})
+    return data, period, float(horizon)
+
+
+def corners_of(scenario: Scenario, options: TuneOptions) -> tuple[str, ...]:
+    """The plant corners the tuned scenario must hold on (the scenario's plant first)."""
+    if options.corners is not None:
+        return ("plant", *options.corners)
+    plant = scenario.plant
+    return ("plant", "nominal") if plant is not None and not plant.is_identity else ("plant",)
+
+
+def _datasheet_damping(screen: Screen) -> np.ndarray:
+    """τ_max,j / θ̇_max,j [N m s/rad] (θ̇_max = π rad/s where the URDF gives none)."""
+    velocity = screen.setup.robot.velocity_limit
+    velocity = np.where((velocity > 0) & np.isfinite(velocity), velocity, math.pi)
+    return screen.effort / velocity
+
+
+def _damping(screen: Screen, level: float) -> tuple[float, ...]:
+    """D of one ladder level.
+
+    Twin: D ∝ M_jj(q0) with T_s λ_max(M⁻¹D) = ``level`` at the worst point of the path;
+    model-free: ``level`` × the datasheet ratio τ_max/θ̇_max.
+    """
+    if screen.twin:
+        shape = np.diag(screen.plant.mass) / screen.period
+        worst = screen.path_loop_gain(np.diag(shape))
+        values = level * shape / worst
+    else:
+        values = level * _datasheet_damping(screen)
+    return tuple(float(f"{v:.3g}") for v in values)
+
+
+def _score(screen: Screen, base: dict[str, EnvelopeChoice], result: ScreenResult) -> float:
+    """Σ over the families of log(predicted ρ∞ / the scenario's): lower is tighter."""
+    predicted: dict[str, float] = {}
+    for name, value in zip(screen.names, result.predicted):
+        kind = _family(screen, name)
+        predicted[kind] = max(predicted.get(kind, 0.0), value)
+    return sum(math.log(predicted[k] / base[k].rho_inf) for k in predicted)
+
+
+def _family(screen: Screen, name: str) -> str:
+    from .candidate import kind_of
+
+    return kind_of(name, screen.names)
+
+
+def _start_envelopes(screen: Screen, base: dict[str, EnvelopeChoice]) -> dict:
+    """The scenario's envelopes, raised above the noise floor and kept below ρ0.
+
+    With e(0) = 0 (the task starts on its path) M = 1: the bounds are symmetric and T
+    vanishes at e = 0 (with M < 1 the error would settle at (1 − M) ρ/2).
+    """
+    floors: dict[str, float] = {}
+    for name, value in zip(screen.names, screen.floor.rho_inf):
+        kind = _family(screen, name)
+        floors[kind] = max(floors.get(kind, 0.0), value)
+    e0 = _initial_errors(screen)
+    start = {}
+    for kind, choice in base.items():
+        rho0 = screen._rho0(kind)
+        rho = min(max(choice.rho_inf, 1.1 * floors[kind]), BELOW_RHO0 * rho0)
+        overshoot = 1.0 if e0[kind] <= 1e-9 * rho0 else choice.overshoot
+        start[kind] = dataclasses.replace(choice, rho_inf=rho, overshoot=overshoot)
+    return start
+
+
+def _initial_errors(screen: Screen) -> dict[str, float]:
+    tip = screen.setup.kinematics.evaluate(screen.q0, screen.dq0)
+    e0 = screen.setup.task.errors(0.0, tip.position, screen.f0, tip.rotation)
+    families: dict[str, float] = {}
+    for name, value in zip(screen.names, e0):
+        kind = _family(screen, name)
+        families[kind] = max(families.get(kind, 0.0), abs(float(value)))
+    return families
+
+
+def own_candidate(scenario: Scenario, screen: Screen, envelopes: dict) -> Candidate:
+    """The scenario's own gains (the user's starting point) as a candidate."""
+    g = scenario.gains
+    damping = np.broadcast_to(np.atleast_1d(g.damping), screen.q0.shape)
+    return Candidate(
+        tuple(float(v) for v in damping),
+        g.zeta_r,
+        g.zeta_f,
+        g.alpha,
+        g.beta,
+        g.force_rate_floor if g.force_rate_floor > 0 else 2.0,
+        tuple(envelopes.items()),
+        "the scenario's gains",
+    )
+
+
+def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, own: Candidate):
+    """Screen the candidates stage by stage; returns (every result, the ranked survivors).
+
+    The scenario's own gains (``own``, with c > 0) are screened first and, if they pass,
+    simulated first.
+    """
+    results: list[ScreenResult] = []
+
+    def screened(candidates: Sequence[Candidate]) -> list[ScreenResult]:
+        out = [screen.screen(c) for c in candidates]
+        results.extend(out)
+        return [r for r in out if r.passed]
+
+    def best(survivors: list[ScreenResult], n: int) -> list[Candidate]:
+        if screen.twin:
+            survivors = sorted(survivors, key=lambda r: (_score(screen, base, r), -r.gain_margin))
+        return [r.candidate for r in survivors[:n]]
+
+    envelopes = tuple(base.items())
+    if not screen.twin:
+        rate = max(5.0, 3.0 * max(c.decay for c in base.values()))
+        noise = screen.k * screen.sensors.force.noise_std
+        ladder = [
+            Candidate(
+                _damping(screen, level),
+                1e-2,
+                0.5,
+                rate,
+                rate,
+                max(floor_c, rate * noise),
+                envelopes,
+                f"datasheet D x{level:g}",
+            )
+            for level in reversed(DATASHEET_LEVELS)
+        ]
+        first = screened([own])
+        return results, [r.candidate for r in first] + [r.candidate for r in screened(ladder)]
+    stage1 = [
+        Candidate(
+            _damping(screen, level),
+            zr,
+            0.5,
+            5.0,
+            5.0,
+            floor_c,
+            envelopes,
+            f"path loop gain {level:g}",
+        )
+        for level in TWIN_LEVELS
+        for zr in ZETA_R
+    ]
+    kept = best(screened(stage1), KEEP)
+    stage2 = [dataclasses.replace(c, alpha=a, beta=b) for c in kept for a in RATES for b in RATES]
+    kept = best(screened(stage2), KEEP)
+    stage3 = [
+        dataclasses.replace(c, zeta_f=z, force_rate_floor=f)
+        for c in kept
+        for z in ZETA_F
+        for f in FLOORS
+    ]
+    screened(stage3)
+    survivors = [r for r in results if r.passed]
+    first = screened([own])
+    return results, [r.candidate for r in first] + best(survivors, len(survivors))
+
+
+def _distinct(candidates: list[Candidate], n: int) -> list[Candidate]:
+    """The first ``n`` candidates with distinct D, then any others."""
+    chosen, seen = [], set()
+    for c in candidates:
+        key = c.damping
+        if key not in seen:
+            seen.add(key)
+            chosen.append(c)
+    rest = [c for c in candidates if c not in chosen]
+    return (chosen + rest)[:n]
+
+
+class _Chain:
+    """The envelope search of one gain set: its current envelopes, what held, what failed."""
+
+    def __init__(self, candidate: Candidate, screen: Screen, floors: dict[str, float]):
+        self.current, self.screen, self.floors = candidate, screen, floors
+        self.held: Trial | None = None
+        self.failed: dict[str, float] = {}  # family → the loosest ρ∞ that failed
+        self.done = False
+
+    def update(self, trial: Trial) -> None:
+        """Move the envelopes after a trial (see the module docstring)."""
+        envelopes = dict(self.current.envelopes)
+        if trial.accepted:
+            if self.held is None or _tightness(trial.candidate) < _tightness(self.held.candidate):
+                self.held = trial
+            proposal = {k: self._tighter(k, c, trial) for k, c in envelopes.items()}
+            moved = max(
+                abs(proposal[k].rho_inf / envelopes[k].rho_inf - 1)
+                + abs(proposal[k].decay / envelopes[k].decay - 1)
+                for k in envelopes
+            )
+            self.done = moved < CONVERGED
+        else:
+            proposal = dict(envelopes)
+            held = dict(self.held.candidate.envelopes) if self.held is not None else None
+            for kind in trial.failing or tuple(envelopes):
+                rho = envelopes[kind].rho_inf
+                self.failed[kind] = max(self.failed.get(kind, 0.0), rho)
+                if held is not None:
+                    back = held[kind]
+                    target = math.sqrt(rho * back.rho_inf)
+                    if abs(target / rho - 1) < CONVERGED:
+                        target = back.rho_inf
+                    proposal[kind] = dataclasses.replace(back, rho_inf=target)
+                    continue
+                target = max(rho * LOOSEN, trial.fitted.get(kind, 0.0))
+                limit = BELOW_RHO0 * self.screen._rho0(kind)
+                proposal[kind] = dataclasses.replace(envelopes[kind], rho_inf=min(target, limit))
+            if proposal == envelopes:
+                self.done = True
+        self.current = self.current.with_envelopes(proposal)
+
+    def _tighter(self, kind: str, choice: EnvelopeChoice, trial: Trial) -> EnvelopeChoice:
+        """The next envelope of one family after an accepted trial.
+
+        Its fit, not below the floor or a failed value, at most `TIGHTEN` times tighter;
+        a faster decay when it costs less than 10 % of ρ∞.
+        """
+        lowest = max(1.05 * self.floors[kind], 1.05 * self.failed.get(kind, 0.0))
+        lowest = max(lowest, choice.rho_inf / TIGHTEN)
+        rho = min(max(trial.fitted.get(kind, choice.rho_inf), lowest), choice.rho_inf)
+        decay = choice.decay
+        for factor, value in sorted((trial.faster.get(kind) or {}).items()):
+            if value <= 1.1 * trial.fitted.get(kind, math.inf):
+                decay = choice.decay * factor
+        if kind in self.failed and decay != choice.decay:
+            decay = choice.decay  # a failure happened with this decay's neighbours: keep it
+        return dataclasses.replace(choice, rho_inf=rho, decay=decay)
+
+
+def _move(source: str | None, target: str | None) -> None:
+    """Move a saved trial's result directory to ``target`` (replacing it)."""
+    import shutil
+
+    if source is None or target is None or not Path(source).is_dir():
+        return
+    shutil.rmtree(target, ignore_errors=True)
+    shutil.move(source, target)
+
+
+def _tightness(candidate: Candidate) -> float:
+    return sum(math.log(e.rho_inf) for _, e in candidate.envelopes)
+
+
+def _map(jobs: list[tuple], workers: int) -> list[Trial]:
+    """`run_trial` over the jobs, in parallel processes when there is more than one."""
+    if workers <= 1 or len(jobs) <= 1:
+        return [run_trial(job) for job in jobs]
+    with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
+        return list(pool.map(run_trial, jobs))
+
+
+def tune(
+    scenario: Scenario | str | Path,
+    options: TuneOptions | None = None,
+    out: str | Path | None = None,
+    command: str = "",
+    progress: Callable[[str], None] | None = None,
+) -> TuneResult:
+    """Tune the PPC of a scenario for its arm, task, loop and plant (see the module docstring).
+
+    Args:
+        scenario: A loaded scenario, a TOML path or a bundled name.
+        options: How to tune (default `TuneOptions()`).
+        out: If given, write ``tuned.toml``, ``report.md`` and ``verification/`` there.
+        command: The command line to write at the top of ``tuned.toml``.
+        progress: Called with one line per stage (for a CLI).
+
+    Returns:
+        What was found; ``held`` says whether it was verified on every plant corner.
+    """
+    from .report import write_outputs
+
+    options = options or TuneOptions()
+    say = progress or (lambda text: None)
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    started = time.perf_counter()
+    data, period, horizon = prepare(scenario, options)
+    base_scenario = parse_scenario(data, scenario.name)
+    workers = options.workers or os.cpu_count() or 1
+    screen = Screen(base_scenario, options.mode, options.target)
+    base = envelope_choices(screen.setup.task)
+    start_envelopes = _start_envelopes(screen, base)
+    gains = scenario.gains
+    floor_c = gains.force_rate_floor if gains.force_rate_floor > 0 else 2.0
+    own = own_candidate(base_scenario, screen, start_envelopes)
+    screened, ranked = generate(screen, start_envelopes, floor_c, own)
+    t_screen = time.perf_counter() - started
+    say(
+        f"screened {len(screened)} candidates in {t_screen:.2f} s "
+        f"({1e3 * np.mean([r.seconds for r in screened]):.1f} ms each), "
+        f"{sum(r.passed for r in screened)} passed"
+    )
+    floors: dict[str, float] = {}
+    for name, value in zip(screen.names, screen.floor.rho_inf):
+        kind = _family(screen, name)
+        floors[kind] = max(floors.get(kind, 0.0), value)
+    trials: list[Trial] = []
+    chains = [_Chain(c, screen, floors) for c in _distinct(ranked, options.chains)]
+    name = scenario.name
+    directory = Path(out) if out is not None else None
+    saved: dict[int, str] = {}  # trial index → where its accepted result was saved
+    for round_ in range(options.rounds):
+        if any(c.held for c in chains):  # a chain that never held is dominated: drop it
+            chains = [c for c in chains if c.held is not None]
+        active = [c for c in chains if not c.done]
+        if not active:
+            break
+        jobs = []
+        for c in active:
+            keep = (
+                None
+                if directory is None
+                else str(directory / "trials" / f"{len(trials) + len(jobs):03d}")
+            )
+            jobs.append((data, name, c.current, "plant", options.target, keep))
+        outcome = _map(jobs, workers)
+        for chain, job, trial in zip(active, jobs, outcome):
+            if trial.accepted and job[-1] is not None:
+                saved[len(trials)] = job[-1]
+            trials.append(trial)
+            chain.update(trial)
+        say(
+            f"round {round_ + 1}: {len(jobs)} runs, "
+            f"{sum(t.accepted for t in outcome)} held with the margin "
+            f"({time.perf_counter() - started:.1f} s)"
+        )
+    t_search = time.perf_counter() - started - t_screen
+    held = [c.held for c in chains if c.held is not None]
+    if held:
+        chosen = min(held, key=lambda t: _tightness(t.candidate)).candidate
+    elif trials:
+        chosen = max(trials, key=lambda t: t.t_end).candidate
+    elif ranked:
+        chosen = ranked[0]
+    else:
+        chosen = None
+    verification: tuple[Trial, ...] = ()
+    corners = corners_of(scenario, options)
+    keep = None if directory is None else str(directory / "verification")
+    if chosen is not None and held:
+        best = min(held, key=lambda t: _tightness(t.candidate))
+        reuse = best if best.candidate == chosen else None  # the search ran its plant corner
+        for attempt in range(options.attempts):
+            needed = [c for c in corners if not (reuse is not None and c == "plant")]
+            jobs = [
+                (data, name, chosen, corner, options.target, keep if corner == "plant" else None)
+                for corner in needed
+            ]
+            verification = tuple(_map(jobs, workers))
+            trials.extend(verification)
+            if reuse is not None:
+                verification = (reuse, *verification)
+                _move(saved.get(trials.index(reuse)), keep)
+            reuse = None
+            failed = [t for t in verification if not t.accepted]
+            say(
+                f"verification {attempt + 1}: {len(corners)} plant corners, "
+                f"{len(corners) - len(failed)} held"
+            )
+            if not failed:
+                break
+            loosen = {k for t in failed for k in t.failing}
+            chosen = chosen.with_envelopes(
+                {k: e.scaled(1.25) if k in loosen else e for k, e in chosen.envelopes}
+            )
+    ok = bool(verification) and all(t.accepted for t in verification)
+    tuned = apply_overrides(data, chosen.overrides(data)) if chosen is not None else data
+    bound = None
+    if chosen is not None and screen.twin:
+        bound = screen.screen(chosen).bound
+    timings = {
+        "screen": t_screen,
+        "search": t_search,
+        "verify": time.perf_counter() - started - t_screen - t_search,
+        "total": time.perf_counter() - started,
+    }
+    result = TuneResult(
+        ok,
+        chosen,
+        tuned,
+        command,
+        tuple(screened),
+        tuple(trials),
+        verification,
+        screen.floor,
+        bound,
+        timings,
+        options,
+        base_scenario,
+    )
+    if directory is not None:
+        import shutil
+
+        shutil.rmtree(directory / "trials", ignore_errors=True)
+        write_outputs(result, directory)
+    return result
