@@ -229,16 +229,20 @@ def spectral_radius(matrix: np.ndarray) -> float:
 
 
 def gain_margin(model: LoopModel, stable: float = STABLE, iterations: int = 12) -> float:
-    """The factor κ ≥ 1 on the controller's feedback at which the linearised loop turns unstable.
+    """The factor κ ≥ 1 on the controller's feedback at which the sampled loop oscillates away.
 
-    0 when the loop is unstable as built (κ = 1); `MARGIN_MAX` when it stays stable up to
-    there; otherwise found by geometric bisection on [1, `MARGIN_MAX`]. A spectral radius
-    up to ``stable`` counts as stable.
+    The modes that count are those a sampled feedback destabilises as its gain grows: the
+    eigenvalues with a negative real part (z → −1: the loop overshoots every period). A
+    slow real mode above 1 (an arm falling under gravity without the position feedback)
+    is not a gain-margin matter. 0 when such a mode is outside ``stable`` as built (κ = 1);
+    `MARGIN_MAX` when none is up to there; otherwise found by geometric bisection.
     """
     limit = stable
 
     def stable(kappa: float) -> bool:
-        return spectral_radius(model.plant + kappa * model.feedback) <= limit
+        z = np.linalg.eigvals(model.plant + kappa * model.feedback)
+        fast = z[z.real < 0]
+        return not fast.size or float(np.abs(fast).max()) <= limit
 
     low, high = 1.0, MARGIN_MAX
     if not stable(low):

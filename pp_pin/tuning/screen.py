@@ -11,9 +11,11 @@ Checks in order, each cheaper than the next (the first failure is the reason):
 4. **torque limit** / **rate limit**: the torque at the start, what holds the arm still
    (twin), and the torque noise the sensors make through the controller's gains, inside
    the drives' limits;
-5. **loop gain** (twin only): T_s λ_max(M⁻¹K) along that path below `PATH_LOOP_GAIN`,
-   and the sampled loop linearised at the start, with the candidate's envelopes as they
-   start and as they end (`linear_loop`), stable with a gain margin.
+5. **loop gain** (twin only): the sampled velocity loop (the plant with its own damping
+   and friction, θ̇ fed back through the controller's velocity gain) linearised at points
+   of that path, and the whole loop linearised at the start, with the candidate's
+   envelopes as they start and as they end (`linear_loop`): stable with a gain margin of
+   `REQUIRED_GAIN_MARGIN`. T_s λ_max(M⁻¹K) along the path is reported with it.
 
 The model-free screen runs 1–4 with what a user knows without a dynamic model: the
 kinematics, T_s, the sensors' specs, the drives' limits, and the controller itself (its
@@ -32,11 +34,12 @@ from typing import NamedTuple
 import numpy as np
 
 from ..control import PrescribedPerformanceController
-from ..exceptions import InfeasibleSpecificationError, PPPinError
+from ..exceptions import InfeasibleSpecificationError, PPPinError, SingularJacobianError
 from ..scenario import Scenario, build
 from .candidate import Candidate, apply_envelopes, kind_of
 from .linear_loop import (
     FeedbackJacobians,
+    PlantJacobians,
     feedback_jacobians,
     gain_margin,
     loop_model,
@@ -52,8 +55,9 @@ from .sampling_bound import SamplingBound, sampling_bound
 
 MODES = ("twin", "model-free")
 REQUIRED_GAIN_MARGIN = 2.0  # the linearised loop must stay stable with twice its feedback
-PATH_LOOP_GAIN = 1.0  # T_s λ_max(M⁻¹K) allowed along the path: half the discrete limit 2
-PATH_POINTS = 200  # steps of the kinematic rollout of the task's path
+PATH_PLANTS = 8  # points of the path where the twin linearises the plant
+PATH_POINTS = 200  # points of the task's joint path kept (for M along it)
+ROLLOUT_STEPS = 1000  # midpoint steps of the kinematic rollout (at most one per period)
 GROWTH_RATE = 0.1  # [1/s] a mode growing slower than this counts as stable (null space)
 EFFORT_SHARE = {"twin": 0.9, "model-free": 0.5}  # the share of the effort limit a candidate
 # may plan to use (model-free: the rest is for the drives' compensation it cannot compute)
@@ -110,6 +114,7 @@ class Screen:
         setup = build(scenario)
         self.setup = setup
         self.q0, self.dq0 = np.array(scenario.q0), np.array(scenario.dq0)
+        # f(0): what the force sensor reads at the start (the plane was placed for it)
         self.f0 = setup.dynamics.contact_state(self.q0, self.dq0).normal_force
         self.period = scenario.sampling.control_period
         self.horizon = scenario.simulation.horizon
@@ -117,6 +122,8 @@ class Screen:
         self.sensors = setup.simulator.sensors
         self.names = setup.task.error_names
         self.rows = self._task_rows()
+        tip = setup.kinematics.evaluate(self.q0, self.dq0)
+        self.e0 = setup.task.errors(0.0, tip.position, self.f0, tip.rotation)
         self.floor: NoiseFloor = noise_floor(
             self.rows[:-1], self.names, self.sensors, self.period, self.horizon, target
         )
@@ -132,17 +139,17 @@ class Screen:
         self.stds = np.concatenate(
             [np.full(nv, position_std), np.full(nv, velocity_std), [self.sensors.force.noise_std]]
         )
-        self.compensation = setup.simulator.compensation
-        self.drive_torque = (
-            np.zeros(nv)
-            if self.compensation is None
-            else self.compensation.torque(self.q0, self.dq0)
-        )
         self.twin = mode == "twin"
         self._starts: dict[tuple, str] = {}
         self.path, self.path_problem = self._rollout()
         if self.twin:
             dyn = setup.dynamics
+            self.compensation = setup.simulator.compensation
+            self.drive_torque = (
+                np.zeros(nv)
+                if self.compensation is None
+                else self.compensation.torque(self.q0, self.dq0)
+            )
             self.drive_jacobians: FeedbackJacobians | None = (
                 None
                 if self.compensation is None
@@ -165,12 +172,44 @@ class Screen:
                 law.stiffness(law.penetration(self.f0)) if law is not None and self.f0 > 0 else 0.0
             )
             self.reference_acceleration = self._reference_acceleration()
-            self.path_masses = [dyn.mass_matrix(q) for _, q in self.path]
+            self.path_masses = [dyn.mass_matrix(q) for _, q, _ in self.path]
+            self.path_plants = self._path_plants(dyn)
             zero = np.zeros(nv)
             self.holding_peak = np.max(
-                [np.abs(dyn.clone().inverse_dynamics(q, zero, zero)) for _, q in self.path],
+                [np.abs(dyn.clone().inverse_dynamics(q, zero, zero)) for _, q, _ in self.path],
                 axis=0,
             )
+
+    def _path_plants(self, dyn) -> list[tuple[float, PlantJacobians, tuple]]:
+        """The plant linearised at `PATH_PLANTS` points of the path, moving as the path does.
+
+        At the path's velocity the contact friction slides (its tanh saturates) or sticks as
+        it will in the run; the torque is the one that holds each state.
+        """
+        picks = np.unique(np.linspace(0, len(self.path) - 1, PATH_PLANTS).round().astype(int))
+        plants = []
+        for i in picks:
+            t, q, dq = self.path[i]
+            torque = dyn.clone().inverse_dynamics(q, dq, np.zeros_like(q))
+            plant = plant_jacobians(dyn, q, dq, torque)
+            plants.append((t, plant, zero_order_hold(plant.A, plant.B, self.period)))
+        return plants
+
+    def _path_margin(self, velocity_gain: np.ndarray) -> tuple[float, float]:
+        """The smallest gain margin of the velocity loop along the path, and where it is.
+
+        The loop: the plant with its damping and friction, θ̇ fed back by the gain K.
+        """
+        nv = self.q0.size
+        law = FeedbackJacobians(np.zeros((nv, nv)), velocity_gain, np.zeros(nv), np.zeros(nv))
+        tolerance = math.exp(GROWTH_RATE * self.period)
+        worst, where = math.inf, 0.0
+        for t, plant, hold in self.path_plants:
+            model = loop_model(plant, law, None, self.period, self.sensors, hold)
+            margin = gain_margin(model, stable=tolerance)
+            if margin < worst:
+                worst, where = margin, t
+        return worst, where
 
     def path_loop_gain(self, gain: np.ndarray, where: bool = False):
         """The largest T_s λ_max(M⁻¹K) along the path for the velocity gain K (twin), and its t."""
@@ -179,32 +218,41 @@ class Screen:
         return (values[worst], self.path[worst][0]) if where else values[worst]
 
     def _rollout(self) -> tuple[list[tuple[float, np.ndarray]], str]:
-        """The joint path the task asks for: θ̇ = θ̇_r(t, θ) with every error at 0.
+        """The joint path the task asks for, [(t, θ, θ̇)]: θ̇ = θ̇_r(t, θ), the velocity loop exact.
 
-        The scenario's own controller gives θ̇_r (kinematics only, Eq. (24)); the path is
-        integrated with explicit Euler over `PATH_POINTS` steps. Returns the path
+        The scenario's own controller gives θ̇_r (kinematics only, Eq. (24)); the force is
+        taken at the middle of its envelope; the path is integrated with the midpoint rule
+        (`ROLLOUT_STEPS`, at most one step per period), where it stays inside the
+        envelopes. Returns the path
         [(t, θ)] and what makes it infeasible ("": nothing): a joint position or velocity
         limit, or a singular task Jacobian.
         """
         setup = self.setup
         controller, task, robot = setup.controller, setup.task, setup.robot
         controller.reset(self.q0, self.dq0, self.f0, self.period)
+        bound = controller.envelopes
+        centre = 0.5 * (bound.lower[-1] + bound.upper[-1])  # ξ_f at the middle of its bounds
         lower, upper = robot.position_limits
         speed = robot.velocity_limit
         q, dq = self.q0.copy(), self.dq0.copy()
-        dt = self.horizon / PATH_POINTS
-        path = [(0.0, q.copy())]
-        for k in range(PATH_POINTS):
+        steps = max(PATH_POINTS, min(ROLLOUT_STEPS, self.samples))
+        dt = self.horizon / steps
+        every = max(1, steps // PATH_POINTS)
+        path = [(0.0, q.copy(), dq.copy())]
+
+        def rate(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+            force = float(task.force.evaluate(t)[0][0]) + centre * bound.rho(t)[0][-1]
+            return controller.signals(t, q, dq, force).dq_r
+
+        for k in range(steps):
             t = k * dt
-            force = (
-                float(task.force.evaluate(t)[0][0])
-                + self.f0
-                - float(task.force.evaluate(0.0)[0][0])
-            )
-            try:
-                dq = controller.signals(t, q, dq, force).dq_r
-            except PPPinError as exc:
-                return path, f"the task's path cannot be followed at t = {t:.3g} s: {exc}"
+            try:  # the midpoint rule
+                half = rate(t, q, dq)
+                dq = rate(t + 0.5 * dt, q + 0.5 * dt * half, half)
+            except SingularJacobianError as exc:
+                return path, f"the task's path meets a singular task Jacobian: {exc}"
+            except PPPinError:
+                break  # the rollout's own integration error left an envelope: keep the path
             fast = np.flatnonzero((speed > 0) & (np.abs(dq) > speed))
             if fast.size:
                 j = fast[0]
@@ -220,7 +268,8 @@ class Screen:
                     f"the task's path takes joint {robot.joint_names[j]!r} to {q[j]:.4g} rad, "
                     f"outside its limits [{lower[j]:.4g}, {upper[j]:.4g}], at t = {t + dt:.3g} s"
                 )
-            path.append((t + dt, q.copy()))
+            if (k + 1) % every == 0:
+                path.append((t + dt, q.copy(), dq.copy()))
         return path, ""
 
     def _task_rows(self) -> np.ndarray:
@@ -316,7 +365,9 @@ class Screen:
         if problem:
             return ScreenResult(candidate, "contact", problem)
         controllers = {}
-        for settled in (False, True):
+        # the loop as the envelopes end, linearised at q0, only if e(0) fits inside them
+        settles = bool(np.all(np.abs(self.e0) < self.target * self.rho_inf(candidate)))
+        for settled in (False, True) if settles else (False,):
             try:
                 controllers[settled] = self._controller(candidate, settled)
             except InfeasibleSpecificationError as exc:
@@ -328,14 +379,22 @@ class Screen:
                 return controller.torque(0.0, q, dq, f)
 
             step = 1e-4 * min(candidate.envelope("force").rho_inf, 1.0)
-            jacobians = feedback_jacobians(law, self.q0, self.dq0, self.f0, step)
-            failed = self._torque(candidate, jacobians, settled)
+            # on the reference velocity (s_q = 0): the loop's local behaviour, not the
+            # start-up transient of an arm at rest whose q'_r(0) is not
+            on_reference = controller.signals(0.0, self.q0, self.dq0, self.f0).dq_r
+            jacobians = feedback_jacobians(law, self.q0, on_reference, self.f0, step)
+            start = law(self.q0, self.dq0, self.f0)
+            failed = self._torque(candidate, jacobians._replace(torque=start), settled)
             if failed is not None:
                 return failed
             checks.append(jacobians)
         if not self.twin:
             return ScreenResult(candidate, "", "")
-        return self._loop(candidate, *checks)
+        robust = controllers[settles].diagnostics()["robust_gain"] if settles else 0.0
+        damping = np.diag(np.broadcast_to(candidate.damping, self.q0.shape)) + robust * np.eye(
+            self.q0.size
+        )
+        return self._loop(candidate, checks[0], checks[-1], damping)
 
     def _rho0(self, kind: str) -> float:
         task = self.setup.task
@@ -387,9 +446,17 @@ class Screen:
         return None
 
     def _loop(
-        self, candidate: Candidate, start: FeedbackJacobians, settled: FeedbackJacobians
+        self,
+        candidate: Candidate,
+        start: FeedbackJacobians,
+        settled: FeedbackJacobians,
+        velocity_gain: np.ndarray,
     ) -> ScreenResult:
-        """The linearised sampled loop at the start and settled; the predicted ρ∞ (twin)."""
+        """The linearised sampled loop at the start and settled; the predicted ρ∞ (twin).
+
+        ``velocity_gain``: D + (the robustifying gain settled at q0, or 0 when the
+        envelopes cannot settle there) I, the velocity feedback along the path.
+        """
         radius, margin = 0.0, math.inf
         tolerance = math.exp(GROWTH_RATE * self.period)
         models = {}
@@ -401,15 +468,18 @@ class Screen:
             r = spectral_radius(model.plant + model.feedback)
             g = gain_margin(model, stable=tolerance)
             radius, margin = max(radius, r), min(margin, g)
-        loop_gain, worst = self.path_loop_gain(-settled.K_dq, where=True)
-        numbers = dict(loop_gain=loop_gain, spectral_radius=radius, gain_margin=margin)
-        if loop_gain > PATH_LOOP_GAIN:
+        loop_gain, worst = self.path_loop_gain(velocity_gain, where=True)
+        path_margin, where = self._path_margin(-velocity_gain)
+        numbers = dict(
+            loop_gain=loop_gain, spectral_radius=radius, gain_margin=min(margin, path_margin)
+        )
+        if path_margin < REQUIRED_GAIN_MARGIN:
             return ScreenResult(
                 candidate,
                 "loop gain",
-                f"T_s lambda_max(M^-1 K) reaches {loop_gain:.3g} along the path (at t = "
-                f"{worst:.3g} s) > {PATH_LOOP_GAIN:g}: the sampled velocity loop "
-                f"breaks at about 2, so less than a gain margin of 2",
+                f"the sampled velocity loop along the path has a gain margin of "
+                f"{path_margin:.3g} < {REQUIRED_GAIN_MARGIN:g} (at t = {where:.3g} s; "
+                f"T_s lambda_max(M^-1 K) up to {loop_gain:.3g} at t = {worst:.3g} s)",
                 **numbers,
             )
         if radius > tolerance or margin < REQUIRED_GAIN_MARGIN:

@@ -49,6 +49,7 @@ CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends 
 LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
 TIGHTEN = 4.0  # an accepted trial's next ρ∞ is at most this many times tighter
 BELOW_RHO0 = 0.98  # the loosest ρ∞ tried, as a fraction of ρ0
+DRIFT_SPEED = 0.1  # twin: D_j ≥ r_j / (this × θ̇_max,j) for the unbalanced torque r
 
 
 @dataclass(frozen=True)
@@ -167,11 +168,15 @@ def corners_of(scenario: Scenario, options: TuneOptions) -> tuple[str, ...]:
     return ("plant", "nominal") if plant is not None and not plant.is_identity else ("plant",)
 
 
-def _datasheet_damping(screen: Screen) -> np.ndarray:
-    """τ_max,j / θ̇_max,j [N m s/rad] (θ̇_max = π rad/s where the URDF gives none)."""
+def _speed_limits(screen: Screen) -> np.ndarray:
+    """θ̇_max,j [rad/s] (π rad/s where the URDF gives none)."""
     velocity = screen.setup.robot.velocity_limit
-    velocity = np.where((velocity > 0) & np.isfinite(velocity), velocity, math.pi)
-    return screen.effort / velocity
+    return np.where((velocity > 0) & np.isfinite(velocity), velocity, math.pi)
+
+
+def _datasheet_damping(screen: Screen) -> np.ndarray:
+    """τ_max,j / θ̇_max,j [N m s/rad]."""
+    return screen.effort / _speed_limits(screen)
 
 
 def _damping(screen: Screen, level: float) -> tuple[float, ...]:
@@ -183,7 +188,11 @@ def _damping(screen: Screen, level: float) -> tuple[float, ...]:
     if screen.twin:
         shape = np.diag(screen.plant.mass) / screen.period
         worst = screen.path_loop_gain(np.diag(shape))
-        values = level * shape / worst
+        # the torque the drives leave unbalanced (the unknown payload) drives the joints'
+        # null-space motion at r_j / D_j: keep that below DRIFT_SPEED of the speed limit
+        speed = _speed_limits(screen)
+        residual = np.abs(screen.holding - screen.drive_torque)
+        values = np.maximum(level * shape / worst, residual / (DRIFT_SPEED * speed))
     else:
         values = level * _datasheet_damping(screen)
     return tuple(float(f"{v:.3g}") for v in values)
