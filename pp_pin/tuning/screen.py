@@ -54,7 +54,8 @@ from .noise_floor import NoiseFloor, filtered_std, gaussian_quantile, noise_floo
 from .sampling_bound import SamplingBound, sampling_bound
 
 MODES = ("twin", "model-free")
-REQUIRED_GAIN_MARGIN = 2.0  # the linearised loop must stay stable with twice its feedback
+REQUIRED_GAIN_MARGIN = 1.25  # the linearised loop must stay stable with 25 % more feedback
+# (an arm 20 % lighter than the twin), the simulations judge the rest
 PATH_PLANTS = 8  # points of the path where the twin linearises the plant
 PATH_POINTS = 200  # points of the task's joint path kept (for M along it)
 ROLLOUT_STEPS = 1000  # midpoint steps of the kinematic rollout (at most one per period)
@@ -210,6 +211,19 @@ class Screen:
             if margin < worst:
                 worst, where = margin, t
         return worst, where
+
+    def joint_stiffness(self, candidate: Candidate) -> np.ndarray:
+        """The stiffness the controller's position and orientation rows put on each joint.
+
+        −diag ∂τ/∂θ [N m/rad] as the envelopes end (or at the start when e(0) does not fit
+        them), at least 0.
+        """
+        settles = bool(np.all(np.abs(self.e0) < self.target * self.rho_inf(candidate)))
+        controller = self._controller(candidate, settles)
+        jacobians = feedback_jacobians(
+            lambda q, dq, f: controller.torque(0.0, q, dq, f), self.q0, self.dq0, self.f0, 1e-4
+        )
+        return np.maximum(-np.diag(jacobians.K_q), 0.0)
 
     def path_loop_gain(self, gain: np.ndarray, where: bool = False):
         """The largest T_s λ_max(M⁻¹K) along the path for the velocity gain K (twin), and its t."""

@@ -37,7 +37,7 @@ from .screen import MODES, Screen, ScreenResult
 from .trial_run import Trial, run_trial
 
 TARGET = 0.8  # default margin target: max |ξ| ≤ 0.8 of every bound
-TWIN_LEVELS = (0.15, 0.3, 0.5, 0.7, 0.9)  # the twin's ladder of D: T_s λ_max(M⁻¹D) along
+TWIN_LEVELS = (0.2, 0.4, 0.7, 1.0, 1.4)  # the twin's ladder of D: T_s λ_max(M⁻¹D) along
 # the task's path, D_j ∝ M_jj(q0)
 DATASHEET_LEVELS = (0.125, 0.25, 0.5, 1.0)  # D_j / (τ_max,j / θ̇_max,j), the model-free ladder
 ZETA_R = (1e-3, 1e-2, 0.1)
@@ -179,23 +179,32 @@ def _datasheet_damping(screen: Screen) -> np.ndarray:
     return screen.effort / _speed_limits(screen)
 
 
-def _damping(screen: Screen, level: float) -> tuple[float, ...]:
+def _damping(screen: Screen, level: float, shape: np.ndarray | None = None) -> tuple[float, ...]:
     """D of one ladder level.
 
-    Twin: D ∝ M_jj(q0) with T_s λ_max(M⁻¹D) = ``level`` at the worst point of the path;
-    model-free: ``level`` × the datasheet ratio τ_max/θ̇_max.
+    Twin: D ∝ ``shape`` with T_s λ_max(M⁻¹D) = ``level`` at the worst point of the path,
+    and never below what holds the unbalanced torque's drift (`DRIFT_SPEED`); model-free:
+    ``level`` × the datasheet ratio τ_max/θ̇_max.
     """
     if screen.twin:
-        shape = np.diag(screen.plant.mass) / screen.period
         worst = screen.path_loop_gain(np.diag(shape))
-        # the torque the drives leave unbalanced (the unknown payload) drives the joints'
-        # null-space motion at r_j / D_j: keep that below DRIFT_SPEED of the speed limit
         speed = _speed_limits(screen)
         residual = np.abs(screen.holding - screen.drive_torque)
         values = np.maximum(level * shape / worst, residual / (DRIFT_SPEED * speed))
     else:
         values = level * _datasheet_damping(screen)
     return tuple(float(f"{v:.3g}") for v in values)
+
+
+def damping_shape(screen: Screen, own: Candidate) -> np.ndarray:
+    """The twin's shape of D across the joints: critical damping of each joint.
+
+    2 √(K_jj M_jj) with K the joint stiffness of the PPC's position and orientation rows
+    (`Screen.joint_stiffness`), plus M_jj/T_s × 1 % for the joints no row holds (the
+    null space, the free tool axis).
+    """
+    mass = np.diag(screen.plant.mass)
+    return 2.0 * np.sqrt(screen.joint_stiffness(own) * mass) + 0.01 * mass / screen.period
 
 
 def _score(screen: Screen, base: dict[str, EnvelopeChoice], result: ScreenResult) -> float:
@@ -296,9 +305,10 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
         ]
         first = screened([own])
         return results, [r.candidate for r in first] + [r.candidate for r in screened(ladder)]
+    shape = damping_shape(screen, own)
     stage1 = [
         Candidate(
-            _damping(screen, level),
+            _damping(screen, level, shape),
             zr,
             0.5,
             5.0,
