@@ -84,7 +84,7 @@ def test_the_model_reproduces_a_direct_simulation_of_the_linear_loop(latency, cu
         previous = x[:2].copy()
         u = law.K_q @ x[:2] + law.K_dq @ dq_m + law.K_f * delivered
         x = scipy.integrate.solve_ivp(
-            lambda t, y: plant.A @ y + plant.B @ u, (0, period), x, rtol=1e-11, atol=1e-13
+            lambda t, y, u=u: plant.A @ y + plant.B @ u, (0, period), x, rtol=1e-11, atol=1e-13
         ).y[:, -1]
     z = np.zeros(closed.shape[0])
     z[:4] = states[0]
@@ -136,7 +136,9 @@ def test_plant_jacobians_against_pinocchios_gravity_derivative():
     mass = dynamics.mass_matrix(q)
     dg = pin.computeGeneralizedGravityDerivatives(robot.model, robot.model.createData(), q)
     np.testing.assert_allclose(jacobians.A[3:, :3], -np.linalg.solve(mass, dg), atol=1e-6)
-    np.testing.assert_allclose(jacobians.A[3:, 3:], -np.linalg.solve(mass, 0.7 * np.eye(3)), atol=1e-6)
+    np.testing.assert_allclose(
+        jacobians.A[3:, 3:], -np.linalg.solve(mass, 0.7 * np.eye(3)), atol=1e-6
+    )
     np.testing.assert_allclose(jacobians.B[3:], np.linalg.inv(mass), rtol=1e-12)
     np.testing.assert_allclose(jacobians.drift[3:], 0.0, atol=1e-9)
 

@@ -132,7 +132,7 @@ def failure_summary(result) -> str:
     return f"No candidate passed the screen ({reasons}).{detail}"
 
 
-ORDER = ("range", "kinematics", "noise floor", "contact", "torque limit", "rate limit", "loop gain")
+ORDER = ("range", "kinematics", "noise floor", "start", "torque limit", "rate limit", "loop gain")
 
 
 def best_rejected(screened):

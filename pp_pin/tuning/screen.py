@@ -7,7 +7,8 @@ Checks in order, each cheaper than the next (the first failure is the reason):
    integrated once) stays inside the joints' position and velocity limits, away from
    singular task Jacobians;
 2. **noise floor**: every ρ∞ above what the sensors permit (`noise_floor`);
-3. **contact**: the envelopes bound to e(0) and the contact guarantee (cases A/B);
+3. **start**: e(0) strictly inside the envelopes (not on a bound) and the contact
+   guarantee (cases A/B);
 4. **torque limit** / **rate limit**: the torque at the start, what holds the arm still
    (twin), and the torque noise the sensors make through the controller's gains, inside
    the drives' limits;
@@ -34,7 +35,12 @@ from typing import NamedTuple
 import numpy as np
 
 from ..control import PrescribedPerformanceController
-from ..exceptions import InfeasibleSpecificationError, PPPinError, SingularJacobianError
+from ..exceptions import (
+    InadmissibleStateError,
+    InfeasibleSpecificationError,
+    PPPinError,
+    SingularJacobianError,
+)
 from ..scenario import Scenario, build
 from .candidate import Candidate, apply_envelopes, kind_of
 from .linear_loop import (
@@ -70,7 +76,7 @@ class ScreenResult(NamedTuple):
     Attributes:
         candidate: The candidate.
         kind: "" (passed) or the check that failed: "range", "kinematics", "noise floor",
-            "contact", "torque limit", "rate limit", "loop gain".
+            "start", "torque limit", "rate limit", "loop gain".
         reason: What failed, with its numbers.
         loop_gain: T_s λ_max(M⁻¹K) at the settled envelopes (NaN: model-free, or not
             reached).
@@ -377,7 +383,7 @@ class Screen:
             )
         problem = self._start(candidate)
         if problem:
-            return ScreenResult(candidate, "contact", problem)
+            return ScreenResult(candidate, "start", problem)
         controllers = {}
         # the loop as the envelopes end, linearised at q0, only if e(0) fits inside them
         settles = bool(np.all(np.abs(self.e0) < self.target * self.rho_inf(candidate)))
@@ -385,7 +391,7 @@ class Screen:
             try:
                 controllers[settled] = self._controller(candidate, settled)
             except InfeasibleSpecificationError as exc:
-                return ScreenResult(candidate, "contact", f"cannot start: {exc}")
+                return ScreenResult(candidate, "start", f"cannot start: {exc}")
         checks = []
         for settled, controller in controllers.items():
 
@@ -393,11 +399,16 @@ class Screen:
                 return controller.torque(0.0, q, dq, f)
 
             step = 1e-4 * min(candidate.envelope("force").rho_inf, 1.0)
-            # on the reference velocity (s_q = 0): the loop's local behaviour, not the
-            # start-up transient of an arm at rest whose q'_r(0) is not
-            on_reference = controller.signals(0.0, self.q0, self.dq0, self.f0).dq_r
-            jacobians = feedback_jacobians(law, self.q0, on_reference, self.f0, step)
-            start = law(self.q0, self.dq0, self.f0)
+            try:
+                # on the reference velocity (s_q = 0): the loop's local behaviour, not the
+                # start-up transient of an arm at rest whose q'_r(0) is not
+                on_reference = controller.signals(0.0, self.q0, self.dq0, self.f0).dq_r
+                jacobians = feedback_jacobians(law, self.q0, on_reference, self.f0, step)
+                start = law(self.q0, self.dq0, self.f0)
+            except InadmissibleStateError as exc:
+                return ScreenResult(
+                    candidate, "start", f"cannot start: e(0) lies on an envelope's bound ({exc})"
+                )
             failed = self._torque(candidate, jacobians._replace(torque=start), settled)
             if failed is not None:
                 return failed
