@@ -196,15 +196,19 @@ def _damping(screen: Screen, level: float, shape: np.ndarray | None = None) -> t
     return tuple(float(f"{v:.3g}") for v in values)
 
 
-def damping_shape(screen: Screen, own: Candidate) -> np.ndarray:
-    """The twin's shape of D across the joints: critical damping of each joint.
+def damping_shapes(screen: Screen, own: Candidate) -> dict[str, np.ndarray]:
+    """The twin's shapes of D across the joints (each is scaled to a path loop gain).
 
-    2 √(K_jj M_jj) with K the joint stiffness of the PPC's position and orientation rows
-    (`Screen.joint_stiffness`), plus M_jj/T_s × 1 % for the joints no row holds (the
-    null space, the free tool axis).
+    - "critical": each joint's critical damping under the PPC's own stiffness,
+      2 √(K_jj M_jj) (K from `Screen.joint_stiffness`), plus M_jj/T_s × 1 % for the joints
+      no row holds (the null space, a free tool axis);
+    - "inertia": M_jj/T_s, the same loop gain T_s D_j/M_jj on every joint.
     """
     mass = np.diag(screen.plant.mass)
-    return 2.0 * np.sqrt(screen.joint_stiffness(own) * mass) + 0.01 * mass / screen.period
+    return {
+        "critical": 2.0 * np.sqrt(screen.joint_stiffness(own) * mass) + 0.01 * mass / screen.period,
+        "inertia": mass / screen.period,
+    }
 
 
 def _score(screen: Screen, base: dict[str, EnvelopeChoice], result: ScreenResult) -> float:
@@ -305,7 +309,7 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
         ]
         first = screened([own])
         return results, [r.candidate for r in first] + [r.candidate for r in screened(ladder)]
-    shape = damping_shape(screen, own)
+    shapes = damping_shapes(screen, own)
     stage1 = [
         Candidate(
             _damping(screen, level, shape),
@@ -315,12 +319,18 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
             5.0,
             floor_c,
             envelopes,
-            f"path loop gain {level:g}",
+            f"{name} D, path loop gain {level:g}",
         )
+        for name, shape in shapes.items()
         for level in TWIN_LEVELS
         for zr in ZETA_R
     ]
-    kept = best(screened(stage1), KEEP)
+    passed = screened(stage1)
+    kept = [
+        c
+        for name in shapes
+        for c in best([r for r in passed if r.candidate.label.startswith(name)], 1)
+    ]
     stage2 = [dataclasses.replace(c, alpha=a, beta=b) for c in kept for a in RATES for b in RATES]
     kept = best(screened(stage2), KEEP)
     stage3 = [
@@ -336,12 +346,16 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
 
 
 def _distinct(candidates: list[Candidate], n: int) -> list[Candidate]:
-    """The first ``n`` candidates with distinct D, then any others."""
-    chosen, seen = [], set()
+    """``n`` candidates: the first, then the best of each D shape, then distinct D's."""
+    chosen: list[Candidate] = candidates[:1]
+    for shape in ("critical", "inertia"):
+        best = next((c for c in candidates if c.label.startswith(shape)), None)
+        if best is not None and best not in chosen:
+            chosen.append(best)
+    seen = {c.damping for c in chosen}
     for c in candidates:
-        key = c.damping
-        if key not in seen:
-            seen.add(key)
+        if c.damping not in seen:
+            seen.add(c.damping)
             chosen.append(c)
     rest = [c for c in candidates if c not in chosen]
     return (chosen + rest)[:n]

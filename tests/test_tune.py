@@ -1,0 +1,92 @@
+"""`pp-pin tune` end to end on an arm no bundled scenario uses (the Unitree Z1, 500 Hz)."""
+
+import json
+import subprocess
+import sys
+import tomllib
+
+import pytest
+
+from pp_pin import PPPinError, TuneOptions
+from pp_pin.tuning.tuner import prepare
+
+Z1 = "tests/scenarios/z1_line.toml"
+
+
+def pp_pin(*args: str, timeout: float = 900) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "pp_pin.cli", *args], capture_output=True, text=True, timeout=timeout
+    )
+
+
+@pytest.mark.slow
+def test_tune_writes_a_scenario_that_run_finishes_with_no_limit_active(tmp_path):
+    out = tmp_path / "tuned"
+    done = pp_pin("tune", Z1, "--out", str(out), "--workers", "2", "--rounds", "2")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("tune wall time ")
+    text = (out / "tuned.toml").read_text()
+    assert text.startswith(f"# Made by: pp-pin tune {Z1} --out {out} --workers 2")
+    tuned = tomllib.loads(text)
+    assert tuned["simulation"]["mode"] == "sampled" and tuned["simulation"]["control_period"] == 2e-3
+    report = (out / "report.md").read_text()
+    for heading in ("## Verdict", "## What this mode uses", "## Noise floor", "## Screen"):
+        assert heading in report
+    assert "**Held** on every plant corner (plant, nominal)" in report
+    assert "## Sampling-period bound (sufficient, linearised velocity loop)" in report
+    assert (out / "verification" / "fig5_errors.png").is_file()
+    run = pp_pin("run", str(out / "tuned.toml"), "--out", str(tmp_path / "run"), "--no-figures")
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["status"] == "finished"
+    assert metrics["n_effort_limited"] == 0 and metrics["n_rate_limited"] == 0
+    worst = max(abs(v) for k in ("xi_max", "xi_min") for v in metrics[k].values())
+    assert worst <= 0.8
+
+
+def test_tune_says_which_check_failed_when_nothing_can_hold(tmp_path):
+    # a force sensor this noisy leaves no force envelope below rho0 = 2 N
+    done = pp_pin(
+        "tune", Z1, "--out", str(tmp_path), "--workers", "1", "--set", "sensors.force.noise_std=1"
+    )
+    assert done.returncode == 1
+    message = done.stderr.splitlines()[-1]
+    assert message.startswith("pp-pin: tuning did not hold: No candidate passed the screen")
+    assert "failed the noise floor check: rho_f inf " in message
+    assert "the sensors' error bound" in message
+    assert (tmp_path / "best_tried.toml").read_text().splitlines()[1] == (
+        "# NOT verified: see report.md for what failed."
+    )
+    assert "**Not held.**" in (tmp_path / "report.md").read_text()
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"mode": "guess"}, "tune --mode must be one of twin, model-free, got 'guess'"),
+        ({"target": 1.0}, "tune --target must be in (0, 1), got 1.0"),
+        ({"period": -1e-3}, "tune --period must be a finite number > 0 s, got -0.001"),
+        ({"rounds": 0}, "tune rounds must be >= 1, got 0"),
+    ],
+)
+def test_bad_options_are_refused(options, message):
+    with pytest.raises(PPPinError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        TuneOptions(**options)
+
+
+def test_prepare_samples_a_continuous_scenario_with_typical_sensors():
+    from pp_pin.scenario import load_scenario
+
+    data, period, horizon = prepare(load_scenario("ur5_line"), TuneOptions(period=2e-3))
+    assert (period, horizon) == (2e-3, 3.0)
+    assert data["simulation"]["mode"] == "sampled" and "rtol" not in data["simulation"]
+    assert data["sensors"] == {"force": {}, "encoders": {}}
+
+
+def test_tune_needs_a_ppc_scenario():
+    from pp_pin.scenario import load_scenario
+    from pp_pin.tuning import tune
+
+    scenario = load_scenario("paper", {"controller": {"type": "pd_pi"}})
+    with pytest.raises(PPPinError, match="tune needs \\[controller\\] type = 'ppc'"):
+        tune(scenario)
