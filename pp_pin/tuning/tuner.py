@@ -406,11 +406,13 @@ class _Chain:
     def _tighter(self, kind: str, choice: EnvelopeChoice, trial: Trial) -> EnvelopeChoice:
         """The next envelope of one family after an accepted trial.
 
-        Its fit, not below the floor or a failed value, at most `TIGHTEN` times tighter;
-        a faster decay when it costs less than 10 % of ρ∞.
+        Its fit, not below the floor, at most `TIGHTEN` times tighter, and after a failure
+        at most halfway (geometrically) from this ρ∞ to the one that failed; a faster decay
+        when it costs less than 10 % of ρ∞.
         """
-        lowest = max(1.05 * self.floors[kind], 1.05 * self.failed.get(kind, 0.0))
-        lowest = max(lowest, choice.rho_inf / TIGHTEN)
+        lowest = max(1.05 * self.floors[kind], choice.rho_inf / TIGHTEN)
+        if kind in self.failed:  # bisect between what failed and what holds, at most
+            lowest = max(lowest, math.sqrt(self.failed[kind] * choice.rho_inf))
         rho = min(max(trial.fitted.get(kind, choice.rho_inf), lowest), choice.rho_inf)
         decay = choice.decay
         for factor, value in sorted((trial.faster.get(kind) or {}).items()):
