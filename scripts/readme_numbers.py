@@ -6,8 +6,9 @@ simulates what it quotes, updates the JSON and rewrites the README; ``--check`` 
 the README with the JSON without running anything (tests/test_readme.py does that, and its
 slow test recomputes the paper section from the paper run).
 
-Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant]
-[--check]`` (all sections: ≈ 2 min on the idle 2-core machine).
+Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant,tuned]
+[--check]`` (all but ``tuned``: ≈ 2 min on the idle 2-core machine; ``tuned`` runs
+scripts/tuned_comparison.py, ≈ 10 min).
 """
 
 import argparse
@@ -134,7 +135,23 @@ def variant() -> dict[str, str]:
     return {"variant.table": "\n" + table.stdout}
 
 
-SECTIONS = {"paper": paper, "bundled": bundled, "compare": compare, "variant": variant}
+def tuned() -> dict[str, str]:
+    import subprocess
+
+    script = REPO / "scripts" / "tuned_comparison.py"
+    table = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+    if table.returncode != 0:
+        raise RuntimeError(f"{script} failed: {table.stderr}")
+    return {"tuned.table": "\n" + table.stdout}
+
+
+SECTIONS = {
+    "paper": paper,
+    "bundled": bundled,
+    "compare": compare,
+    "variant": variant,
+    "tuned": tuned,
+}
 
 
 def drift(readme: str, numbers: dict[str, str]) -> list[str]:

@@ -85,3 +85,20 @@ def test_the_model_free_screen_reads_no_dynamic_model(monkeypatch):
     assert np.isnan(result.loop_gain) and result.bound is None
     heavy = screen.screen(candidate(screen, damping=(1e4,) * 6))
     assert heavy.kind == "torque limit" and "50% of its limit" in heavy.reason
+
+
+def test_the_task_rows_are_the_analytic_jacobian_rows(twin):
+    # position rows: Eᵀ J_v, by central differences of the task's errors; force row: nᵀ J_v
+    tip = twin.setup.kinematics.evaluate(twin.q0, twin.dq0)
+    plane = twin.setup.task.plane
+    np.testing.assert_allclose(twin.rows[:2], plane.basis.T @ tip.jacobian[:3], atol=1e-7)
+    np.testing.assert_allclose(twin.rows[-1], plane.normal @ tip.jacobian[:3], atol=1e-12)
+
+
+def test_the_rollout_follows_the_task_path(twin):
+    # the joint path integrated from q̇_r: the tip follows p_d to the envelope's accuracy
+    task = twin.setup.task
+    for t, q, _ in twin.path[:: len(twin.path) // 10]:
+        tip = twin.setup.kinematics.evaluate(q, np.zeros_like(q))
+        error = task.plane.basis.T @ (tip.position - task.position.evaluate(t)[0])
+        assert np.all(np.abs(error) < task.position_envelopes[0].rho_inf), (t, error)

@@ -415,7 +415,12 @@ class Screen:
             checks.append(jacobians)
         if not self.twin:
             return ScreenResult(candidate, "", "")
-        robust = controllers[settles].diagnostics()["robust_gain"] if settles else 0.0
+        # the robustifying gain on the path: at q0 as the envelopes start (its bracket holds
+        # ρ_f(0)) and as they end; a task that starts off its path has a start-up value
+        # that says nothing about the path: then D alone
+        robust = (
+            max(c.diagnostics()["robust_gain"] for c in controllers.values()) if settles else 0.0
+        )
         damping = np.diag(np.broadcast_to(candidate.damping, self.q0.shape)) + robust * np.eye(
             self.q0.size
         )
@@ -479,8 +484,9 @@ class Screen:
     ) -> ScreenResult:
         """The linearised sampled loop at the start and settled; the predicted ρ∞ (twin).
 
-        ``velocity_gain``: D + (the robustifying gain settled at q0, or 0 when the
-        envelopes cannot settle there) I, the velocity feedback along the path.
+        ``velocity_gain``: D + r I, the velocity feedback along the path (r: the
+        robustifying gain at q0, the larger of start and settled; 0 when e(0) does not fit
+        the settled envelopes).
         """
         radius, margin = 0.0, math.inf
         tolerance = math.exp(GROWTH_RATE * self.period)

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+import scipy.linalg
 
 from ..exceptions import PPPinError
 from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
@@ -40,7 +41,7 @@ TARGET = 0.8  # default margin target: max |ξ| ≤ 0.8 of every bound
 TWIN_LEVELS = (0.2, 0.4, 0.7, 1.0, 1.4)  # the twin's ladder of D: T_s λ_max(M⁻¹D) along
 # the task's path, D_j ∝ M_jj(q0)
 DATASHEET_LEVELS = (0.125, 0.25, 0.5, 1.0)  # D_j / (τ_max,j / θ̇_max,j), the model-free ladder
-ZETA_R = (1e-3, 1e-2, 0.1)
+ZETA_R = (1e-3, 3e-3, 1e-2)  # larger: the bracket of (28) holds ‖q̇‖², a sampled runaway
 RATES = (2.5, 5.0, 10.0)  # α and β [1/s]
 ZETA_F = (0.25, 0.5, 1.0)  # [m s/N]
 FLOORS = (1.0, 2.0, 4.0)  # c [N/s]
@@ -182,18 +183,39 @@ def _datasheet_damping(screen: Screen) -> np.ndarray:
 def _damping(screen: Screen, level: float, shape: np.ndarray | None = None) -> tuple[float, ...]:
     """D of one ladder level.
 
-    Twin: D ∝ ``shape`` with T_s λ_max(M⁻¹D) = ``level`` at the worst point of the path,
-    and never below what holds the unbalanced torque's drift (`DRIFT_SPEED`); model-free:
-    ``level`` × the datasheet ratio τ_max/θ̇_max.
+    Twin: D ∝ ``shape``, balanced (`balanced`) so that T_s λ_max(M⁻¹D) = ``level`` at the
+    worst point of the path, and never below what holds the unbalanced torque's drift
+    (`DRIFT_SPEED`); model-free: ``level`` × the datasheet ratio τ_max/θ̇_max.
     """
     if screen.twin:
-        worst = screen.path_loop_gain(np.diag(shape))
         speed = _speed_limits(screen)
         residual = np.abs(screen.holding - screen.drive_torque)
-        values = np.maximum(level * shape / worst, residual / (DRIFT_SPEED * speed))
+        values = np.maximum(balanced(screen, shape, level), residual / (DRIFT_SPEED * speed))
     else:
         values = level * _datasheet_damping(screen)
     return tuple(float(f"{v:.3g}") for v in values)
+
+
+def balanced(screen: Screen, shape: np.ndarray, level: float, iterations: int = 30) -> np.ndarray:
+    """D ∝ ``shape`` per joint, lowered only on the joints of the modes that exceed ``level``.
+
+    A uniform scaling lets the lightest coupled mode (two nearly coaxial wrist joints, say)
+    set every joint's D; here each iteration finds the worst mode v of D v = λ M v along the
+    path and lowers each D_j by (level / (T_s λ))^(p_j), p_j the joint's share of that mode's
+    M-weighted energy (the largest share 1), until T_s λ_max ≤ level.
+    """
+    shape = np.asarray(shape, float)
+    D = level * shape / np.max(shape / (np.diag(screen.plant.mass) / screen.period))
+    for _ in range(iterations):
+        gains = [scipy.linalg.eigh(np.diag(D), m) for m in screen.path_masses]
+        worst = int(np.argmax([g[0][-1] for g in gains]))
+        rate, mode = gains[worst][0][-1], gains[worst][1][:, -1]
+        ratio = level / (screen.period * rate)
+        if ratio >= 0.98:
+            break
+        share = mode**2 * np.diag(screen.path_masses[worst])
+        D = D * ratio ** (share / share.max())
+    return D
 
 
 def damping_shapes(screen: Screen, own: Candidate) -> dict[str, np.ndarray]:
