@@ -90,3 +90,20 @@ def test_tune_needs_a_ppc_scenario():
     scenario = load_scenario("paper", {"controller": {"type": "pd_pi"}})
     with pytest.raises(PPPinError, match="tune needs \\[controller\\] type = 'ppc'"):
         tune(scenario)
+
+
+def test_a_trial_that_cannot_start_is_an_error_row_naming_why():
+    from pp_pin.scenario import load_scenario
+    from pp_pin.tuning.candidate import EnvelopeChoice
+    from pp_pin.tuning.trial_run import run_trial
+
+    scenario = load_scenario(Z1)
+    data, _, _ = prepare(scenario, TuneOptions())
+    g = scenario.gains
+    candidate = __import__("pp_pin").tuning.Candidate(
+        (1.0,) * 6, g.zeta_r, g.zeta_f, g.alpha, g.beta, 2.0,
+        (("position", EnvelopeChoice(5e-3, 3.0, 1.0)), ("force", EnvelopeChoice(3.0, 2.0, 1.0))),
+    )  # fmt: skip
+    trial = run_trial((data, "z1", candidate, "plant", 0.8, None))
+    assert trial.status == "error" and not trial.accepted
+    assert "rho0 > rho_inf > 0" in trial.failure and trial.failing == ("position", "force")

@@ -41,7 +41,7 @@ from ..exceptions import (
     PPPinError,
     SingularJacobianError,
 )
-from ..scenario import Scenario, build
+from ..scenario import Scenario, apply_overrides, build, parse_scenario
 from .candidate import Candidate, apply_envelopes, kind_of
 from .linear_loop import (
     FeedbackJacobians,
@@ -179,13 +179,25 @@ class Screen:
                 law.stiffness(law.penetration(self.f0)) if law is not None and self.f0 > 0 else 0.0
             )
             self.reference_acceleration = self._reference_acceleration()
-            self.path_masses = [dyn.mass_matrix(q) for _, q, _ in self.path]
-            self.path_plants = self._path_plants(dyn)
+            # the loop gain along the path on every plant the result must hold on: the
+            # scenario's and, with a [plant] perturbation, the nominal arm (a payload makes
+            # the arm heavier: the nominal one has the larger M⁻¹K)
+            plants = [dyn] + self._nominal_plants()
+            self.path_masses = [p.mass_matrix(q) for p in plants for _, q, _ in self.path]
+            self.path_plants = [point for p in plants for point in self._path_plants(p)]
             zero = np.zeros(nv)
             self.holding_peak = np.max(
                 [np.abs(dyn.clone().inverse_dynamics(q, zero, zero)) for _, q, _ in self.path],
                 axis=0,
             )
+
+    def _nominal_plants(self) -> list:
+        """The nominal arm's plant (without the `[plant]` perturbation), if there is one."""
+        plant = self.scenario.plant
+        if plant is None or plant.is_identity or self.scenario.source is None:
+            return []
+        nominal = parse_scenario(apply_overrides(self.scenario.source, {"plant": {}}), "nominal")
+        return [build(nominal).dynamics]
 
     def _path_plants(self, dyn) -> list[tuple[float, PlantJacobians, tuple]]:
         """The plant linearised at `PATH_PLANTS` points of the path, moving as the path does.
@@ -232,10 +244,14 @@ class Screen:
         return np.maximum(-np.diag(jacobians.K_q), 0.0)
 
     def path_loop_gain(self, gain: np.ndarray, where: bool = False):
-        """The largest T_s λ_max(M⁻¹K) along the path for the velocity gain K (twin), and its t."""
+        """The largest T_s λ_max(M⁻¹K) along the path for the velocity gain K (twin), and its t.
+
+        Over every plant corner's path (`path_masses`).
+        """
         values = [velocity_loop_gain(m, -gain, self.period) for m in self.path_masses]
         worst = int(np.argmax(values))
-        return (values[worst], self.path[worst][0]) if where else values[worst]
+        t = self.path[worst % len(self.path)][0]
+        return (values[worst], t) if where else values[worst]
 
     def _rollout(self) -> tuple[list[tuple[float, np.ndarray]], str]:
         """The joint path the task asks for, [(t, θ, θ̇)]: θ̇ = θ̇_r(t, θ), the velocity loop exact.

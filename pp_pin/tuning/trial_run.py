@@ -98,23 +98,15 @@ def run_trial(job: tuple) -> Trial:
         scenario = parse_scenario(apply_overrides(data, overrides), name)
         result = run_scenario(scenario)
     except PPPinError as exc:
-        return Trial(
-            candidate,
-            corner,
-            "error",
-            f"{exc}",
-            False,
-            {},
-            {},
-            tuple(k for k, _ in candidate.envelopes),
-            0.0,
-            time.perf_counter() - start,
-        )
+        families = tuple(k for k, _ in candidate.envelopes)
+        wall = time.perf_counter() - start
+        return Trial(candidate, corner, "error", f"{exc}", False, {}, {}, {}, families, 0.0, wall)
     finally:
         quiet.setLevel(level)
-    if keep is not None:
+    trial = judge(candidate, corner, scenario, result, target, time.perf_counter() - start)
+    if keep is not None and trial.accepted:
         result.save(keep)
-    return judge(candidate, corner, scenario, result, target, time.perf_counter() - start)
+    return trial
 
 
 def judge(candidate: Candidate, corner: str, scenario, result, target: float, wall: float) -> Trial:

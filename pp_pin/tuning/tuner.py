@@ -579,9 +579,17 @@ def tune(
             if not failed:
                 break
             loosen = {k for t in failed for k in t.failing}
-            chosen = chosen.with_envelopes(
-                {k: e.scaled(1.25) if k in loosen else e for k, e in chosen.envelopes}
-            )
+            looser = {
+                k: dataclasses.replace(
+                    e, rho_inf=min(1.25 * e.rho_inf, BELOW_RHO0 * screen._rho0(k))
+                )
+                if k in loosen
+                else e
+                for k, e in chosen.envelopes
+            }
+            if looser == dict(chosen.envelopes):
+                break  # already at the loosest: what fails is not the envelopes
+            chosen = chosen.with_envelopes(looser)
     ok = bool(verification) and all(t.accepted for t in verification)
     tuned = apply_overrides(data, chosen.overrides(data)) if chosen is not None else data
     bound = None
