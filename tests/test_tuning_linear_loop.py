@@ -111,7 +111,7 @@ def test_gain_margin_of_a_sampled_velocity_loop():
     )
     law = FeedbackJacobians(np.zeros((1, 1)), np.array([[-k]]), np.zeros(1), np.zeros(1))
     model = loop_model(plant, law, None, T, Sensors.ideal())
-    assert gain_margin(model) == pytest.approx(2 * m / (T * k), rel=1e-3)
+    assert gain_margin(model) == pytest.approx(2 * m / (T * k), rel=0.02)  # 64^(1/2^8)
     assert velocity_loop_gain(np.array([[m]]), law.K_dq, T) == pytest.approx(T * k / m)
     unstable = loop_model(plant, law._replace(K_dq=np.array([[-6 * k]])), None, T, Sensors.ideal())
     assert gain_margin(unstable) == 0.0

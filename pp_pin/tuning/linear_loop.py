@@ -228,7 +228,7 @@ def spectral_radius(matrix: np.ndarray) -> float:
     return float(np.abs(np.linalg.eigvals(matrix)).max())
 
 
-def gain_margin(model: LoopModel, stable: float = STABLE, iterations: int = 12) -> float:
+def gain_margin(model: LoopModel, stable: float = STABLE, iterations: int = 8) -> float:
     """The factor κ ≥ 1 on the controller's feedback at which the sampled loop oscillates away.
 
     The modes that count are those a sampled feedback destabilises as its gain grows: the

@@ -62,7 +62,7 @@ from .sampling_bound import SamplingBound, sampling_bound
 MODES = ("twin", "model-free")
 REQUIRED_GAIN_MARGIN = 1.25  # the linearised loop must stay stable with 25 % more feedback
 # (an arm 20 % lighter than the twin), the simulations judge the rest
-PATH_PLANTS = 8  # points of the path where the twin linearises the plant
+PATH_PLANTS = 4  # points of the path where the twin linearises the plant (per plant corner)
 PATH_POINTS = 200  # points of the task's joint path kept (for M along it)
 ROLLOUT_STEPS = 1000  # midpoint steps of the kinematic rollout (at most one per period)
 GROWTH_RATE = 0.1  # [1/s] a mode growing slower than this counts as stable (null space)

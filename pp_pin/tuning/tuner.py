@@ -42,9 +42,8 @@ TWIN_LEVELS = (0.2, 0.4, 0.7, 1.0, 1.4)  # the twin's ladder of D: T_s λ_max(M�
 # the task's path, D_j ∝ M_jj(q0)
 DATASHEET_LEVELS = (0.125, 0.25, 0.5, 1.0)  # D_j / (τ_max,j / θ̇_max,j), the model-free ladder
 ZETA_R = (1e-3, 3e-3, 1e-2)  # larger: the bracket of (28) holds ‖q̇‖², a sampled runaway
-RATES = (2.5, 5.0, 10.0)  # α and β [1/s]
-ZETA_F = (0.25, 0.5, 1.0)  # [m s/N]
-FLOORS = (1.0, 2.0, 4.0)  # c [N/s]
+RATES = ((2.5, 2.5), (5.0, 5.0), (10.0, 10.0), (10.0, 2.5), (2.5, 10.0))  # (α, β) [1/s]
+FORCE_LOOPS = ((0.25, 2.0), (0.5, 2.0), (1.0, 2.0), (0.5, 1.0), (0.25, 4.0))  # (ζ_f, c)
 KEEP = 2  # survivors kept from each screening stage
 CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends the search
 LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
@@ -353,13 +352,10 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
         for name in shapes
         for c in best([r for r in passed if r.candidate.label.startswith(name)], 1)
     ]
-    stage2 = [dataclasses.replace(c, alpha=a, beta=b) for c in kept for a in RATES for b in RATES]
+    stage2 = [dataclasses.replace(c, alpha=a, beta=b) for c in kept for a, b in RATES]
     kept = best(screened(stage2), KEEP)
     stage3 = [
-        dataclasses.replace(c, zeta_f=z, force_rate_floor=f)
-        for c in kept
-        for z in ZETA_F
-        for f in FLOORS
+        dataclasses.replace(c, zeta_f=z, force_rate_floor=f) for c in kept for z, f in FORCE_LOOPS
     ]
     screened(stage3)
     survivors = [r for r in results if r.passed]
