@@ -244,10 +244,11 @@ def test_top_level_help():
         assert command in done.stdout
 
 
-@pytest.mark.parametrize(
-    "command",
-    ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign", "advise"],
-)
+# the subcommands whose --help is tested
+HELPED = "run list plot compare view export-html sweep campaign advise schema".split()
+
+
+@pytest.mark.parametrize("command", HELPED)
 def test_subcommand_help(command):
     done = pp_pin(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -255,9 +256,7 @@ def test_subcommand_help(command):
 
 
 def test_every_subcommand_has_a_help_test():
-    assert sorted(subcommands()) == sorted(
-        ["run", "list", "plot", "compare", "view", "export-html", "sweep", "campaign", "advise"]
-    )
+    assert sorted(subcommands()) == sorted(HELPED)
 
 
 def test_no_command_is_a_usage_error():

@@ -3,9 +3,9 @@
 import json
 import subprocess
 import sys
-import tomllib
 
 import pytest
+import tomllib
 
 from pp_pin import PPPinError, TuneOptions
 from pp_pin.tuning.tuner import prepare
@@ -28,7 +28,8 @@ def test_tune_writes_a_scenario_that_run_finishes_with_no_limit_active(tmp_path)
     text = (out / "tuned.toml").read_text()
     assert text.startswith(f"# Made by: pp-pin tune {Z1} --out {out} --workers 2")
     tuned = tomllib.loads(text)
-    assert tuned["simulation"]["mode"] == "sampled" and tuned["simulation"]["control_period"] == 2e-3
+    simulation = tuned["simulation"]
+    assert simulation["mode"] == "sampled" and simulation["control_period"] == 2e-3
     report = (out / "report.md").read_text()
     for heading in ("## Verdict", "## What this mode uses", "## Noise floor", "## Screen"):
         assert heading in report

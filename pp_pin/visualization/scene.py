@@ -21,6 +21,9 @@ FORCE_COLOR = 0xFFB000
 PLANE_THICKNESS = 0.005  # [m]
 ARROW_RADIUS = 0.004  # [m]
 ARROW_LENGTH = 0.15  # length of the arrow at the largest recorded force [m]
+DESIRED_POINT_SIZE = 0.025  # [m] the desired path is drawn as points: lines are 1 px in WebGL
+DESIRED_LIFT = 0.004  # [m] the desired path is drawn this far out of the surface, over the trace
+DESIRED_POINTS = 600  # at most this many points of the desired path
 
 
 def record_scene(replay: Replay, fps: float = 30.0) -> RecordingWindow:
@@ -39,23 +42,55 @@ def record_scene(replay: Replay, fps: float = 30.0) -> RecordingWindow:
     vis = meshcat.Visualizer(window=window)
     indices = frame_indices(replay.t, fps)
     tracks: Tracks = {}
-    reach = _draw_robot(vis, replay, indices, tracks)
+    robot_points = _draw_robot(vis, replay, indices, tracks)
     if replay.plane is not None:
         _draw_plane(vis, replay)
         _draw_force(vis, replay, indices, tracks)
-    g = meshcat.geometry
-    for name, points, color in (
-        (DESIRED_PATH, replay.p_d, DESIRED_COLOR),
-        (TIP_TRACE, replay.p, TRACE_COLOR),
-    ):
-        line = g.PointsGeometry(np.ascontiguousarray(points.T, dtype=np.float32))
-        vis[name].set_object(g.Line(line, g.LineBasicMaterial(color=color, linewidth=2)))
+    _draw_paths(vis, replay)
     vis.set_animation(animation(vis, tracks, fps), play=True, repetitions=1)
-    # the orbit target stays at the origin; the camera looks at it from the front right
-    direction = np.array([1.0, -0.8, 0.6]) / np.linalg.norm([1.0, -0.8, 0.6])
-    x, y, z = 1.8 * reach * direction
-    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
+    # meshcat's grid lies at z = 0, far from most arms' task: a band at the horizon
+    vis["/Grid"].set_property("visible", False)
+    _frame_camera(vis, np.concatenate([robot_points, replay.p, replay.p_d]))
     return window
+
+
+def _draw_paths(vis, replay: Replay) -> None:
+    """The tip's trace (a line) and the desired path as points, lifted out of the surface.
+
+    The path lies in the plane and the trace on it: drawn as lines, the trace hides the
+    path. Points of `DESIRED_POINT_SIZE` [m], `DESIRED_LIFT` [m] out of the surface, stay
+    visible beside and over the trace.
+    """
+    g = import_meshcat().geometry
+    trace = g.PointsGeometry(np.ascontiguousarray(replay.p.T, dtype=np.float32))
+    vis[TIP_TRACE].set_object(g.Line(trace, g.LineBasicMaterial(color=TRACE_COLOR)))
+    step = max(1, len(replay.p_d) // DESIRED_POINTS)
+    desired = replay.p_d[::step]
+    if replay.plane is not None:
+        desired = desired - replay.plane.normal * DESIRED_LIFT  # the normal points inward
+    rgb = np.array([(DESIRED_COLOR >> 16) & 255, (DESIRED_COLOR >> 8) & 255, DESIRED_COLOR & 255])
+    colours = np.tile(rgb[:, None] / 255.0, (1, desired.shape[0])).astype(np.float32)
+    points = g.PointsGeometry(np.ascontiguousarray(desired.T, dtype=np.float32), color=colours)
+    material = g.PointsMaterial(size=DESIRED_POINT_SIZE, color=DESIRED_COLOR)
+    vis[DESIRED_PATH].set_object(g.Points(points, material))
+
+
+def _frame_camera(vis, points: np.ndarray) -> None:
+    """Centre the scene on ``points`` (arm, paths) and look at it from the front right.
+
+    meshcat 0.3 orbits the world origin and has no command to move that target: the
+    scene (``/meshcat``) and the world axes are shifted so that the middle of the points'
+    bounding box is at the origin instead. The camera stands 1.2 × the box's diagonal
+    away [m], so that arm, plane and paths are in view.
+    """
+    low, high = points.min(axis=0), points.max(axis=0)
+    shift = np.eye(4)
+    shift[:3, 3] = -(low + high) / 2
+    vis.set_transform(shift)  # /meshcat
+    vis["/Axes"].set_transform(shift)
+    direction = np.array([1.0, -0.8, 0.6]) / np.linalg.norm([1.0, -0.8, 0.6])
+    x, y, z = 1.2 * max(float(np.linalg.norm(high - low)), 0.3) * direction
+    vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
 
 
 Tracks = dict  # node path -> {property: [value per frame]}
@@ -93,7 +128,11 @@ def _pose_track(poses: list[np.ndarray]) -> dict[str, list]:
 
 
 def _draw_robot(vis, replay: Replay, indices: np.ndarray, tracks: Tracks) -> float:
-    """Draw the arm's geometry at the first frame and add its tracks; returns its reach [m]."""
+    """Draw the arm's geometry at the first frame and add its tracks.
+
+    Returns:
+        The positions of its geometry objects over the frames [m], one row each.
+    """
     from pinocchio.visualize import MeshcatVisualizer
 
     viz = MeshcatVisualizer(replay.model, None, replay.geometry)
@@ -107,15 +146,13 @@ def _draw_robot(vis, replay: Replay, indices: np.ndarray, tracks: Tracks) -> flo
         pin.updateGeometryPlacements(replay.model, data, replay.geometry, geom_data)
         for k in range(len(objects)):
             poses[k].append(geom_data.oMg[k].homogeneous)
-    reach = float(np.max(np.linalg.norm(replay.p, axis=1)))
     for obj, frames in zip(objects, poses):
         node = viz.getViewerNodeName(obj, pin.GeometryType.VISUAL)
         first = frames[0].copy()
         first[:3, :3] = first[:3, :3] * np.asarray(obj.meshScale)[None, :]  # as pinocchio does
         vis[node].set_transform(first)
         tracks[node] = _pose_track(frames)
-        reach = max(reach, *(float(np.linalg.norm(T[:3, 3])) for T in frames))
-    return reach
+    return np.array([T[:3, 3] for frames in poses for T in frames] or [[0.0, 0.0, 0.0]])
 
 
 def _draw_plane(vis, replay: Replay) -> None:
