@@ -23,7 +23,15 @@ REPO = Path(__file__).resolve().parent.parent
 README = REPO / "README.md"
 NUMBERS = REPO / "docs" / "readme_numbers.json"
 MARKER = re.compile(r"<!--n:([\w.-]+)-->(.*?)<!--/n-->", re.DOTALL)
-BUNDLED = ("ur5_line", "panda_tilted_circle", "paper_sampled", "panda_1khz", "kinova_line")
+BUNDLED = (
+    "ur5_line",
+    "panda_tilted_circle",
+    "paper_sampled",
+    "panda_1khz",
+    "kinova_line",
+    "ur5_500hz",
+    "xarm7_1khz",
+)
 
 
 def g(value: float, digits: int = 3) -> str:

@@ -71,7 +71,8 @@ def test_advise_never_tries_a_rho_inf_at_or_above_rho0(monkeypatch):
         return Trial(position, force, held, "" if held else "x upper bound at 1 s")
 
     monkeypatch.setattr(advisor, "trial", fake_trial)
-    scenario = load_scenario("panda_1khz")  # rho0 0.02 m and 2 N, rho_inf 3e-3 m and 1 N
+    # rho0 0.02 m and 2 N, rho_inf 3e-3 m and 1 N (the bundled one's input to pp-pin tune)
+    scenario = load_scenario("pp_pin/scenarios/untuned/panda_1khz.toml")
     advice = advisor.advise(scenario, 1e-3, 1.0, iterations=4)
     assert tried[0] == (3e-3, pytest.approx(2.0 * (1 - advisor.BELOW_RHO0)))
     assert all(p < 0.02 and f < 2.0 for p, f in tried)

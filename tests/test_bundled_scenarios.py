@@ -83,8 +83,31 @@ def test_panda_1khz_is_the_panda_as_it_is_run():
     assert scenario.actuators.gravity_compensation == "drive"
     assert scenario.actuators.effort_limit is None  # the URDF's: 87 and 12 N m
     assert scenario.plant.payload == 0.5
-    assert max(scenario.gains.damping) <= 50.0
     assert scenario.sensors.force.noise_std > 0 and scenario.sensors.encoders.resolution > 0
+
+
+@pytest.mark.parametrize(
+    ("name", "period"), [("panda_1khz", 1e-3), ("ur5_500hz", 2e-3), ("xarm7_1khz", 1e-3)]
+)
+def test_the_tuned_arms_are_made_by_pp_pin_tune_as_they_are_run(name, period):
+    """Each at its arm's loop rate, the drives' gravity compensation, an unknown payload."""
+    from pp_pin._resources import scenario_dir
+    from pp_pin.scenario import load_scenario
+
+    first = (scenario_dir() / f"{name}.toml").read_text().splitlines()[0]
+    assert first.startswith(f"# Made by: pp-pin tune pp_pin/scenarios/untuned/{name}.toml ")
+    scenario = load_scenario(name)
+    assert scenario.sampling.control_period == period
+    assert scenario.actuators.gravity_compensation == "drive"
+    assert scenario.plant.payload > 0 and scenario.gains.force_rate_floor > 0
+
+
+def test_the_tuned_arms_hold_with_the_margin(run):
+    name, arrays, metrics = run
+    if name not in {"panda_1khz", "ur5_500hz", "xarm7_1khz"}:
+        pytest.skip("not made by pp-pin tune")
+    worst = max(abs(v) for key in ("xi_max", "xi_min") for v in metrics[key].values())
+    assert worst <= 0.8 and metrics["n_rate_limited"] == 0
 
 
 def test_writes_the_same_result_files_as_the_paper(run):
