@@ -8,6 +8,7 @@ its tuned envelopes, verified; a baseline: what its errors fit with the same mar
 README.md quotes (scripts/readme_numbers.py --sections tuned runs this script).
 
 Usage: python scripts/tuned_comparison.py [--workers N] [--arms panda_1khz,...]
+[--payloads 0,0.5,1,1.5,2]
 """
 
 import argparse
@@ -32,7 +33,9 @@ PLOT = Path(__file__).resolve().parent.parent / "docs" / "tuned_payload_sweep.pn
 
 
 def cell(value: float, unit: str) -> str:
-    return "—" if math.isinf(value) else f"{value:.3g} {unit}"
+    if math.isinf(value):
+        return "—"
+    return f"{value:.3g} {unit}" if value > 0 else f"any ({unit}: the errors fit ρ0's decay)"
 
 
 def table(arms, payload, at_payload, sweep) -> str:
@@ -79,8 +82,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count())
     parser.add_argument("--arms", default=",".join(ARMS))
+    parser.add_argument("--payloads", default=",".join(f"{p:g}" for p in PAYLOADS), help="[kg]")
     args = parser.parse_args()
     arms = args.arms.split(",")
+    payloads = [float(p) for p in args.payloads.split(",")]
     source = {arm: load_scenario(arm).source for arm in arms}
     payload = {arm: load_scenario(arm).plant.payload for arm in arms}
     with ProcessPoolExecutor(args.workers) as pool:
@@ -93,7 +98,7 @@ def main() -> int:
         for (a, c, k), row in zip(grid, rows):
             if (a, c) not in at_payload or score(row) < score(at_payload[a, c]):
                 at_payload[a, c], stiffness[a, c] = row, k
-        jobs = [(a, c, p) for a in arms for c in CONTROLLERS for p in PAYLOADS]
+        jobs = [(a, c, p) for a in arms for c in CONTROLLERS for p in payloads]
         done = pool.map(run_row, [(source[a], c, p, stiffness[a, c]) for a, c, p in jobs])
         sweep = {}
         for (a, c, _), row in zip(jobs, done):

@@ -126,4 +126,4 @@ def score(row: Row | None) -> float:
     """Lower is tighter: log ρ_p∞ + log ρ_f∞ of a row that finished, else inf."""
     if row is None or row.status != "finished":
         return math.inf
-    return math.log(row.position) + math.log(row.force)
+    return math.log(max(row.position, 1e-12)) + math.log(max(row.force, 1e-12))
