@@ -94,8 +94,8 @@ def test_the_tuned_arms_are_made_by_pp_pin_tune_as_they_are_run(name, period):
     from pp_pin._resources import scenario_dir
     from pp_pin.scenario import load_scenario
 
-    first = (scenario_dir() / f"{name}.toml").read_text().splitlines()[0]
-    assert first.startswith(f"# Made by: pp-pin tune pp_pin/scenarios/untuned/{name}.toml ")
+    made_by = (scenario_dir() / f"{name}.toml").read_text().splitlines()[1]  # after #:schema
+    assert made_by.startswith(f"# Made by: pp-pin tune pp_pin/scenarios/untuned/{name}.toml ")
     scenario = load_scenario(name)
     assert scenario.sampling.control_period == period
     assert scenario.actuators.gravity_compensation == "drive"

@@ -245,7 +245,7 @@ def test_top_level_help():
 
 
 # the subcommands whose --help is tested
-HELPED = "run list plot compare view export-html sweep campaign advise schema".split()
+HELPED = "run list plot compare view export-html sweep campaign advise schema tune".split()
 
 
 @pytest.mark.parametrize("command", HELPED)
