@@ -147,7 +147,10 @@ def tuned() -> dict[str, str]:
     import subprocess
 
     script = REPO / "scripts" / "tuned_comparison.py"
-    table = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
+    arguments = ["--arms", "panda_1khz,ur5_500hz", "--payloads", "0,0.5,2"]  # ≈ 15 min loaded
+    table = subprocess.run(
+        [sys.executable, str(script), *arguments], capture_output=True, text=True
+    )
     if table.returncode != 0:
         raise RuntimeError(f"{script} failed: {table.stderr}")
     return {"tuned.table": "\n" + table.stdout}
