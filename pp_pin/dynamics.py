@@ -6,21 +6,15 @@ Nothing in `pp_pin.control` may import this module.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 
+from ._compiled import describe, native
 from .contact import ContactModel, ContactState
 from .exceptions import InfeasibleSpecificationError
 from .joint_coordinates import JointCoordinates
 from .robot import Robot
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FRICTION_VELOCITY = 1e-2
 """Default regularisation velocity v of the joint Coulomb friction F_c tanh(q̇/v) [rad/s]."""
-
-
-def joint_friction(coulomb: np.ndarray, velocity: float, dq: np.ndarray) -> np.ndarray:
-    """Regularised Coulomb friction F_c tanh(q̇/v) [N m] of joints at q̇ [rad/s]."""
-    return coulomb * np.tanh(dq / velocity)
 
 
 def _per_joint(name: str, unit: str, value, nv: int) -> np.ndarray:
@@ -39,6 +33,8 @@ class GroundTruthDynamics:
     the tip frame's parent joint, expressed in that joint's local frame. Joint friction is
     Coulomb's, regularised by tanh over the velocity v (below v it acts as a viscous
     damping of slope F_c/v). States are joint coordinates θ, θ̇ (`pp_pin.joint_coordinates`).
+    The compiled plant (`native`: Pinocchio's C++ ABA and RNEA on this model, the compiled
+    contact laws and joint losses) evaluates it; the simulators call it directly.
 
     Args:
         robot: The arm (its full Pinocchio model is the ground truth).
@@ -71,15 +67,14 @@ class GroundTruthDynamics:
                 f"joint friction velocity v must be finite and > 0 rad/s, got {friction_velocity!r}"
             )
         self.friction_velocity = float(friction_velocity)
-        self._damped = bool(np.any(self.joint_damping))
-        self._rubbing = bool(np.any(self.joint_friction))
-        self._frame_id = robot.tip_frame_id
-        self._parent = self.model.frames[self._frame_id].parentJoint
-        self._zero_force = pin.Force.Zero()
-        # one entry per joint, universe included: pin.aba does not check len(fext)
-        self._fext = pin.StdVec_Force()
-        for _ in range(self.model.njoints):
-            self._fext.append(pin.Force.Zero())
+        self.native = native.Plant(
+            native.Dynamics(describe(self.model, robot.tip_frame_id)),
+            None if contact is None else contact.native(),
+            self.joint_damping,
+            self.joint_friction,
+            self.friction_velocity,
+        )
+        self._tip = (np.zeros(3), np.eye(3))
 
     def clone(self) -> GroundTruthDynamics:
         """The same plant with its own Pinocchio data (its evaluations do not disturb these)."""
@@ -94,69 +89,45 @@ class GroundTruthDynamics:
     def contact_state(self, q: np.ndarray, dq: np.ndarray) -> ContactState | None:
         """The contact at (q, q̇), or None without a contact model.
 
-        It also leaves the kinematics of (q, q̇) in ``self.data``, which `tip_position`,
-        `external_forces` and `acceleration` use: call it first, at the same state.
+        It also keeps the kinematics of (q, q̇), which `tip_position`, `tip_rotation` and
+        `acceleration` use: call it first, at the same state.
         """
-        model, data = self.model, self.data
-        pin.forwardKinematics(model, data, self.coordinates.configuration(q), dq)
+        chi, chi_dot, f, force, point, p, rotation = self.native.contact_state(q, dq)
+        self._tip = (p, rotation)
         if self.contact is None:
             return None
-        placement = pin.updateFramePlacement(model, data, self._frame_id)
-        twist = pin.getFrameVelocity(model, data, self._frame_id, _LWA)
-        return self.contact.evaluate(placement.translation, twist.linear, twist.angular)
+        return ContactState(chi, chi_dot, f, force, point)
 
     def tip_position(self) -> np.ndarray:
         """Tip position [m] at the state of the last `contact_state` call."""
-        return pin.updateFramePlacement(self.model, self.data, self._frame_id).translation.copy()
+        return self._tip[0].copy()
 
-    def tip_placement(self) -> pin.SE3:
-        """Tip placement (world) at the state of the last `contact_state` call."""
-        return pin.updateFramePlacement(self.model, self.data, self._frame_id)
-
-    def external_forces(self, state: ContactState | None) -> pin.StdVec_Force:
-        """The ``fext`` list of ABA/RNEA for ``state`` (from the last `contact_state` call).
-
-        The contact force F at point c is the wrench (F, c × F) about the world origin;
-        ``actInv`` of the parent joint's placement expresses it in that joint's frame.
-        """
-        fext = self._fext
-        if state is None or state.normal_force <= 0:
-            fext[self._parent] = self._zero_force
-            return fext
-        fx, fy, fz = state.force.tolist()
-        cx, cy, cz = state.point.tolist()
-        world = pin.Force(
-            state.force, np.array((cy * fz - cz * fy, cz * fx - cx * fz, cx * fy - cy * fx))
-        )
-        fext[self._parent] = self.data.oMi[self._parent].actInv(world)
-        return fext
-
-    def joint_losses(self, dq: np.ndarray) -> np.ndarray | float:
-        """B q̇ + F_c tanh(q̇/v) [N m]: the torque the joints' damping and friction take."""
-        losses = self.joint_damping * dq if self._damped else 0.0
-        if self._rubbing:
-            losses = losses + joint_friction(self.joint_friction, self.friction_velocity, dq)
-        return losses
+    def tip_rotation(self) -> np.ndarray:
+        """Tip orientation (world) at the state of the last `contact_state` call."""
+        return self._tip[1].copy()
 
     def acceleration(
         self, q: np.ndarray, dq: np.ndarray, u: np.ndarray, state: ContactState | None
     ) -> np.ndarray:
         """q̈ [rad/s²] under torque ``u`` [N m]; ``state`` from `contact_state` at (q, q̇)."""
-        fext = self.external_forces(state)
-        tau = u - self.joint_losses(dq) if self._damped or self._rubbing else u
-        return pin.aba(self.model, self.data, self.coordinates.configuration(q), dq, tau, fext)
+        if state is None:
+            return self.native.acceleration(q, dq, u, 0.0, np.zeros(3), np.zeros(3))
+        return self.native.acceleration(q, dq, u, state.normal_force, state.force, state.point)
 
     def inverse_dynamics(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
-        """The torque u [N m] that produces ``ddq`` at (q, q̇) with the contact at (q, q̇)."""
-        state = self.contact_state(q, dq)
-        fext = self.external_forces(state)
-        configuration = self.coordinates.configuration(q)
-        return pin.rnea(self.model, self.data, configuration, dq, ddq, fext) + self.joint_losses(dq)
+        """The torque u [N m] that produces ``ddq`` at (q, q̇) with the contact at (q, q̇).
+
+        Rows of arrays give one torque per row.
+        """
+        q, dq, ddq = (np.asarray(a, dtype=float) for a in (q, dq, ddq))
+        torques = self.native.inverse_dynamics(
+            np.atleast_2d(q), np.atleast_2d(dq), np.atleast_2d(ddq)
+        )
+        return torques if q.ndim == 2 else torques[0]
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """The joint-space inertia matrix M(q) [kg m², kg m, kg], symmetric."""
-        mass = pin.crba(self.model, self.data, self.coordinates.configuration(q))
-        return np.triu(mass) + np.triu(mass, 1).T
+        return self.native.mass_matrix(np.asarray(q, dtype=float))
 
     def friction_slope(self) -> np.ndarray:
         """The largest slope of the joint friction law, F_c/v [N m s/rad] (at q̇ = 0)."""
