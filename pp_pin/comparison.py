@@ -80,7 +80,8 @@ def for_controller(scenario: Scenario, kind: str) -> Scenario:
     """The scenario run by controller ``kind``.
 
     The scenario's own gains serve its own controller type; a baseline the scenario does not
-    configure gets its default gains (tuned for the paper arm); the PPC needs a scenario
+    configure gets its default gains (tuned for the paper arm) and the drives' gravity
+    compensation off (it adds g(q) of the nominal model itself); the PPC needs a scenario
     whose controller is the PPC.
     """
     if kind not in CONTROLLERS:
@@ -93,7 +94,14 @@ def for_controller(scenario: Scenario, kind: str) -> Scenario:
             f"{scenario.controller!r}: compare a scenario with [controller] type = 'ppc'"
         )
     gains = BASELINES[kind].paper_arm()  # what the parser gives a [controller] of just the type
-    return _changed(scenario, {"controller": {"type": kind}}, controller=kind, gains=gains)
+    overrides: dict = {"controller": {"type": kind}}
+    fields: dict = {"controller": kind, "gains": gains}
+    actuators = scenario.actuators
+    if actuators is not None and actuators.gravity_compensation != "none":
+        # a baseline adds the nominal model's g(q) itself: the drive's would count it twice
+        overrides["actuators.gravity_compensation"] = "none"
+        fields["actuators"] = dataclasses.replace(actuators, gravity_compensation="none")
+    return _changed(scenario, overrides, **fields)
 
 
 def _changed(scenario: Scenario, overrides: dict, **fields) -> Scenario:

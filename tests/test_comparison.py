@@ -14,7 +14,7 @@ from pp_pin.comparison import (
     write_markdown,
 )
 from pp_pin.exceptions import ScenarioError
-from pp_pin.scenario import build
+from pp_pin.scenario import build, load_scenario
 
 
 def _pp_pin(*args):
@@ -126,3 +126,15 @@ def test_readme_compare_commands_parse():
         assert args.controllers == "ppc,pd_pi,impedance" and args.horizon is None
         scales.append(args.stiffness_scale)
     assert scales == [1.0, 10.0]
+
+
+def test_a_baseline_runs_without_the_drives_gravity_compensation():
+    """A baseline adds the nominal g(q) itself: the drive's compensation would add it twice."""
+    scenario = load_scenario("panda_1khz")
+    assert scenario.actuators.gravity_compensation == "drive"
+    for kind in ("pd_pi", "impedance"):
+        baseline = for_controller(scenario, kind)
+        assert baseline.controller == kind
+        assert baseline.actuators.gravity_compensation == "none"
+        # the drives' limits stay as they were
+        np.testing.assert_equal(baseline.actuators.effort_limit, scenario.actuators.effort_limit)
