@@ -532,8 +532,8 @@ def _tune(args: argparse.Namespace) -> int:
     result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
     t = result.timings
     print(
-        f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search "
-        f"{t['search']:.1f} s, verification {t['verify']:.1f} s)"
+        f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
+        f"verification {t['search']:.1f} s)"
     )
     name = "tuned.toml" if result.held else "best_tried.toml"
     print(f"wrote {args.out / name} and {args.out / 'report.md'}", file=sys.stderr)
@@ -595,7 +595,7 @@ def _add_tune_parser(commands) -> None:
     )
     tune.add_argument("--workers", type=int, help="processes for the simulations (default: all)")
     tune.add_argument("--horizon", type=_positive, help="simulated time of every run [s]")
-    tune.add_argument("--rounds", type=int, default=3, help="envelope-search rounds (3)")
+    tune.add_argument("--rounds", type=int, default=8, help="envelope-search rounds (8)")
     tune.add_argument("--chains", type=int, default=4, help="gain sets simulated (4)")
     tune.add_argument(
         "--corners",

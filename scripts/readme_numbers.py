@@ -8,7 +8,7 @@ slow test recomputes the paper section from the paper run).
 
 Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant,tuned]
 [--check]`` (all but ``tuned``: ≈ 2 min on the idle 2-core machine; ``tuned`` runs
-scripts/tuned_comparison.py, ≈ 10 min).
+scripts/tuned_comparison.py, ≈ 1 min).
 """
 
 import argparse
@@ -147,10 +147,7 @@ def tuned() -> dict[str, str]:
     import subprocess
 
     script = REPO / "scripts" / "tuned_comparison.py"
-    arguments = ["--arms", "panda_1khz,ur5_500hz", "--payloads", "0,0.5,2"]  # ≈ 15 min loaded
-    table = subprocess.run(
-        [sys.executable, str(script), *arguments], capture_output=True, text=True
-    )
+    table = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
     if table.returncode != 0:
         raise RuntimeError(f"{script} failed: {table.stderr}")
     return {"tuned.table": "\n" + table.stdout}

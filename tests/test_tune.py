@@ -45,6 +45,23 @@ def test_tune_writes_a_scenario_that_run_finishes_with_no_limit_active(tmp_path)
     assert worst <= 0.8
 
 
+def test_model_free_tune_lowers_the_d_of_a_joint_that_rings_and_holds(tmp_path):
+    # the datasheet ladder's D is too large for the Z1's light last joint at 2 ms (its loop
+    # rings past the velocity limit); no envelope cures that: the search lowers that D
+    out = tmp_path / "tuned"
+    done = pp_pin("tune", Z1, "--mode", "model-free", "--out", str(out), "--workers", "2")
+    assert done.returncode == 0, done.stderr
+    report = (out / "report.md").read_text()
+    assert "The **model-free** mode" in report and "velocity_limit_exceeded: joint6" in report
+    tuned = tomllib.loads((out / "tuned.toml").read_text())
+    damping = tuned["controller"]["damping"]
+    assert damping[5] < min(damping[:5])  # the ladder's D is uniform on joints 1, 3-6
+    run = pp_pin("run", str(out / "tuned.toml"), "--out", str(tmp_path / "run"), "--no-figures")
+    assert run.returncode == 0, run.stderr
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["status"] == "finished" and metrics["n_effort_limited"] == 0
+
+
 def test_tune_says_which_check_failed_when_nothing_can_hold(tmp_path):
     # a force sensor this noisy leaves no force envelope below rho0 = 2 N
     done = pp_pin(

@@ -6,8 +6,7 @@ import math
 from collections import Counter
 from pathlib import Path
 
-import tomli_w
-
+from ..scenario.writing import scenario_toml
 from ..simulation import SimulationResult
 
 ASSUMPTIONS = {
@@ -80,8 +79,7 @@ def report_text(result, figures: bool = False) -> str:
         "",
         f"Wall time: {t['total']:.1f} s — screen {t['screen']:.2f} s ({n_screen} candidates, "
         f"{per:.1f} ms each incl. setup), search {t['search']:.1f} s "
-        f"({sum(1 for x in result.trials if x not in result.verification)} runs), "
-        f"verification {t['verify']:.1f} s ({len(result.verification)} runs), on "
+        f"({len(result.trials)} runs, each candidate on every plant corner), on "
         f"{o.workers or 'all'} workers.",
         "",
         "## What this mode uses",
@@ -109,17 +107,13 @@ def report_text(result, figures: bool = False) -> str:
 
 def failure_summary(result) -> str:
     """Why tuning did not succeed: the best candidate's failure, or the screen's reasons."""
-    if result.verification:
-        failed = [t for t in result.verification if not t.accepted]
-        return "The tightest candidate failed verification: " + "; ".join(
-            f"{t.corner}: {t.failure}" for t in failed
-        )
-    if result.trials:
-        best = max(result.trials, key=lambda t: (t.t_end, -sum(t.usage.values() or [0])))
+    failed = [t for t in result.trials if not t.accepted]
+    if failed:
+        best = max(failed, key=lambda t: (t.t_end, -sum(t.usage.values() or [0])))
         return (
-            f"No simulated candidate held with the margin; the one that went furthest "
-            f"({_gains(best.candidate)}; ρ∞ {_envelopes(best.candidate)}) failed: "
-            f"{best.failure}"
+            f"No simulated candidate held with the margin on every plant corner; the one "
+            f"that went furthest ({_gains(best.candidate)}; ρ∞ {_envelopes(best.candidate)}) "
+            f"failed on {best.corner}: {best.failure}"
         )
     counts = Counter(r.kind for r in result.screened)
     best = best_rejected(result.screened)
@@ -275,9 +269,8 @@ def _trial_table(result) -> list[str]:
 
 def toml_text(data: dict, command: str, description: str) -> str:
     """The tuned scenario as TOML, the command that made it in a comment at the top."""
-    header = [f"# Made by: {command}" if command else "# Made by pp_pin.tune"]
-    header += [f"# {line}" for line in description.splitlines()]
-    return "\n".join(header) + "\n" + tomli_w.dumps(data)
+    header = [f"Made by: {command}" if command else "Made by pp_pin.tune"]
+    return scenario_toml(data, header + description.splitlines())
 
 
 def write_outputs(result, directory: Path) -> list[Path]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -43,6 +44,8 @@ class Trial(NamedTuple):
             divergence).
         t_end: Where the run ended [s].
         wall: Its wall time (build and simulation) [s].
+        too_fast: The joints that crossed their velocity limit (a loop that rings: a D
+            too large for the joint's inertia at T_s, which no envelope cures).
     """
 
     candidate: Candidate
@@ -56,6 +59,7 @@ class Trial(NamedTuple):
     failing: tuple[str, ...]
     t_end: float
     wall: float
+    too_fast: tuple[str, ...] = ()
 
 
 def corner_overrides(corner: str, data: dict) -> dict:
@@ -109,6 +113,37 @@ def run_trial(job: tuple) -> Trial:
     return trial
 
 
+def combined(trials: Sequence[Trial]) -> Trial:
+    """One candidate's trial over several plant corners: it holds only where every corner's does.
+
+    Its fit and usage are the worst corner's, its failures every failing corner's (each
+    named by its corner), its end the earliest.
+    """
+    failed = [t for t in trials if not t.accepted]
+    finished = all(t.fitted for t in trials)
+    fitted = {k: max(t.fitted[k] for t in trials) for k in trials[0].fitted} if finished else {}
+    faster = (
+        {k: {f: max(t.faster[k][f] for t in trials) for f in FASTER} for k in fitted}
+        if finished
+        else {}
+    )
+    names = dict.fromkeys(n for t in trials for n in t.usage)
+    return Trial(
+        trials[0].candidate,
+        "+".join(t.corner for t in trials),
+        failed[0].status if failed else "finished",
+        "; ".join(f"{t.corner}: {t.failure}" for t in failed),
+        not failed,
+        {n: max(t.usage.get(n, 0.0) for t in trials) for n in names},
+        fitted,
+        faster,
+        tuple(dict.fromkeys(k for t in failed for k in t.failing)),
+        min(t.t_end for t in trials),
+        sum(t.wall for t in trials),
+        tuple(dict.fromkeys(j for t in trials for j in t.too_fast)),
+    )
+
+
 def judge(candidate: Candidate, corner: str, scenario, result, target: float, wall: float) -> Trial:
     """The trial of a finished simulation."""
     m, a = result.metrics, result.arrays
@@ -153,6 +188,7 @@ def judge(candidate: Candidate, corner: str, scenario, result, target: float, wa
         failing,
         float(m["t_end"]),
         wall,
+        tuple(c["joint"] for c in m.get("limit_crossings", ()) if c["kind"] == "velocity"),
     )
 
 

@@ -7,12 +7,14 @@
    the ρ∞ its linearised loop predicts; the model-free mode has no model to rank by and
    tries a datasheet ladder of D with the paper's other gains.
 3. **Search the envelopes by simulation** (`trial_run`), in parallel: each of the best
-   gain sets starts at the scenario's own envelopes (never below the noise floor), and
-   each round moves them to the tightest ρ∞ its run's errors fit with the margin (or
-   back towards the last that held, after a failure).
-4. **Verify** the tightest on every plant corner over the full horizon (the scenario's
-   plant, the nominal one without its perturbation, the stiffness range), loosening
-   what fails; write ``tuned.toml``, ``report.md`` and the verification run's figures.
+   gain sets starts at the scenario's own envelopes (never below the noise floor) and
+   runs over the full horizon on every plant corner (the scenario's plant, the nominal
+   one without its perturbation, the stiffness range); each round moves its envelopes to
+   the tightest ρ∞ every corner's errors fit with the margin (or back towards the last
+   that held on every corner, after a failure; after a joint crossed its velocity
+   limit, the loop of that joint rang: its D is lowered instead).
+4. **Choose** the tightest that held on every corner: its runs are the verification;
+   write ``tuned.toml``, ``report.md`` and the verification run's figures.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from ..exceptions import PPPinError
 from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
 from .candidate import Candidate, EnvelopeChoice, envelope_choices
 from .screen import MODES, Screen, ScreenResult
-from .trial_run import Trial, run_trial
+from .trial_run import Trial, combined, run_trial
 
 TARGET = 0.8  # default margin target: max |ξ| ≤ 0.8 of every bound
 TWIN_LEVELS = (0.2, 0.4, 0.7, 1.0, 1.4)  # the twin's ladder of D: T_s λ_max(M⁻¹D) along
@@ -48,6 +50,7 @@ KEEP = 2  # survivors kept from each screening stage
 CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends the search
 LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
 TIGHTEN = 4.0  # an accepted trial's next ρ∞ is at most this many times tighter
+SLOWER = 4.0  # a joint that crossed its velocity limit gets its D divided by this
 BELOW_RHO0 = 0.98  # the loosest ρ∞ tried, as a fraction of ρ0
 DRIFT_SPEED = 0.1  # twin: D_j ≥ r_j / (this × θ̇_max,j) for the unbalanced torque r
 
@@ -67,7 +70,6 @@ class TuneOptions:
         chains: How many of the best gain sets the search simulates.
         corners: Extra plant corners the result must hold on besides the scenario's plant
             (default: the nominal plant when the scenario has a perturbation).
-        attempts: Verification attempts (each loosens what failed by 25 %).
     """
 
     period: float | None = None
@@ -75,10 +77,9 @@ class TuneOptions:
     target: float = TARGET
     workers: int | None = None
     horizon: float | None = None
-    rounds: int = 3
+    rounds: int = 8
     chains: int = 4
     corners: tuple[str, ...] | None = None
-    attempts: int = 3
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
@@ -89,7 +90,7 @@ class TuneOptions:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise PPPinError(f"tune --{name} must be a finite number > 0 s, got {value!r}")
-        for name in ("rounds", "chains", "attempts"):
+        for name in ("rounds", "chains"):
             if getattr(self, name) < 1:
                 raise PPPinError(f"tune {name} must be >= 1, got {getattr(self, name)!r}")
 
@@ -103,11 +104,11 @@ class TuneResult(NamedTuple):
         data: The tuned scenario's TOML data.
         command: The command line that reproduces it (for the TOML's header).
         screened: Every screened candidate.
-        trials: Every simulated trial, in order.
-        verification: The final trials, one per corner.
+        trials: Every simulated run (one per candidate and plant corner), in order.
+        verification: The chosen candidate's runs, one per plant corner (() if none held).
         floor: The noise floor of each task error (`NoiseFloor`).
         bound: The sampling-period bound of the chosen candidate (twin), or None.
-        timings: Wall times [s]: "screen", "search", "verify", "total".
+        timings: Wall times [s]: "screen", "search", "total".
         options: The options used.
         scenario: The prepared base scenario.
     """
@@ -232,13 +233,24 @@ def damping_shapes(screen: Screen, own: Candidate) -> dict[str, np.ndarray]:
     }
 
 
-def _score(screen: Screen, base: dict[str, EnvelopeChoice], result: ScreenResult) -> float:
-    """Σ over the families of log(predicted ρ∞ / the scenario's): lower is tighter."""
+def _score(
+    screen: Screen, base: dict[str, EnvelopeChoice], result: ScreenResult
+) -> tuple[float, float]:
+    """(how far the predicted ρ∞ exceed the widest envelope, how tight they are): lower is better.
+
+    The first term is Σ log(predicted ρ∞ / (`BELOW_RHO0` ρ0)) over the families whose
+    prediction no envelope below ρ0 can hold (0 when every family fits): a candidate that
+    trades a force loop that cannot hold for a tighter position one ranks after every one
+    that fits. The second is Σ log(predicted ρ∞ / the scenario's ρ∞).
+    """
     predicted: dict[str, float] = {}
     for name, value in zip(screen.names, result.predicted):
         kind = _family(screen, name)
         predicted[kind] = max(predicted.get(kind, 0.0), value)
-    return sum(math.log(predicted[k] / base[k].rho_inf) for k in predicted)
+    excess = sum(
+        max(0.0, math.log(predicted[k] / (BELOW_RHO0 * screen._rho0(k)))) for k in predicted
+    )
+    return excess, sum(math.log(predicted[k] / base[k].rho_inf) for k in predicted)
 
 
 def _family(screen: Screen, name: str) -> str:
@@ -308,7 +320,7 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
 
     def best(survivors: list[ScreenResult], n: int) -> list[Candidate]:
         if screen.twin:
-            survivors = sorted(survivors, key=lambda r: (_score(screen, base, r), -r.gain_margin))
+            survivors = sorted(survivors, key=lambda r: (*_score(screen, base, r), -r.gain_margin))
         return [r.candidate for r in survivors[:n]]
 
     envelopes = tuple(base.items())
@@ -401,6 +413,19 @@ class _Chain:
                 for k in envelopes
             )
             self.done = moved < CONVERGED
+        elif trial.too_fast:  # a joint rang: lower its D, keep the envelopes
+            names = self.screen.setup.robot.joint_names
+            slower = {names.index(j) for j in trial.too_fast}
+            damping = tuple(
+                float(f"{d / SLOWER:.3g}") if i in slower else d
+                for i, d in enumerate(self.current.damping)
+            )
+            self.current = dataclasses.replace(
+                self.current,
+                damping=damping,
+                label=f"{self.current.label}, D/{SLOWER:g} on {', '.join(trial.too_fast)}",
+            )
+            return
         else:
             proposal = dict(envelopes)
             held = dict(self.held.candidate.envelopes) if self.held is not None else None
@@ -509,11 +534,12 @@ def tune(
     for name, value in zip(screen.names, screen.floor.rho_inf):
         kind = _family(screen, name)
         floors[kind] = max(floors.get(kind, 0.0), value)
-    trials: list[Trial] = []
+    trials: list[Trial] = []  # every run, one per candidate and plant corner
     chains = [_Chain(c, screen, floors) for c in _distinct(ranked, options.chains)]
+    corners = corners_of(scenario, options)
     name = scenario.name
     directory = Path(out) if out is not None else None
-    saved: dict[int, str] = {}  # trial index → where its accepted result was saved
+    searched: list[tuple[Trial, tuple[Trial, ...], str | None]] = []  # (combined, runs, saved)
     for round_ in range(options.rounds):
         if any(c.held for c in chains):  # a chain that never held is dominated: drop it
             chains = [c for c in chains if c.held is not None]
@@ -522,83 +548,44 @@ def tune(
             break
         jobs = []
         for c in active:
-            keep = (
-                None
-                if directory is None
-                else str(directory / "trials" / f"{len(trials) + len(jobs):03d}")
-            )
-            jobs.append((data, name, c.current, "plant", options.target, keep))
+            keep = None if directory is None else f"{directory}/trials/{round_}_{len(jobs)}"
+            jobs += [
+                (data, name, c.current, corner, options.target, keep if corner == "plant" else None)
+                for corner in corners
+            ]
         outcome = _map(jobs, workers)
-        for chain, job, trial in zip(active, jobs, outcome):
-            if trial.accepted and job[-1] is not None:
-                saved[len(trials)] = job[-1]
-            trials.append(trial)
+        trials += outcome
+        for i, chain in enumerate(active):
+            runs = tuple(outcome[i * len(corners) : (i + 1) * len(corners)])
+            trial = combined(runs)
+            searched.append((trial, runs, jobs[i * len(corners)][-1]))
             chain.update(trial)
         say(
-            f"round {round_ + 1}: {len(jobs)} runs, "
-            f"{sum(t.accepted for t in outcome)} held with the margin "
-            f"({time.perf_counter() - started:.1f} s)"
+            f"round {round_ + 1}: {len(active)} candidates on {len(corners)} plant corners "
+            f"({', '.join(corners)}), {sum(t.accepted for t, _, _ in searched[-len(active) :])} "
+            f"held with the margin ({time.perf_counter() - started:.1f} s)"
         )
     t_search = time.perf_counter() - started - t_screen
-    held = [c.held for c in chains if c.held is not None]
+    held = [(t, runs, saved) for t, runs, saved in searched if t.accepted]
+    verification: tuple[Trial, ...] = ()
     if held:
-        chosen = min(held, key=lambda t: _tightness(t.candidate)).candidate
-    elif trials:
-        chosen = max(trials, key=lambda t: t.t_end).candidate
+        best, verification, saved = min(held, key=lambda h: _tightness(h[0].candidate))
+        chosen = best.candidate
+        if directory is not None:
+            _move(saved, str(directory / "verification"))
+    elif searched:
+        chosen = max(searched, key=lambda h: h[0].t_end)[0].candidate
     elif ranked:
         chosen = ranked[0]
     else:
         chosen = None
-    verification: tuple[Trial, ...] = ()
-    corners = corners_of(scenario, options)
-    keep = None if directory is None else str(directory / "verification")
-    if chosen is not None and held:
-        best = min(held, key=lambda t: _tightness(t.candidate))
-        reuse = best if best.candidate == chosen else None  # the search ran its plant corner
-        for attempt in range(options.attempts):
-            needed = [c for c in corners if not (reuse is not None and c == "plant")]
-            jobs = [
-                (data, name, chosen, corner, options.target, keep if corner == "plant" else None)
-                for corner in needed
-            ]
-            verification = tuple(_map(jobs, workers))
-            trials.extend(verification)
-            if reuse is not None:
-                verification = (reuse, *verification)
-                _move(saved.get(trials.index(reuse)), keep)
-            reuse = None
-            failed = [t for t in verification if not t.accepted]
-            say(
-                f"verification {attempt + 1}: {len(corners)} plant corners, "
-                f"{len(corners) - len(failed)} held"
-            )
-            if not failed:
-                break
-            loosen = {k for t in failed for k in t.failing}
-            looser = {
-                k: dataclasses.replace(
-                    e, rho_inf=min(1.25 * e.rho_inf, BELOW_RHO0 * screen._rho0(k))
-                )
-                if k in loosen
-                else e
-                for k, e in chosen.envelopes
-            }
-            if looser == dict(chosen.envelopes):
-                break  # already at the loosest: what fails is not the envelopes
-            chosen = chosen.with_envelopes(looser)
-    ok = bool(verification) and all(t.accepted for t in verification)
     tuned = apply_overrides(data, chosen.overrides(data)) if chosen is not None else data
     bound = None
     if chosen is not None and screen.twin:
         bound = screen.screen(chosen).bound
-    timings = {
-        "screen": t_screen,
-        "search": t_search,
-        "verify": time.perf_counter() - started - t_screen - t_search,
-        "total": time.perf_counter() - started,
-    }
+    timings = {"screen": t_screen, "search": t_search, "total": time.perf_counter() - started}
     result = TuneResult(
-        ok,
+        bool(held),
         chosen,
         tuned,
         command,
