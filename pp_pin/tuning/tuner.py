@@ -312,11 +312,22 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
     simulated first.
     """
     results: list[ScreenResult] = []
+    survived: list[ScreenResult] = []
 
     def screened(candidates: Sequence[Candidate]) -> list[ScreenResult]:
+        """The candidates that pass (see below when none does).
+
+        If none passes and the twin's linearised loop alone rejected some (every other
+        check passed), those, best gain margin first: the loop is a model frozen at points
+        of the path, and the simulations decide.
+        """
         out = [screen.screen(c) for c in candidates]
         results.extend(out)
-        return [r for r in out if r.passed]
+        passed = [r for r in out if r.passed]
+        if not passed and screen.twin:
+            passed = sorted((r for r in out if r.kind == "loop gain"), key=lambda r: -r.gain_margin)
+        survived.extend(passed)
+        return passed
 
     def best(survivors: list[ScreenResult], n: int) -> list[Candidate]:
         if screen.twin:
@@ -370,7 +381,7 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
         dataclasses.replace(c, zeta_f=z, force_rate_floor=f) for c in kept for z, f in FORCE_LOOPS
     ]
     screened(stage3)
-    survivors = [r for r in results if r.passed]
+    survivors = list(survived)
     first = screened([own])
     return results, [r.candidate for r in first] + best(survivors, len(survivors))
 
