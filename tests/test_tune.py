@@ -125,3 +125,23 @@ def test_a_trial_that_cannot_start_is_an_error_row_naming_why():
     trial = run_trial((data, "z1", candidate, "plant", 0.8, None))
     assert trial.status == "error" and not trial.accepted
     assert "rho0 > rho_inf > 0" in trial.failure and trial.failing == ("position", "force")
+
+
+def test_a_joint_that_rang_gets_the_larger_part_of_its_velocity_gain_lowered():
+    from pp_pin.tuning.candidate import Candidate
+    from pp_pin.tuning.trial_run import Trial
+    from pp_pin.tuning.tuner import SLOWER, slower
+
+    candidate = Candidate((100.0, 2.0, 0.5), 0.01, 0.5, 5.0, 5.0, 2.0, ())
+    names = ("shoulder", "elbow", "wrist")
+
+    def rang(robust_gain: float) -> Trial:
+        return Trial(candidate, "plant", "velocity_limit_exceeded", "fast", False, {}, {}, {},
+                     ("position",), 1.0, 0.1, ("wrist",), robust_gain)  # fmt: skip
+
+    # r (the same on every joint) outgrew the wrist's D: ζ_r is lowered, D kept
+    lowered = slower(candidate, rang(0.6), names)
+    assert lowered.zeta_r == 0.01 / SLOWER and lowered.damping == candidate.damping
+    # D dominated the wrist's gain: only the wrist's D is lowered
+    lowered = slower(candidate, rang(0.1), names)
+    assert lowered.damping == (100.0, 2.0, 0.5 / SLOWER) and lowered.zeta_r == 0.01

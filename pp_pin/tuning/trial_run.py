@@ -44,8 +44,10 @@ class Trial(NamedTuple):
             divergence).
         t_end: Where the run ended [s].
         wall: Its wall time (build and simulation) [s].
-        too_fast: The joints that crossed their velocity limit (a loop that rings: a D
-            too large for the joint's inertia at T_s, which no envelope cures).
+        too_fast: The joints that crossed their velocity limit (a loop that rings: a
+            velocity gain too large for the joint's inertia at T_s, which no envelope cures).
+        robust_gain: The largest robustifying gain ζ_r [·] of (28) in the run [N m s/rad]
+            (with D_j, the joint's velocity gain).
     """
 
     candidate: Candidate
@@ -60,6 +62,7 @@ class Trial(NamedTuple):
     t_end: float
     wall: float
     too_fast: tuple[str, ...] = ()
+    robust_gain: float = 0.0
 
 
 def corner_overrides(corner: str, data: dict) -> dict:
@@ -141,6 +144,7 @@ def combined(trials: Sequence[Trial]) -> Trial:
         min(t.t_end for t in trials),
         sum(t.wall for t in trials),
         tuple(dict.fromkeys(j for t in trials for j in t.too_fast)),
+        max(t.robust_gain for t in trials),
     )
 
 
@@ -189,6 +193,7 @@ def judge(candidate: Candidate, corner: str, scenario, result, target: float, wa
         float(m["t_end"]),
         wall,
         tuple(c["joint"] for c in m.get("limit_crossings", ()) if c["kind"] == "velocity"),
+        float(np.max(a["robust_gain"], initial=0.0)),
     )
 
 

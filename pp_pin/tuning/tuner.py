@@ -12,7 +12,7 @@
    one without its perturbation, the stiffness range); each round moves its envelopes to
    the tightest ρ∞ every corner's errors fit with the margin (or back towards the last
    that held on every corner, after a failure; after a joint crossed its velocity
-   limit, the loop of that joint rang: its D is lowered instead).
+   limit, the loop of that joint rang: its velocity gain is lowered instead, `slower`).
 4. **Choose** the tightest that held on every corner: its runs are the verification;
    write ``tuned.toml``, ``report.md`` and the verification run's figures.
 """
@@ -50,7 +50,7 @@ KEEP = 2  # survivors kept from each screening stage
 CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends the search
 LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
 TIGHTEN = 4.0  # an accepted trial's next ρ∞ is at most this many times tighter
-SLOWER = 4.0  # a joint that crossed its velocity limit gets its D divided by this
+SLOWER = 4.0  # a joint that crossed its velocity limit: its velocity gain divided by this
 BELOW_RHO0 = 0.98  # the loosest ρ∞ tried, as a fraction of ρ0
 DRIFT_SPEED = 0.1  # twin: D_j ≥ r_j / (this × θ̇_max,j) for the unbalanced torque r
 
@@ -424,18 +424,8 @@ class _Chain:
                 for k in envelopes
             )
             self.done = moved < CONVERGED
-        elif trial.too_fast:  # a joint rang: lower its D, keep the envelopes
-            names = self.screen.setup.robot.joint_names
-            slower = {names.index(j) for j in trial.too_fast}
-            damping = tuple(
-                float(f"{d / SLOWER:.3g}") if i in slower else d
-                for i, d in enumerate(self.current.damping)
-            )
-            self.current = dataclasses.replace(
-                self.current,
-                damping=damping,
-                label=f"{self.current.label}, D/{SLOWER:g} on {', '.join(trial.too_fast)}",
-            )
+        elif trial.too_fast:  # a joint's loop rang: lower its velocity gain, not the envelopes
+            self.current = slower(self.current, trial, self.screen.setup.robot.joint_names)
             return
         else:
             proposal = dict(envelopes)
@@ -475,6 +465,31 @@ class _Chain:
         if kind in self.failed and decay != choice.decay:
             decay = choice.decay  # a failure happened with this decay's neighbours: keep it
         return dataclasses.replace(choice, rho_inf=rho, decay=decay)
+
+
+def slower(candidate: Candidate, trial: Trial, names: Sequence[str]) -> Candidate:
+    """The candidate with a lower velocity gain on the joints that crossed their speed limit.
+
+    A joint's gain on s_q is D_j + r (r: the robustifying gain of (28), the same on every
+    joint); whichever part was the larger in the run is divided by `SLOWER`: ζ_r when r
+    outgrew D_j (r grows with the errors, the speeds and the references' rates; the
+    lightest joint rings first), D_j otherwise. Uses only what the run measured.
+    """
+    fast = [names.index(j) for j in trial.too_fast]
+    if trial.robust_gain > min(candidate.damping[i] for i in fast):
+        return dataclasses.replace(
+            candidate,
+            zeta_r=float(f"{candidate.zeta_r / SLOWER:.3g}"),
+            label=f"{candidate.label}, ζ_r/{SLOWER:g}",
+        )
+    damping = tuple(
+        float(f"{d / SLOWER:.3g}") if i in fast else d for i, d in enumerate(candidate.damping)
+    )
+    return dataclasses.replace(
+        candidate,
+        damping=damping,
+        label=f"{candidate.label}, D/{SLOWER:g} on {', '.join(trial.too_fast)}",
+    )
 
 
 def _move(source: str | None, target: str | None) -> None:
