@@ -351,11 +351,12 @@ def _comparison_files(formats: list[str]) -> list[str]:
 
 
 def _advise(args: argparse.Namespace) -> int:
-    from .advisor import advise_table, markdown
+    from .advisor import advise_table, check_grid, expected_wall_time, markdown
     from .scenario import build, load_scenario
     from .sensors import Sensors
     from .simulation import SamplingOptions
 
+    check_grid(len(args.periods), len(args.overshoots), args.iterations)  # before any work
     scenario = load_scenario(args.scenario, _simulation_overrides(args, ("horizon",)))
     if scenario.sampling is None:
         scenario = dataclasses.replace(scenario, sampling=SamplingOptions())
@@ -368,6 +369,9 @@ def _advise(args: argparse.Namespace) -> int:
         f0 = setup.dynamics.contact_state(scenario.q0, scenario.dq0).normal_force
         advice = setup.simulator.step_advice(scenario.q0, f0)
         print(f"step-size advice at q0, for the peak force of the run: {advice.describe()}")
+        tiny = advice.tiny(min(args.periods))
+        if tiny:
+            print(f"warning: {tiny}", file=sys.stderr)
     task, horizon = scenario.task, scenario.simulation.horizon
     for name, envelope in (
         ("position", task.position_envelopes[0]),
@@ -381,13 +385,18 @@ def _advise(args: argparse.Namespace) -> int:
                 "the advice says little about rho_inf",
                 file=sys.stderr,
             )
-    periods = [p * 1e-3 for p in args.periods]
-    progress = Progress(f"advise {scenario.name}", len(periods) * len(args.overshoots), "cases", 0)
-    finished = iter(range(1, len(periods) * len(args.overshoots) + 1))
+    cases = len(args.periods) * len(args.overshoots)
+    workers = args.workers or os.cpu_count() or 1
+    expected, how = expected_wall_time(
+        scenario, args.periods, args.overshoots, args.iterations, workers
+    )
+    print(f"expected run time <= {expected:.3g} s ({how})", file=sys.stderr, flush=True)
+    progress = Progress(f"advise {scenario.name}", cases, "cases", 0)
+    finished = iter(range(1, cases + 1))
     try:
         table = advise_table(
             scenario,
-            periods,
+            args.periods,
             args.overshoots,
             args.iterations,
             args.workers,
@@ -417,6 +426,19 @@ def _add_force_option(command: argparse.ArgumentParser) -> None:
         help="overwrite files of the same name in the output directory that pp-pin did not "
         "write (files it wrote are always replaced)",
     )
+
+
+def _periods(text: str) -> list[float]:
+    from .advisor import parse_periods
+
+    if text.count(",") >= arg.MAX_VALUES:
+        raise argparse.ArgumentTypeError(
+            f"{text.count(',') + 1} values; at most {arg.MAX_VALUES} are taken"
+        )
+    try:
+        return parse_periods(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _schema(args: argparse.Namespace) -> int:
@@ -563,6 +585,7 @@ def parser() -> argparse.ArgumentParser:
         "--markdown", action="store_true", help="print docs/scenarios.md (Markdown) instead"
     )
     schema.set_defaults(handler=_schema)
+    _add_tune_parser(commands)
     return top
 
 
@@ -572,15 +595,19 @@ def _add_advise_parser(commands) -> None:
         help="find the tightest envelopes a sampled loop holds (bisection over runs)",
         description="For each control period and overshoot M, bisect rho_inf of the position "
         "errors (force at its loosest), then of the force error, over runs of the scenario "
-        "in sampled mode with its sensors (default: typical noise) and gains; print the "
-        "step-size advice and a table of the tightest values and what fails below them.",
+        "in sampled mode with its sensors (default: typical noise) and gains. Each search "
+        "starts at the scenario's own rho_inf and stays below its rho0; a range refused "
+        "before any run is reported as the range's failure, not the loop's. Prints the "
+        "step-size advice (and which term makes the physics step small), the expected run "
+        "time, then a table of the tightest values and what fails below them.",
     )
     advise.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
     advise.add_argument(
         "--periods",
-        type=arg.numbers(arg.number(0, 1000)),
-        default=[0.1, 0.5, 1.0, 2.0, 4.0],
-        help="control periods [ms] (default: 0.1,0.5,1,2,4)",
+        type=_periods,
+        default=[1e-4, 5e-4, 1e-3, 2e-3, 4e-3],
+        help="control periods [s], comma-separated; 1ms or 500us also work "
+        "(default: 1e-4,5e-4,1e-3,2e-3,4e-3)",
     )
     advise.add_argument(
         "--overshoots",
@@ -601,6 +628,110 @@ def _add_advise_parser(commands) -> None:
     )
     advise.add_argument("--out", type=Path, help="also write the table (Markdown) and a JSON")
     advise.set_defaults(handler=_advise)
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from .scenario import load_scenario
+    from .tuning import TuneOptions, tune
+
+    scenario = load_scenario(args.scenario, _overrides(args.set))
+    corners = None if args.corners is None else tuple(args.corners)
+    options = TuneOptions(
+        args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
+        args.chains, corners,
+    )  # fmt: skip
+    command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
+    result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
+    t = result.timings
+    print(
+        f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
+        f"verification {t['search']:.1f} s)"
+    )
+    name = "tuned.toml" if result.held else "best_tried.toml"
+    print(f"wrote {args.out / name} and {args.out / 'report.md'}", file=sys.stderr)
+    if not result.held:
+        from .tuning.report import failure_summary
+
+        print(f"pp-pin: tuning did not hold: {failure_summary(result)}", file=sys.stderr)
+        return 1
+    print(result.candidate.describe())
+    return EXIT_OK
+
+
+def _corners(text: str) -> list[str]:
+    items = [v.strip() for v in text.split(",") if v.strip()]
+    if len(items) > arg.MAX_VALUES:
+        raise argparse.ArgumentTypeError(f"{len(items)} values; at most {arg.MAX_VALUES} are taken")
+    values = []
+    for item in items:
+        if item == "nominal":
+            values.append(item)
+            continue
+        try:
+            factor = float(item)
+        except ValueError:
+            factor = math.nan
+        if not (math.isfinite(factor) and factor > 0):
+            raise argparse.ArgumentTypeError(
+                f"expected 'nominal' or contact stiffness factors > 0, got {item!r}"
+            )
+        values.append(f"stiffness x{factor:g}")
+    return values
+
+
+def _add_tune_parser(commands) -> None:
+    tune = commands.add_parser(
+        "tune",
+        help="find gains and envelopes that hold with a margin on this arm and loop",
+        description="Tune the PPC of a scenario for its arm, task, sampled loop (--period), "
+        "sensors, drive limits and plant perturbation: screen gain candidates (range, noise "
+        "floor, contact, torque and rate limits, and in twin mode the linearised sampled loop), "
+        "simulate the best in parallel to find the tightest envelopes that hold with max |xi| "
+        "<= --target of every bound and no torque or rate limit active, verify on every plant "
+        "corner, and write OUT/tuned.toml (a scenario `pp-pin run` takes as it is), "
+        "OUT/report.md and the verification run's figures. Prints the wall time. Exit code 0 "
+        "when the tuned scenario held, 1 when nothing held (OUT/best_tried.toml and the report "
+        "say why), 2 for bad input.",
+    )
+    tune.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
+    tune.add_argument("--out", required=True, type=Path, help="output directory")
+    tune.add_argument(
+        "--period",
+        type=arg.number(0, 1),
+        help="control period T_s [s] (default: the scenario's, or 1e-3)",
+    )
+    tune.add_argument(
+        "--mode",
+        choices=("twin", "model-free"),
+        default="twin",
+        help="twin: the simulator's plant screens and ranks the candidates; model-free: only "
+        "kinematics, T_s, sensor specs and limits (default: twin)",
+    )
+    tune.add_argument(
+        "--target",
+        type=arg.number(0, 1),
+        default=0.8,
+        help="margin: max |xi| of every bound, < 1 (0.8)",
+    )
+    tune.add_argument(
+        "--workers", type=_WORKERS, help="processes for the simulations (default: all)"
+    )
+    tune.add_argument("--horizon", type=_HORIZON, help="simulated time of every run [s]")
+    tune.add_argument(
+        "--rounds", type=arg.integer(1, 50), default=8, help="envelope-search rounds, 1-50 (8)"
+    )
+    tune.add_argument(
+        "--chains", type=arg.integer(1, 100), default=4, help="gain sets simulated, 1-100 (4)"
+    )
+    tune.add_argument(
+        "--corners",
+        type=_corners,
+        help="plant corners to verify on besides the scenario's plant: 'nominal' (without "
+        "the [plant] perturbation) and/or contact stiffness factors, e.g. nominal,0.5,2 "
+        "(default: nominal when the scenario has a [plant])",
+    )
+    tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    tune.set_defaults(handler=_tune, argv=None)
 
 
 _SWEEP_HELP = """\
@@ -681,6 +812,8 @@ def main(argv: list[str] | None = None) -> int:
     a bug (``PP_PIN_TRACEBACK=1`` shows its traceback).
     """
     args = parser().parse_args(argv)
+    if getattr(args, "argv", 0) is None:
+        args.argv = list(sys.argv[2:] if argv is None else argv[1:])
     handler = _configure_logging()
     with terminate_as_exception():
         try:

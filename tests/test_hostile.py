@@ -1016,10 +1016,10 @@ for _name, ((_scenario, *_settings), _message) in SIZES.items():
     CASES[_name] = (with_set(_scenario, *_settings), 2, E + _message)
 
 
-@case(2, "pp-pin: error: advise: 100 --periods x 100 --overshoots x 2 (--iterations 50 + 1) = "
-      "1020000 runs; at most 100000 (fewer periods, overshoots or iterations)")  # fmt: skip
+@case(2, "pp-pin: error: advise: 100 --periods x 100 --overshoots x 2 (2 + --iterations 50) = "
+      "1040000 runs; at most 100000 (fewer periods, overshoots or iterations)")  # fmt: skip
 def advise_table_of_a_million_runs(tmp):
-    periods = ",".join(f"{0.1 + i / 100:g}" for i in range(100))
+    periods = ",".join(f"{1e-4 * (1 + i / 100):g}" for i in range(100))
     overshoots = ",".join(f"{i / 100:g}" for i in range(100))
     return ["advise", "paper_sampled", "--periods", periods, "--overshoots", overshoots,
             "--iterations", "50"]  # fmt: skip
