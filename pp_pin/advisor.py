@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import logging
 import math
 import os
 import re
@@ -19,6 +18,7 @@ import time
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
+from ._logs import quiet
 from ._pool import Crash, imap_unordered
 from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError, UsageError
 from .scenario import Scenario, build, run_scenario
@@ -148,7 +148,8 @@ def trial(scenario: Scenario, position: float, force: float, overshoot: float) -
     """Run the scenario with these ρ∞ [m, N] and overshoot M."""
     try:
         candidate = _with_envelopes(scenario, position, force, overshoot)
-        metrics = run_scenario(candidate).metrics
+        with quiet():  # a trial's verdict is a cell of the table, not a warning line
+            metrics = run_scenario(candidate).metrics
     except (InfeasibleSpecificationError, ScenarioError) as exc:
         return Trial(position, force, False, f"infeasible: {exc}", True)
     held = holds(metrics)
@@ -340,14 +341,9 @@ def expected_wall_time(
     """
     horizon = scenario.simulation.horizon
     per_run = []
-    quiet = logging.getLogger("pp_pin")
-    level = quiet.level
-    quiet.setLevel(logging.ERROR)  # the probes' verdicts are not the advice: no warning lines
-    try:
+    with quiet():  # the probes' verdicts are not the advice: no warning lines
         for ts in periods:
             per_run.append(_timed_probe(_sampled(scenario, ts), samples * ts))
-    finally:
-        quiet.setLevel(level)
     cases = len(periods) * len(overshoots)
     parallel = max(1, min(workers, cases))
     total = sum(per_run) * len(overshoots) * runs_per_case(iterations) / parallel

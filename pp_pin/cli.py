@@ -436,9 +436,12 @@ def _periods(text: str) -> list[float]:
             f"{text.count(',') + 1} values; at most {arg.MAX_VALUES} are taken"
         )
     try:
-        return parse_periods(text)
+        periods = parse_periods(text)
     except ValueError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+    if len(set(periods)) < len(periods):
+        raise argparse.ArgumentTypeError(f"a value is given twice in {text!r}")
+    return periods
 
 
 def _schema(args: argparse.Namespace) -> int:
@@ -616,7 +619,7 @@ def _add_advise_parser(commands) -> None:
         help="overshoots M in [0, 1] (default: 0,0.2)",
     )
     advise.add_argument(
-        "--iterations", type=arg.integer(1, 50), default=6, help="bisection steps (default 6)"
+        "--iterations", type=arg.integer(0, 50), default=6, help="bisection steps (default 6)"
     )
     advise.add_argument(
         "--force-noise", type=arg.number(0, strict=False), help="force sensor noise [N] (std)"

@@ -659,7 +659,7 @@ for name, argv, message in [
     (
         "advise_negative_iterations",
         ["advise", "paper", "--iterations", "-3"],
-        "pp-pin advise: error: argument --iterations: expected an integer from 1 to 50, got -3",
+        "pp-pin advise: error: argument --iterations: expected an integer from 0 to 50, got -3",
     ),
     (
         "advise_overshoot_above_one",
@@ -670,8 +670,8 @@ for name, argv, message in [
     (
         "advise_zero_period",
         ["advise", "paper", "--periods", "0,1"],
-        "pp-pin advise: error: argument --periods: in '0,1': expected a finite number > 0 and "
-        "<= 1000, got 0",
+        "pp-pin advise: error: argument --periods: expected control periods > 0 in seconds (e.g. "
+        "1e-3 or 1ms), got '0'",
     ),
     (
         "advise_period_twice",

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import logging
 import os
 import socket
 import time
@@ -11,12 +10,11 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import NamedTuple
 
+from .._logs import quiet
 from .._pool import Crash, imap_unordered
 from ..exceptions import PPPinError, ScenarioError, SweepError
 from ..scenario import load_scenario
 from ..simulation.verdict import holds
-
-logger = logging.getLogger(__name__)
 
 
 class Variation(NamedTuple):
@@ -80,18 +78,14 @@ def run_variation(variation: Variation) -> dict:
 
     start = time.perf_counter()
     row: dict = {"run": variation.index, **variation.overrides}
-    quiet = logging.getLogger("pp_pin")
-    level = quiet.level
-    quiet.setLevel(logging.ERROR)  # e.g. effort-limit warnings: they are columns of the row
     try:
-        result = run_scenario(load_scenario(variation.source, variation.overrides))
+        with quiet():  # e.g. effort-limit warnings: they are columns of the row
+            result = run_scenario(load_scenario(variation.source, variation.overrides))
         if variation.keep is not None:
             result.save(variation.keep)
         row.update(metrics_row(result.metrics))
     except Exception as exc:  # a failing run is a row, it never ends the sweep
         row.update(status="error", holds=False, message=f"{type(exc).__name__}: {exc}")
-    finally:
-        quiet.setLevel(level)
     row["run_wall_s"] = time.perf_counter() - start
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
