@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 
 MAX_WORKERS = 256
 MAX_COUNT = 100_000  # random samples, bisection steps: far beyond any useful value
@@ -97,3 +98,10 @@ def names(choices: tuple[str, ...]) -> Callable[[str], tuple[str, ...]]:
         return items
 
     return parse
+
+
+def path(text: str) -> Path:
+    """A file or directory name (not empty: an empty one would mean the current directory)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a file or directory name, got {text!r}")
+    return Path(text)

@@ -6,6 +6,7 @@ the only trace is a line on C stderr. These checks read the XML first and raise.
 
 from __future__ import annotations
 
+import logging
 import math
 from pathlib import Path
 from xml.etree import ElementTree
@@ -14,6 +15,9 @@ import numpy as np
 
 from ._urdf_graph import check_tree, read_urdf
 from .exceptions import RobotModelError
+
+logger = logging.getLogger(__name__)
+MAX_OFFSET = 1e3  # [m]: no joint or link origin of an arm is a kilometre from its frame
 
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 _RANGE = ("lower", "upper")
@@ -130,7 +134,12 @@ def check_urdf(path: Path) -> ElementTree.Element:
     for element in root.iter("origin"):
         for key in ("xyz", "rpy"):
             if element.get(key) is not None:
-                _vector(element.get(key), f"{path}: <origin {key}>")
+                values = _vector(element.get(key), f"{path}: <origin {key}>")
+                if key == "xyz" and max(map(abs, values)) > MAX_OFFSET:
+                    raise RobotModelError(
+                        f'{path}: <origin xyz="{element.get(key)}">: an offset beyond '
+                        f"{MAX_OFFSET:g} m is no arm's (valid: |x|, |y|, |z| <= {MAX_OFFSET:g})"
+                    )
     for joint in root.iter("joint"):
         axis = joint.find("axis")
         if axis is not None and axis.get("xyz") is not None:  # urdfdom's default: 1 0 0
@@ -166,6 +175,14 @@ def check_limits(root: ElementTree.Element, path: Path) -> None:
         for key in ("effort", "velocity"):
             if values.get(key, 0.0) < 0:
                 raise RobotModelError(f"{where} {key}> is {values[key]:g}; it must be >= 0")
+            if values.get(key) == 0 and joint.get("type") not in ("fixed", None):
+                logger.warning(
+                    '%s %s="0">: read as no %s limit (the run does not check this joint\'s %s)',
+                    where,
+                    key,
+                    key,
+                    "speed" if key == "velocity" else "torque",
+                )
         lower, upper = values.get("lower", 0.0), values.get("upper", 0.0)
         if joint.get("type") != "continuous" and lower > upper:
             shown = {k: f"{values[k]:g}" if k in values else "0 (not given)" for k in _RANGE}

@@ -57,8 +57,13 @@ def read_urdf(path: Path) -> ElementTree.Element:
         data = path.read_bytes()
     except OSError as exc:
         raise RobotModelError(f"{path}: cannot be read ({exc.strerror})") from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")):  # UTF-16 byte-order marks
+        raise RobotModelError(
+            f"{path}: UTF-16 text; Pinocchio's URDF parser (urdfdom) reads UTF-8 only: save "
+            "the file as UTF-8"
+        )
     declared = re.match(rb"(\xef\xbb\xbf)?<\?xml[^>]*encoding=", data)
-    if not declared and not data.startswith((b"\xff\xfe", b"\xfe\xff")):  # UTF-16 BOMs
+    if not declared:
         try:
             data.decode("utf-8")
         except UnicodeDecodeError as exc:

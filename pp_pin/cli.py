@@ -265,7 +265,14 @@ def _run_sweep(sweep, args: argparse.Namespace) -> int:
         "plot": str(outcome.plot),
     }
     print(json.dumps(summary, indent=2))
-    return EXIT_RUN_FAILED if summary["errors"] or summary["crashed"] else EXIT_OK
+    broken = [r for r in rows if r.get("status") in failed]
+    if broken:
+        print(
+            f"pp-pin: {len(broken)} of {len(rows)} runs did not run to a verdict (status error "
+            f"or crashed in {outcome.table}); the first: {broken[0].get('message', '')}",
+            file=sys.stderr,
+        )
+    return EXIT_RUN_FAILED if broken else EXIT_OK
 
 
 def _list(args: argparse.Namespace) -> int:
@@ -488,7 +495,7 @@ def parser() -> argparse.ArgumentParser:
         "Ctrl-C/SIGTERM stopped it (nothing is written then).",
     )
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")
-    run.add_argument("--out", required=True, type=Path, help="output directory")
+    run.add_argument("--out", required=True, type=arg.path, help="output directory")
     run.add_argument("--horizon", type=_HORIZON, help="override the simulated time [s]")
     run.add_argument(
         "--rtol", type=arg.number(0, 1), help="override the integrator's relative tolerance"
@@ -515,7 +522,7 @@ def parser() -> argparse.ArgumentParser:
         description="Draw Figs 4-7 of a result written by `run`.",
     )
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
-    plot.add_argument("--out", type=Path, help="where to write the PNGs (default: RESULT)")
+    plot.add_argument("--out", type=arg.path, help="where to write the PNGs (default: RESULT)")
     _add_force_option(plot)
     plot.set_defaults(handler=_plot)
     comparison = commands.add_parser(
@@ -540,7 +547,7 @@ def parser() -> argparse.ArgumentParser:
         help="multiply the contact stiffness k by this factor (default 1)",
     )
     comparison.add_argument("--horizon", type=_HORIZON, help="override the simulated time [s]")
-    comparison.add_argument("--out", required=True, type=Path, help="output directory")
+    comparison.add_argument("--out", required=True, type=arg.path, help="output directory")
     _add_force_option(comparison)
     comparison.add_argument(
         "--format",
@@ -572,7 +579,7 @@ def parser() -> argparse.ArgumentParser:
         "that replays a result written by `run`.",
     )
     _add_replay_arguments(export)
-    export.add_argument("-o", "--out", required=True, type=Path, help="the HTML file to write")
+    export.add_argument("-o", "--out", required=True, type=arg.path, help="the HTML file to write")
     export.set_defaults(handler=_export_html)
     _add_sweep_parsers(commands)
     _add_advise_parser(commands)
@@ -629,7 +636,7 @@ def _add_advise_parser(commands) -> None:
     advise.add_argument(
         "--set", action="append", metavar="KEY=VALUE", help="override a scenario key"
     )
-    advise.add_argument("--out", type=Path, help="also write the table (Markdown) and a JSON")
+    advise.add_argument("--out", type=arg.path, help="also write the table (Markdown) and a JSON")
     advise.set_defaults(handler=_advise)
 
 
@@ -697,7 +704,7 @@ def _add_tune_parser(commands) -> None:
         "say why), 2 for bad input.",
     )
     tune.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
-    tune.add_argument("--out", required=True, type=Path, help="output directory")
+    tune.add_argument("--out", required=True, type=arg.path, help="output directory")
     tune.add_argument(
         "--period",
         type=arg.number(0, 1),
@@ -755,7 +762,7 @@ interrupted."""
 
 
 def _add_run_options(command: argparse.ArgumentParser) -> None:
-    command.add_argument("--out", required=True, type=Path, help="output directory")
+    command.add_argument("--out", required=True, type=arg.path, help="output directory")
     command.add_argument(
         "--seed", type=arg.integer(0, 2**63 - 1), help="seed of the random samples (default 0)"
     )

@@ -15,6 +15,8 @@ implies, `pp_pin.simulation.options.check_sizes`) before it loads the robot, and
   run, a low-pass slower than the run,
   >= 50 % dropouts, a range below the desired force, a bias, noise or resolution as large
   as the envelope's final band.
+- **A start-up window** past the horizon runs with a ``warning:`` line (the effort
+  limits are never checked).
 - **References** (`check_references`): f_d > 0 over the horizon (the tip pushes; a plane
   cannot pull); a transition (a line's or smooth step's duration, a circle's ramp, the
   breakpoints of a piecewise reference) shorter than the loop's resolution (the control
@@ -49,6 +51,14 @@ def before_build(scenario) -> None:
     Raises:
         ScenarioInfeasibleError: The message names the key and the valid range.
     """
+    simulation = scenario.simulation
+    if simulation.startup_window > simulation.horizon:
+        logger.warning(
+            "simulation.startup_window = %g s is past the horizon %g s: the motor torque is "
+            "never checked against the effort limits in this run",
+            simulation.startup_window,
+            simulation.horizon,
+        )
     try:
         check_sizes(scenario.simulation, scenario.sampling)
         check_integrator(scenario.gains, scenario.simulation)

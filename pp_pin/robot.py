@@ -65,6 +65,9 @@ def resolve_urdf(source: str | Path) -> tuple[Path, list[str]]:
     # is_file, not exists: a directory that happens to share a robot's name (``./ur5/``)
     # must not shadow the bundled or example-robot-data robot of that name.
     if path.suffix == ".urdf" or path.is_file():
+        if path.exists() and not path.is_file():
+            kind = "a directory" if path.is_dir() else "not a regular file (a pipe or device?)"
+            raise RobotModelError(f"URDF file {str(path)!r} is {kind}: give a .urdf file")
         if not path.is_file():
             raise RobotModelError(f"URDF file {str(path)!r} does not exist")
         return path.resolve(), [str(path.resolve().parent)]

@@ -13,6 +13,7 @@ import io
 import json
 import math
 import os
+import re
 import shutil
 import stat
 import subprocess
@@ -95,6 +96,33 @@ LOOP_JOINT = (
     '<joint name="loop" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
     '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
 )
+
+
+@case(
+    2,
+    ROBOT + '<origin xyz="0.0 0.0 1e300">: an offset beyond 1000 m is no arm\'s (valid: |x|, |y|, '
+    "|z| <= 1000)",
+)
+def urdf_link_offset_of_1e300_m(tmp):
+    return edited('<origin xyz="0.0 0.0 0.4"', '<origin xyz="0.0 0.0 1e300"')(tmp)
+
+
+@case(
+    2,
+    ROBOT + "UTF-16 text; Pinocchio's URDF parser (urdfdom) reads UTF-8 only: save the file as "
+    "UTF-8",
+)
+def urdf_saved_as_utf16(tmp):
+    return run_urdf(tmp, urdf(tmp, "<robot", "<robot", PAPER_URDF.read_text().encode("utf-16")))
+
+
+@case(
+    2,
+    "pp-pin: error: robot.urdf: URDF file '{tmp}/arm.urdf' is a directory: give a .urdf file",
+)
+def urdf_path_is_a_directory(tmp):
+    (tmp / "arm.urdf").mkdir()
+    return run_urdf(tmp, tmp / "arm.urdf")
 
 
 @case(
@@ -647,6 +675,17 @@ for name, argv, message in [
         "got -1",
     ),
     (
+        "out_empty",
+        ["run", "paper", "--out", ""],
+        "pp-pin run: error: argument --out: expected a file or directory name, got ''",
+    ),
+    (
+        "scheduler_not_an_address",
+        [*SWEEP, "--out", "{tmp}/out", "--scheduler", "not a host:::"],
+        "pp-pin: error: --scheduler 'not a host:::' is not a scheduler address: give "
+        "tcp://HOST:PORT (e.g. tcp://127.0.0.1:8786, an IPv6 host in brackets) or 'local'",
+    ),
+    (
         "workers_zero",
         [*SWEEP, "--workers", "0"],
         "pp-pin sweep: error: argument --workers: expected an integer from 1 to 256, got 0",
@@ -966,17 +1005,45 @@ SIZES = {
         ("paper", "plant.friction_scale=1e300"),
         "plant.friction_scale: must be in [0, 1000], got 1e+300",
     ),
+    "tip_offset_of_1e300_m": (
+        ("paper", "robot.tip_offset=[0.0, 0.0, 1e300]"),
+        "robot.tip_offset[2]: must be in [-10, 10], got 1e+300",
+    ),
+    "tip_radius_of_1e300_m": (
+        ("paper", "contact.tip_radius=1e300"),
+        "contact.tip_radius: must be in [0, 1], got 1e+300",
+    ),
+    "hertz_exponent_of_1e300": (
+        ("paper", "contact.normal_force.exponent=1e300"),
+        "contact.normal_force.exponent: must be in [1, 10], got 1e+300",
+    ),
+    "friction_coefficient_of_1e300": (
+        ("paper", "contact.friction.mu=1e300"),
+        "contact.friction.mu: must be in [0, 10], got 1e+300",
+    ),
+    "slip_velocity_of_1e_300": (
+        ("paper", "contact.friction.slip_velocity=1e-300"),
+        "contact.friction.slip_velocity: must be in [1e-09, 10], got 1e-300",
+    ),
+    "force_envelope_rho0_of_1e300": (
+        ("paper", "task.envelope.force.rho0=1e300"),
+        "task.envelope.force.rho0: must be in (0, 1e+06], got 1e+300",
+    ),
+    "envelope_decay_of_1e300": (
+        ("paper", "task.envelope.position.decay=1e300"),
+        "task.envelope.position.decay: must be in (0, 1e+06], got 1e+300",
+    ),
+    "payload_offset_of_1e300_m": (
+        ("paper", "plant.payload_offset=[1e300, 0.0, 0.0]"),
+        "plant.payload_offset[0]: must be in [-10, 10], got 1e+300",
+    ),
+    "rtol_below_machine_precision": (
+        ("paper", "simulation.rtol=1e-300"),
+        "simulation.rtol: must be in [1e-13, 1], got 1e-300",
+    ),
     "startup_window_of_1e300_s": (
         ("paper", "simulation.startup_window=1e300"),
-        "simulation.startup_window: 1e+300 s is longer than the horizon 4 s: the motor torque "
-        "would never be checked against the effort limits (valid: 0 <= startup_window <= "
-        "horizon)",
-    ),
-    "startup_window_beyond_a_short_horizon": (
-        ("paper", "simulation.horizon=0.02"),
-        "simulation.startup_window: 0.05 s is longer than the horizon 0.02 s: the motor torque "
-        "would never be checked against the effort limits (valid: 0 <= startup_window <= "
-        "horizon)",
+        "simulation.startup_window: must be in [0, 100000], got 1e+300",
     ),
     "jacobian_damping_of_1e300": (
         ("paper", "controller.jacobian_damping=1e300"),
@@ -1031,6 +1098,16 @@ def scenario_with_an_integer_of_6000_digits(tmp):
     text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_text()
     (tmp / "big.toml").write_text(text.replace("stiffness = 5000.0", "stiffness = " + "5" * 6000))
     return ["run", str(tmp / "big.toml"), "--out", str(tmp / "out")]
+
+
+@case(2, "pp-pin: error: simulation.horizon: expected a number, got the TOML date-time "
+      "1979-05-27T07:32:00+00:00")  # fmt: skip
+def scenario_with_a_date_for_the_horizon(tmp):
+    text = (Path(__file__).parents[1] / "pp_pin/scenarios/paper.toml").read_text()
+    (tmp / "date.toml").write_text(
+        re.sub(r"(?m)^horizon = \S+", "horizon = 1979-05-27T07:32:00Z", text)
+    )
+    return ["run", str(tmp / "date.toml"), "--out", str(tmp / "out")]
 
 
 @case(2, "pp-pin: error: {tmp}/bom.toml: not valid TOML (Invalid statement (at line 1, column 1))")
@@ -1170,8 +1247,12 @@ def test_a_run_that_ends_at_its_start_has_a_status_and_files(tmp_path, capsys, s
         ("sensors.force.latency=30",
          "sensors.force.latency = 30 samples (0.03 s) is at least half the run's 50 samples: for "
          "its first 0.03 s the controller sees the settled initial reading f(0) + bias"),
+        ("simulation.startup_window=0.06",
+         "simulation.startup_window = 0.06 s is past the horizon 0.05 s: the motor torque is "
+         "never checked against the effort limits in this run"),
     ],
-    ids=["slow-filter", "dropouts", "range", "noise-above-final-band", "long-latency"],
+    ids=["slow-filter", "dropouts", "range", "noise-above-final-band", "long-latency",
+         "startup-window-past-the-horizon"],
 )  # fmt: skip
 def test_a_degenerate_setting_runs_with_a_warning_saying_what_the_controller_sees(
     tmp_path, capsys, setting, warning
@@ -1231,3 +1312,13 @@ def test_a_scenario_with_a_byte_order_mark_is_read(tmp_path, capsys):
     (tmp_path / "bom.toml").write_bytes(b"\xef\xbb\xbf" + text)
     argv = ["run", str(tmp_path / "bom.toml"), "--out", str(tmp_path / "out"), "--no-figures"]
     assert cli(capsys, [*argv, "--horizon", "0.05"])[0] == 0
+
+
+def test_a_urdf_velocity_limit_of_zero_is_read_as_none_with_a_warning(tmp_path, capsys):
+    path = urdf(tmp_path, 'velocity="10.0"', 'velocity="0"')
+    code, stderr = cli(capsys, [*run_urdf(tmp_path, path, "--horizon", "0.05"), "--no-figures"])
+    assert code == 0, stderr
+    assert (
+        f"warning: {path}: joint 'turret_joint' <limit velocity=\"0\">: read as no velocity "
+        "limit (the run does not check this joint's speed)"
+    ) in stderr.splitlines()

@@ -109,9 +109,9 @@ MALFORMED = [
     (
         "contact.normal_force.exponent",
         0.5,
-        "contact.normal_force.exponent: must be >= 1.0, got 0.5",
+        "contact.normal_force.exponent: must be in [1, 10], got 0.5",
     ),
-    ("contact.friction.mu", -0.1, "contact.friction.mu: must be >= 0.0, got -0.1"),
+    ("contact.friction.mu", -0.1, "contact.friction.mu: must be in [0, 10], got -0.1"),
     (
         "contact.plane.point",
         [0.0, 0.0, 0.0],

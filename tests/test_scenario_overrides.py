@@ -118,10 +118,23 @@ def test_an_override_into_a_list_of_tables_needs_its_index():
     with pytest.raises(ScenarioError) as info:
         apply_overrides(data, {"task.envelope.position.rho0": 3.0})
     assert str(info.value) == (
-        "override 'task.envelope.position.rho0': task.envelope.position is a list of tables"
+        "override 'task.envelope.position.rho0': task.envelope.position is a list of tables: "
+        "set the whole list (task.envelope.position=[...]) or one table's key "
+        "(task.envelope.position.0.KEY=...)"
     )
     with pytest.raises(ScenarioError, match=r"task\.envelope\.position\.2 needs an index 0\.\.1"):
         apply_overrides(data, {"task.envelope.position.2.rho0": 3.0})
     changed = apply_overrides(data, {"task.envelope.position.1.rho0": 3.0})
     assert changed["task"]["envelope"]["position"] == [{"rho0": 1.0}, {"rho0": 3.0}]
     assert data["task"]["envelope"]["position"][1] == {"rho0": 2.0}  # a copy
+
+
+def test_an_override_sets_one_item_of_a_list_of_values_by_its_index():
+    data = {"robot": {"q0": [0.1, 0.2, 0.3]}}
+    assert apply_overrides(data, {"robot.q0.1": 0.5}) == {"robot": {"q0": [0.1, 0.5, 0.3]}}
+    assert data == {"robot": {"q0": [0.1, 0.2, 0.3]}}  # the input is not changed
+    with pytest.raises(ScenarioError) as info:
+        apply_overrides(data, {"robot.q0.x": 1.0})
+    assert str(info.value) == (
+        "override 'robot.q0.x': robot.q0 is a list of values: set the whole list (robot.q0=[...])"
+    )

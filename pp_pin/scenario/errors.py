@@ -8,6 +8,7 @@ schema at its location to list the valid keys, choices and ranges (see the conve
 
 from __future__ import annotations
 
+import datetime
 import difflib
 import math
 import types
@@ -155,6 +156,11 @@ def _type_name(value: Any) -> str:
     return "table" if isinstance(value, dict) else type(value).__name__
 
 
+TOML_TIMES = {
+    datetime.datetime: "date-time",
+    datetime.date: "date",
+    datetime.time: "time",
+}
 MAX_SHOWN = 60
 """The longest value a message shows in full (characters); longer ones are cut."""
 
@@ -167,7 +173,10 @@ def _shown(value: Any) -> str:
             text = str(abs(value))
             return f"{'-' * (value < 0)}{text[:6]}… (an integer of {len(text)} digits)"
         return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
-    text = repr(value)
+    if isinstance(value, datetime.date | datetime.time):  # TOML's dates and times
+        text = f"the TOML {TOML_TIMES[type(value)]} {value.isoformat()}"
+    else:
+        text = repr(value)
     return text if len(text) <= MAX_SHOWN else f"{text[: MAX_SHOWN - 12]}…{text[-8:]}"
 
 

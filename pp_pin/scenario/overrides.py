@@ -62,7 +62,20 @@ def apply_overrides(data: dict, overrides: Mapping[str, object]) -> dict:
                     f"override {key!r}: {where} is {node!r}, not a table that holds "
                     f"{parts[depth + 1]!r}"
                 )
+        last = parts[-1]
+        if isinstance(node, list) and last.isdigit() and int(last) < len(node):
+            node[int(last)] = copy.deepcopy(value)  # one item of a list: robot.q0.1=0.5
+            continue
         if isinstance(node, list):
-            raise ScenarioError(f"override {key!r}: {'.'.join(parts[:-1])} is a list of tables")
+            what = "tables" if any(isinstance(v, dict) for v in node) else "values"
+            raise ScenarioError(
+                f"override {key!r}: {'.'.join(parts[:-1])} is a list of {what}: set the whole "
+                f"list ({'.'.join(parts[:-1])}=[...])"
+                + (
+                    f" or one table's key ({'.'.join(parts[:-1])}.0.KEY=...)"
+                    if what == "tables"
+                    else ""
+                )
+            )
         node[parts[-1]] = copy.deepcopy(value)
     return data

@@ -138,6 +138,11 @@ def one_of(choose: Callable[[Any], str | None], **members: Any) -> Any:
 
 # ------------------------------------------------------------------ value types
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+MAX_LENGTH = 10.0  # [m]: no tool, payload or tip is 10 m from its frame
+Offset3 = Annotated[
+    list[Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH)]], Field(min_length=3, max_length=3)
+]
+"""A point within `MAX_LENGTH` of a frame's origin [m]."""
 Numbers = Annotated[list[float], Field(min_length=1)]
 Positive = Annotated[float, Field(gt=0)]
 PositiveOrList = one_of(
@@ -201,7 +206,7 @@ class RobotTable(Table):
         gt=0,
         le=MAX_FRICTION_VELOCITY,
     )
-    tip_offset: Vector3 | None = key(
+    tip_offset: Offset3 | None = key(
         None, doc="the tip centre in `tip_frame`", unit="[m]", absent="none (the frame's origin)"
     )
     locked_joints: dict[str, float] | None = key(
@@ -264,7 +269,7 @@ class PowerLawTable(Table):
 
     law: Literal["power"] = key(doc="f = k χⁿ; f = k χ; f = k χⁿ (1 + d χ̇)")
     stiffness: float = key(doc=_STIFFNESS, unit="[N/m^n] ([N/m] linear)", gt=0)
-    exponent: float = key(doc="n", ge=1.0)
+    exponent: float = key(doc="n", ge=1.0, le=10.0)
 
     def make(self) -> PowerLaw:
         """The law."""
@@ -287,7 +292,7 @@ class HuntCrossleyTable(Table):
 
     law: Literal["hunt_crossley"] = key(doc="f = k χⁿ; f = k χ; f = k χⁿ (1 + d χ̇)")
     stiffness: float = key(doc=_STIFFNESS, unit="[N/m^n] ([N/m] linear)", gt=0)
-    exponent: float = key(doc="n", ge=1.0)
+    exponent: float = key(doc="n", ge=1.0, le=10.0)
     damping: float = key(doc="d", unit="[s/m]", ge=0.0)
 
     def make(self) -> HuntCrossley:
@@ -309,8 +314,8 @@ class CoulombTable(Table):
     """Coulomb friction, regularised."""
 
     law: Literal["coulomb"] = key(doc=_FRICTION)
-    mu: float = key(doc="Coulomb coefficient μ", ge=0.0)
-    slip_velocity: float = key(1e-3, doc="tanh regularisation v_s", unit="[m/s]", gt=0)
+    mu: float = key(doc="Coulomb coefficient μ", ge=0.0, le=10.0)
+    slip_velocity: float = key(1e-3, doc="tanh regularisation v_s", unit="[m/s]", ge=1e-9, le=10.0)
 
     def make(self) -> CoulombFriction:
         """The law."""
@@ -349,7 +354,7 @@ FrictionTable = one_of(
 class ContactTable(Table):
     """``[contact]``: the plane and the contact laws."""
 
-    tip_radius: float = key(0.0, doc="radius of the spherical tip", unit="[m]", ge=0.0)
+    tip_radius: float = key(0.0, doc="radius of the spherical tip", unit="[m]", ge=0.0, le=1.0)
     plane: PlaneTable = key(doc="where the plane is")
     normal_force: NormalForceTable = key(doc="the normal force law f(χ, χ̇)")
     friction: FrictionTable | None = key(
@@ -518,9 +523,11 @@ ForceTable = one_of(
 class EnvelopeTable(Table):
     """A prescribed-performance bound ρ(t) = (ρ0 − ρ∞) e^(−decay t) + ρ∞."""
 
-    rho0: float = key(doc="ρ(0)", unit="err.", valid="> `rho_inf`", gt=0)
-    rho_inf: float = key(doc="ρ∞, the steady-state bound", unit="err.", valid="< `rho0`", gt=0)
-    decay: float = key(doc="the rate of ρ's exponential decay", unit="[1/s]", gt=0)
+    rho0: float = key(doc="ρ(0)", unit="err.", valid="> `rho_inf`", gt=0, le=1e6)
+    rho_inf: float = key(
+        doc="ρ∞, the steady-state bound", unit="err.", valid="< `rho0`", gt=0, le=1e6
+    )
+    decay: float = key(doc="the rate of ρ's exponential decay", unit="[1/s]", gt=0, le=1e6)
     overshoot: float = key(
         0.0, doc="M: how far past zero the error may go, as a fraction of ρ", ge=0, le=1
     )
@@ -765,7 +772,7 @@ class SimulationTable(Table):
 
     horizon: float = key(_SIM.horizon, doc="simulated time", unit="[s]", gt=0)
     method: Literal["Radau"] = key(_SIM.method, doc="the implicit integrator (scipy's Radau IIA)")
-    rtol: float = key(_SIM.rtol, doc="relative tolerance of the error control", gt=0)
+    rtol: float = key(_SIM.rtol, doc="relative tolerance of the error control", ge=1e-13, le=1.0)
     atol: float = key(_SIM.atol, doc="absolute tolerance on q and q̇", unit="[rad, rad/s]", gt=0)
     output_dt: float = key(
         _SIM.output_dt,
@@ -784,10 +791,11 @@ class SimulationTable(Table):
     )
     startup_window: float = key(
         _SIM.startup_window,
-        doc="the motor torque is checked against the effort limits from this time on",
+        doc="the motor torque is checked against the effort limits from this time on (past "
+        "the horizon: never, with a warning)",
         unit="[s]",
-        valid="≤ `horizon`",
         ge=0.0,
+        le=1e5,
     )
     mode: Literal["continuous", "sampled"] = key(
         "continuous",
@@ -850,13 +858,6 @@ class SimulationTable(Table):
                         "default mode is continuous)",
                         name,
                     )
-        if self.startup_window > self.horizon:
-            raise invalid(
-                f"{self.startup_window:g} s is longer than the horizon {self.horizon:g} s: the "
-                "motor torque would never be checked against the effort limits (valid: 0 <= "
-                "startup_window <= horizon)",
-                "startup_window",
-            )
         self.options()
         self.sampling()
 
@@ -1021,7 +1022,7 @@ class PlantTable(Table):
         unit="[kg]",
         ge=0.0,
     )
-    payload_offset: Vector3 = key(
+    payload_offset: Offset3 = key(
         [0.0, 0.0, 0.0], doc="its centre of mass, in the tip frame", unit="[m]"
     )
     payload_inertia: Annotated[

@@ -93,12 +93,6 @@ class SimulationOptions:
             raise InfeasibleSpecificationError(
                 f"simulation startup_window must be finite and >= 0 s, got {window!r}"
             )
-        if window > self.horizon:
-            raise InfeasibleSpecificationError(
-                f"simulation startup_window = {window:g} s is longer than the horizon "
-                f"{self.horizon:g} s: the motor torque would never be checked against the "
-                f"effort limits (valid: 0 <= startup_window <= horizon)"
-            )
         if self.output_dt > self.horizon:
             raise InfeasibleSpecificationError(
                 f"output_dt = {self.output_dt} s exceeds the horizon {self.horizon} s"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import socket
 import time
 from collections.abc import Callable, Iterator
@@ -163,10 +164,20 @@ def _crash_row(variation: Variation, crash: Crash) -> dict:
     }
 
 
+SCHEDULER_ADDRESS = re.compile(r"((tcp|tls|ws|wss|ucx)://)?(\[[0-9A-Fa-f:.]+\]|[\w.-]+):(\d{1,5})")
+"""A dask.distributed scheduler's address: [scheme://]host:port (an IPv6 host in brackets)."""
+
+
 def check_scheduler(scheduler: str | None) -> None:
-    """Fail before any run when ``scheduler`` needs dask.distributed and it is missing."""
+    """Fail before any run: ``scheduler`` is no address, or dask.distributed is missing."""
     if scheduler is None:
         return
+    found = SCHEDULER_ADDRESS.fullmatch(scheduler)
+    if scheduler != "local" and (found is None or not 0 < int(found.group(4)) < 65536):
+        raise PPPinError(
+            f"--scheduler {scheduler!r} is not a scheduler address: give tcp://HOST:PORT "
+            "(e.g. tcp://127.0.0.1:8786, an IPv6 host in brackets) or 'local'"
+        )
     try:
         import dask.distributed  # noqa: F401
     except ImportError as exc:
@@ -192,7 +203,11 @@ def run_dask(variations: list[Variation], scheduler: str, workers: int) -> Itera
             dashboard_address=None,
         )
     try:
-        with Client(cluster if cluster is not None else scheduler) as client:
+        try:
+            client = Client(cluster if cluster is not None else scheduler, timeout=10)
+        except (OSError, TimeoutError) as exc:
+            raise PPPinError(f"--scheduler {scheduler}: cannot connect ({exc})") from exc
+        with client:
             # pure=False: two variations with equal overrides are still two runs
             futures = client.map(run_variation, variations, pure=False)
             by_key = {f.key: v for f, v in zip(futures, variations)}
