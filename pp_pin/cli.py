@@ -651,7 +651,10 @@ def _tune(args: argparse.Namespace) -> int:
         args.chains, corners,
     )  # fmt: skip
     command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
+    output = _tune_output(args.out, args.force)
     result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
+    with output.transaction(adopt=[n for n in TUNE_FILES if (args.out / n).is_file()]):
+        pass  # the files tune wrote in place, listed in the manifest: complete
     t = result.timings
     print(
         f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
@@ -666,6 +669,32 @@ def _tune(args: argparse.Namespace) -> int:
         return 1
     print(result.candidate.describe())
     return EXIT_OK
+
+
+TUNE_FILES = ("tuned.toml", "best_tried.toml", "report.md")
+
+
+def _tune_output(out: Path, force: bool):
+    """The tune's output directory, checked before any work (see `pp_pin._output_dir`).
+
+    Its files are claimed (a file of that name pp-pin did not write is refused unless
+    ``force``), and so are the folders the tuner replaces: ``trials/`` (its runs, removed
+    at the end) and ``verification/`` (a result directory).
+    """
+    from ._output_dir import MANIFEST, OutputDirectory
+    from .exceptions import ResultDirectoryError
+
+    output = OutputDirectory(out, force, kind="tune")
+    for name in ("trials", "verification"):
+        folder = out / name
+        ours = name == "verification" and (folder / MANIFEST).is_file()
+        if (folder.exists() or folder.is_symlink()) and not ours and not force:
+            raise ResultDirectoryError(
+                f"{folder} exists and was not written by pp-pin tune; choose another "
+                "directory, or pass --force to overwrite it"
+            )
+    output.begin(TUNE_FILES)
+    return output
 
 
 def _corners(text: str) -> list[str]:
@@ -705,6 +734,7 @@ def _add_tune_parser(commands) -> None:
     )
     tune.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
     tune.add_argument("--out", required=True, type=arg.path, help="output directory")
+    _add_force_option(tune)
     tune.add_argument(
         "--period",
         type=arg.number(0, 1),

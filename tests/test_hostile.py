@@ -658,6 +658,27 @@ def sweep_out_holds_the_users_table(tmp):
     return ["sweep", "paper", "--set", "contact.friction.mu=0,1", "--out", str(tmp / "out")]
 
 
+@case(
+    2,
+    "pp-pin: error: {tmp}/out/report.md exists and was not written by pp-pin; choose another "
+    "directory, or pass --force to overwrite it",
+)
+def tune_out_holds_the_users_report(tmp):
+    (tmp / "out").mkdir()
+    (tmp / "out" / "report.md").write_text("my notes\n")
+    return ["tune", "tests/scenarios/z1_line.toml", "--out", str(tmp / "out")]
+
+
+@case(
+    2,
+    "pp-pin: error: {tmp}/out/trials exists and was not written by pp-pin tune; choose "
+    "another directory, or pass --force to overwrite it",
+)
+def tune_out_holds_a_folder_the_tuner_replaces(tmp):
+    (tmp / "out" / "trials").mkdir(parents=True)
+    return ["tune", "tests/scenarios/z1_line.toml", "--out", str(tmp / "out")]
+
+
 # --- command-line arguments --------------------------------------------------------------------
 
 SWEEP = ["sweep", "paper", "--set", "contact.friction.mu=0,1"]
