@@ -35,7 +35,7 @@ import scipy.linalg
 
 from ..exceptions import PPPinError
 from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
-from .candidate import Candidate, EnvelopeChoice, envelope_choices
+from .candidate import Candidate, EnvelopeChoice, envelope_choices, kind_of
 from .screen import MODES, Screen, ScreenResult
 from .trial_run import Trial, combined, run_trial
 
@@ -243,20 +243,20 @@ def _score(
     trades a force loop that cannot hold for a tighter position one ranks after every one
     that fits. The second is Σ log(predicted ρ∞ / the scenario's ρ∞).
     """
-    predicted: dict[str, float] = {}
-    for name, value in zip(screen.names, result.predicted):
-        kind = _family(screen, name)
-        predicted[kind] = max(predicted.get(kind, 0.0), value)
+    predicted = _largest_per_family(screen, result.predicted)
     excess = sum(
         max(0.0, math.log(predicted[k] / (BELOW_RHO0 * screen._rho0(k)))) for k in predicted
     )
     return excess, sum(math.log(predicted[k] / base[k].rho_inf) for k in predicted)
 
 
-def _family(screen: Screen, name: str) -> str:
-    from .candidate import kind_of
-
-    return kind_of(name, screen.names)
+def _largest_per_family(screen: Screen, values) -> dict[str, float]:
+    """Per envelope family, the largest of ``values`` (one per task error, `Screen.names`)."""
+    largest: dict[str, float] = {}
+    for name, value in zip(screen.names, values):
+        kind = kind_of(name, screen.names)
+        largest[kind] = max(largest.get(kind, 0.0), float(value))
+    return largest
 
 
 def _start_envelopes(screen: Screen, base: dict[str, EnvelopeChoice]) -> dict:
@@ -265,10 +265,7 @@ def _start_envelopes(screen: Screen, base: dict[str, EnvelopeChoice]) -> dict:
     With e(0) = 0 (the task starts on its path) M = 1: the bounds are symmetric and T
     vanishes at e = 0 (with M < 1 the error would settle at (1 − M) ρ/2).
     """
-    floors: dict[str, float] = {}
-    for name, value in zip(screen.names, screen.floor.rho_inf):
-        kind = _family(screen, name)
-        floors[kind] = max(floors.get(kind, 0.0), value)
+    floors = _largest_per_family(screen, screen.floor.rho_inf)
     e0 = _initial_errors(screen)
     start = {}
     for kind, choice in base.items():
@@ -282,11 +279,7 @@ def _start_envelopes(screen: Screen, base: dict[str, EnvelopeChoice]) -> dict:
 def _initial_errors(screen: Screen) -> dict[str, float]:
     tip = screen.setup.kinematics.evaluate(screen.q0, screen.dq0)
     e0 = screen.setup.task.errors(0.0, tip.position, screen.f0, tip.rotation)
-    families: dict[str, float] = {}
-    for name, value in zip(screen.names, e0):
-        kind = _family(screen, name)
-        families[kind] = max(families.get(kind, 0.0), abs(float(value)))
-    return families
+    return _largest_per_family(screen, np.abs(e0))
 
 
 def own_candidate(scenario: Scenario, screen: Screen, envelopes: dict) -> Candidate:
@@ -556,10 +549,7 @@ def tune(
         f"({1e3 * np.mean([r.seconds for r in screened]):.1f} ms each), "
         f"{sum(r.passed for r in screened)} passed"
     )
-    floors: dict[str, float] = {}
-    for name, value in zip(screen.names, screen.floor.rho_inf):
-        kind = _family(screen, name)
-        floors[kind] = max(floors.get(kind, 0.0), value)
+    floors = _largest_per_family(screen, screen.floor.rho_inf)
     trials: list[Trial] = []  # every run, one per candidate and plant corner
     chains = [_Chain(c, screen, floors) for c in _distinct(ranked, options.chains)]
     corners = corners_of(scenario, options)
