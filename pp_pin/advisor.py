@@ -21,9 +21,7 @@ from typing import NamedTuple
 from ._logs import quiet
 from ._pool import Crash, imap_unordered
 from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError, UsageError
-from .scenario import Scenario, build, run_scenario
-from .sensors import Sensors
-from .simulation import SamplingOptions
+from .scenario import Scenario, build, run_scenario, sampled
 from .simulation.verdict import holds
 from .sweep.spec import MAX_RUNS
 
@@ -206,16 +204,6 @@ def _search(run: Callable[[float], Trial], low: float, start: float, high: float
     return best, failure, [first, loosest, *more], False
 
 
-def _sampled(scenario: Scenario, control_period: float) -> Scenario:
-    """The scenario in sampled mode at ``control_period`` [s] (typical sensors if it has none)."""
-    sampling = scenario.sampling or SamplingOptions()
-    return dataclasses.replace(
-        scenario,
-        sampling=dataclasses.replace(sampling, control_period=control_period),
-        sensors=scenario.sensors or Sensors(),
-    )
-
-
 def advise(
     scenario: Scenario,
     control_period: float,
@@ -232,7 +220,7 @@ def advise(
     """
     if scenario.task is None:
         raise PPPinError(f"scenario {scenario.name!r} has no task: nothing to advise")
-    scenario = _sampled(scenario, control_period)
+    scenario = sampled(scenario, control_period)
     ranges = []
     for envelope, floor, given in (
         (scenario.task.position_envelopes[0], POSITION_FLOOR, position_range),
@@ -343,7 +331,7 @@ def expected_wall_time(
     per_run = []
     with quiet():  # the probes' verdicts are not the advice: no warning lines
         for ts in periods:
-            per_run.append(_timed_probe(_sampled(scenario, ts), samples * ts))
+            per_run.append(_timed_probe(sampled(scenario, ts), samples * ts))
     cases = len(periods) * len(overshoots)
     parallel = max(1, min(workers, cases))
     total = sum(per_run) * len(overshoots) * runs_per_case(iterations) / parallel

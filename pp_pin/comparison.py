@@ -14,7 +14,7 @@ import numpy as np
 
 from . import analysis
 from .exceptions import ScenarioError
-from .scenario import BASELINES, Scenario, build
+from .scenario import BASELINES, Scenario, build, with_overrides
 from .simulation import SimulationResult
 
 CONTROLLERS = ("ppc", *BASELINES)
@@ -111,7 +111,7 @@ def _changed(scenario: Scenario, overrides: dict, **fields) -> Scenario:
     in Python has none.
     """
     if scenario.source is not None:
-        return scenario.with_overrides(overrides)
+        return with_overrides(scenario, overrides)
     return dataclasses.replace(scenario, **fields)
 
 

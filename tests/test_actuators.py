@@ -52,7 +52,7 @@ import dataclasses  # noqa: E402
 
 import pinocchio as pin  # noqa: E402
 
-from pp_pin.scenario import build, load_scenario  # noqa: E402
+from pp_pin.scenario import build, load_scenario, with_overrides  # noqa: E402
 
 
 def _free_arm(horizon: float, **tables):
@@ -129,7 +129,7 @@ def load_robot_model(urdf):
 
 
 def test_the_sampled_drives_compensate_at_the_encoders_reading_and_hold_it():
-    sampled = load_scenario("panda_1khz").with_overrides({"simulation.horizon": 0.01})
+    sampled = with_overrides(load_scenario("panda_1khz"), {"simulation.horizon": 0.01})
     setup = build(sampled)
     result = setup.simulator.run(sampled.q0, sampled.dq0)
     a = result.arrays

@@ -158,8 +158,8 @@ def test_run_malformed_scenario_names_the_key(tmp_path):
     assert done.stdout == ""
     assert done.stderr == (
         "pp-pin: error: controller.gain_typo: unknown key "
-        "(valid here: alpha, beta, damping, force_rate_floor, jacobian_damping, type, zeta_f, "
-        "zeta_r)\n"
+        "(valid here: alpha, beta, damping, force_rate_floor, jacobian_damping, "
+        "saturation_margin, type, zeta_f, zeta_r)\n"
     )
 
 

@@ -8,7 +8,7 @@ import pytest
 import tomllib
 
 from pp_pin import PPPinError, TuneOptions
-from pp_pin.tuning.tuner import prepare
+from pp_pin.tuning.preparation import prepare
 
 Z1 = "tests/scenarios/z1_line.toml"
 
@@ -129,8 +129,8 @@ def test_a_trial_that_cannot_start_is_an_error_row_naming_why():
 
 def test_a_joint_that_rang_gets_the_larger_part_of_its_velocity_gain_lowered():
     from pp_pin.tuning.candidate import Candidate
+    from pp_pin.tuning.damping import SLOWER, slower
     from pp_pin.tuning.trial_run import Trial
-    from pp_pin.tuning.tuner import SLOWER, slower
 
     candidate = Candidate((100.0, 2.0, 0.5), 0.01, 0.5, 5.0, 5.0, 2.0, ())
     names = ("shoulder", "elbow", "wrist")

@@ -8,9 +8,10 @@ import pytest
 
 from pp_pin.dynamics import GroundTruthDynamics
 from pp_pin.scenario import load_scenario, parse_scenario
+from pp_pin.tuning import TuneOptions
 from pp_pin.tuning.candidate import EnvelopeChoice, envelope_choices
+from pp_pin.tuning.preparation import own_candidate, prepare
 from pp_pin.tuning.screen import REQUIRED_GAIN_MARGIN, Screen
-from pp_pin.tuning.tuner import TuneOptions, own_candidate, prepare
 
 Z1 = "tests/scenarios/z1_line.toml"
 

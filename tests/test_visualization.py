@@ -207,9 +207,9 @@ def test_a_replay_of_an_arm_with_continuous_joints(tmp_path):
     URDF model's configuration (cos, sin for each continuous joint), where the tip is."""
     import pinocchio as pin
 
-    from pp_pin.scenario import load_scenario, run_scenario
+    from pp_pin.scenario import load_scenario, run_scenario, with_overrides
 
-    scenario = load_scenario("kinova_line").with_overrides({"simulation.horizon": 0.01})
+    scenario = with_overrides(load_scenario("kinova_line"), {"simulation.horizon": 0.01})
     result = run_scenario(scenario)
     assert result["q"].shape[1] == 6
     replay = load_replay(result.save(tmp_path / "kinova"), "collision")

@@ -31,6 +31,8 @@ class PPCGains:
             vanish when ḟ_r crosses zero; 0 (default) is the paper's law. In the proof of
             Section IV it adds −ζ_f ∂f ϑ_f² c² ε_f² ≤ 0 to V̇_f, so the continuous-time
             guarantee is unchanged (see README, "Sampled-data control").
+        saturation_margin: δ of the sampled loop's ``saturate`` envelope policy: a ξ
+            outside the domain is clipped δ × (the domain's width) inside it, in (0, 0.5).
     """
 
     alpha: float
@@ -40,6 +42,7 @@ class PPCGains:
     damping: float | tuple[float, ...]
     jacobian_damping: float = 0.0
     force_rate_floor: float = 0.0
+    saturation_margin: float = 1e-3
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "zeta_f", "zeta_r"):
@@ -62,6 +65,11 @@ class PPCGains:
                 raise InfeasibleSpecificationError(
                     f"gain {name} must be finite and >= 0, got {value!r}"
                 )
+        margin = self.saturation_margin
+        if not (isinstance(margin, numbers.Real) and 0 < margin < 0.5):
+            raise InfeasibleSpecificationError(
+                f"saturation_margin must be in (0, 0.5), got {margin!r}"
+            )
 
     @classmethod
     def paper(cls) -> PPCGains:

@@ -4,6 +4,7 @@
   docs/scenarios.md and of the JSON Schema;
 - `reading`: file → checked `Scenario` (`load_scenario`, `parse_scenario`);
 - `overrides`: ``dotted.key=value`` changes (`parse_override`, `apply_overrides`);
+- `variants`: a loaded scenario changed on its TOML (`with_overrides`, `sampled`);
 - `building`: `Scenario` → robot, plant, controller, simulator (`build`, `run_scenario`);
 - `docs`: the Markdown reference and the JSON Schema (``pp-pin schema``).
 """
@@ -12,6 +13,7 @@ from .building import BASELINES, Setup, build, run_scenario
 from .overrides import apply_overrides, parse_override
 from .reading import list_scenarios, load_scenario, parse_scenario
 from .spec import ContactSpec, OrientationSpec, PlaneSpec, Scenario, TaskSpec
+from .variants import sampled, sampled_keys, with_overrides
 
 __all__ = [
     "BASELINES",
@@ -28,4 +30,7 @@ __all__ = [
     "parse_override",
     "parse_scenario",
     "run_scenario",
+    "sampled",
+    "sampled_keys",
+    "with_overrides",
 ]

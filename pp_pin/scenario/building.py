@@ -108,7 +108,7 @@ def build(scenario: Scenario) -> Setup:
     if scenario.controller == "ppc":
         margin = 0.0
         if sampling is not None and sampling.envelope_policy == "saturate":
-            margin = sampling.saturation_margin
+            margin = scenario.gains.saturation_margin
         try:
             controller: Controller = PrescribedPerformanceController(
                 kinematics, task, scenario.gains, margin

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,7 +13,6 @@ from ..contact.friction_law import FrictionLaw
 from ..contact.normal_force_law import NormalForceLaw
 from ..control import PPCGains
 from ..dynamics import FRICTION_VELOCITY
-from ..exceptions import ScenarioError
 from ..performance import Envelope
 from ..perturbation import PlantPerturbation
 from ..sensors import Sensors
@@ -118,8 +116,8 @@ class Scenario:
         source: The TOML data this scenario was parsed from (overrides applied, a relative
             robot path resolved), written with a result as the scenario as run; None for a
             scenario made in Python. `dataclasses.replace` drops it (the data would no
-            longer describe the scenario): change a scenario with `Scenario.with_overrides`
-            to keep it.
+            longer describe the scenario): change a scenario with
+            `pp_pin.scenario.with_overrides` to keep it.
     """
 
     name: str
@@ -145,21 +143,3 @@ class Scenario:
 
     def __post_init__(self) -> None:
         _freeze_arrays(self)
-
-    def with_overrides(self, overrides: Mapping[str, object]) -> Scenario:
-        """The scenario parsed again from its `source` with dotted keys set.
-
-        The keys are those of `apply_overrides`, e.g. ``{"simulation.horizon": 1.0}``.
-
-        Raises:
-            ScenarioError: A scenario built in Python, without a source.
-        """
-        from .overrides import apply_overrides
-        from .reading import parse_scenario
-
-        if self.source is None:
-            raise ScenarioError(
-                f"scenario {self.name!r} has no TOML source to override: load it with "
-                "load_scenario or parse_scenario"
-            )
-        return parse_scenario(apply_overrides(self.source, overrides), self.name)

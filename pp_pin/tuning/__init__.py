@@ -7,10 +7,14 @@
 - `sampling_bound`: a sufficient sampling-period bound for the linearised velocity loop;
 - `envelope_fit`: the tightest envelope a recorded error trace fits;
 - `trial_run`: one simulated trial, judged against the margin;
+- `options`: how to tune; `preparation`: the scenario as the tuner runs it, its corners;
+- `damping`: the ladders of D; `generation`: candidates screened stage by stage;
+- `search`: the envelope search of one gain set;
 - `tuner`: `tune`, the whole search; `report`: its output files.
 """
 
 from .candidate import Candidate, EnvelopeChoice
-from .tuner import TuneOptions, TuneResult, tune
+from .options import TuneOptions
+from .tuner import TuneResult, tune
 
 __all__ = ["Candidate", "EnvelopeChoice", "TuneOptions", "TuneResult", "tune"]

@@ -21,9 +21,9 @@ import numpy as np
 from ..exceptions import PPPinError
 from ..scenario import apply_overrides, build, parse_scenario
 from .envelope_fit import fitted_rho_inf
+from .options import TARGET
 
 BASELINE_STIFFNESS = (1000.0, 3000.0, 10000.0)  # K along the plane [N/m] tried per baseline
-TARGET = 0.8
 
 
 class Row(NamedTuple):

@@ -36,10 +36,8 @@ import numpy as np
 
 from ..control import PrescribedPerformanceController
 from ..exceptions import (
-    InadmissibleStateError,
     InfeasibleSpecificationError,
     PPPinError,
-    SingularJacobianError,
 )
 from ..scenario import Scenario, apply_overrides, build, parse_scenario
 from .candidate import Candidate, apply_envelopes, kind_of
@@ -49,22 +47,18 @@ from .linear_loop import (
     feedback_jacobians,
     gain_margin,
     loop_model,
-    noise_covariance,
     plant_jacobians,
-    spectral_radius,
-    steady_state,
     velocity_loop_gain,
     zero_order_hold,
 )
-from .noise_floor import NoiseFloor, filtered_std, gaussian_quantile, noise_floor
-from .sampling_bound import SamplingBound, sampling_bound
+from .noise_floor import NoiseFloor, gaussian_quantile, noise_floor
+from .rollout import task_path
+from .sampling_bound import SamplingBound
 
 MODES = ("twin", "model-free")
 REQUIRED_GAIN_MARGIN = 1.25  # the linearised loop must stay stable with 25 % more feedback
 # (an arm 20 % lighter than the twin), the simulations judge the rest
 PATH_PLANTS = 4  # points of the path where the twin linearises the plant (per plant corner)
-PATH_POINTS = 200  # points of the task's joint path kept (for M along it)
-ROLLOUT_STEPS = 1000  # midpoint steps of the kinematic rollout (at most one per period)
 GROWTH_RATE = 0.1  # [1/s] a mode growing slower than this counts as stable (null space)
 EFFORT_SHARE = {"twin": 0.9, "model-free": 0.5}  # the share of the effort limit a candidate
 # may plan to use (model-free: the rest is for the drives' compensation it cannot compute)
@@ -148,7 +142,7 @@ class Screen:
         )
         self.twin = mode == "twin"
         self._starts: dict[tuple, str] = {}
-        self.path, self.path_problem = self._rollout()
+        self.path, self.path_problem = task_path(self)
         if self.twin:
             dyn = setup.dynamics
             self.compensation = setup.simulator.compensation
@@ -214,7 +208,7 @@ class Screen:
             plants.append((t, plant, zero_order_hold(plant.A, plant.B, self.period)))
         return plants
 
-    def _path_margin(self, velocity_gain: np.ndarray) -> tuple[float, float]:
+    def path_margin(self, velocity_gain: np.ndarray) -> tuple[float, float]:
         """The smallest gain margin of the velocity loop along the path, and where it is.
 
         The loop: the plant with its damping and friction, θ̇ fed back by the gain K.
@@ -237,7 +231,7 @@ class Screen:
         them), at least 0.
         """
         settles = bool(np.all(np.abs(self.e0) < self.target * self.rho_inf(candidate)))
-        controller = self._controller(candidate, settles)
+        controller = self.controller(candidate, settles)
         jacobians = feedback_jacobians(
             lambda q, dq, f: controller.torque(0.0, q, dq, f), self.q0, self.dq0, self.f0, 1e-4
         )
@@ -252,61 +246,6 @@ class Screen:
         worst = int(np.argmax(values))
         t = self.path[worst % len(self.path)][0]
         return (values[worst], t) if where else values[worst]
-
-    def _rollout(self) -> tuple[list[tuple[float, np.ndarray]], str]:
-        """The joint path the task asks for, [(t, θ, θ̇)]: θ̇ = θ̇_r(t, θ), the velocity loop exact.
-
-        The scenario's own controller gives θ̇_r (kinematics only, Eq. (24)); the force is
-        taken at the middle of its envelope; the path is integrated with the midpoint rule
-        (`ROLLOUT_STEPS`, at most one step per period), where it stays inside the
-        envelopes. Returns the path
-        [(t, θ)] and what makes it infeasible ("": nothing): a joint position or velocity
-        limit, or a singular task Jacobian.
-        """
-        setup = self.setup
-        controller, task, robot = setup.controller, setup.task, setup.robot
-        controller.reset(self.q0, self.dq0, self.f0, self.period)
-        bound = controller.envelopes
-        centre = 0.5 * (bound.lower[-1] + bound.upper[-1])  # ξ_f at the middle of its bounds
-        lower, upper = robot.position_limits
-        speed = robot.velocity_limit
-        q, dq = self.q0.copy(), self.dq0.copy()
-        steps = max(PATH_POINTS, min(ROLLOUT_STEPS, self.samples))
-        dt = self.horizon / steps
-        every = max(1, steps // PATH_POINTS)
-        path = [(0.0, q.copy(), dq.copy())]
-
-        def rate(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-            force = float(task.force.evaluate(t)[0][0]) + centre * bound.rho(t)[0][-1]
-            return controller.signals(t, q, dq, force).dq_r
-
-        for k in range(steps):
-            t = k * dt
-            try:  # the midpoint rule
-                half = rate(t, q, dq)
-                dq = rate(t + 0.5 * dt, q + 0.5 * dt * half, half)
-            except SingularJacobianError as exc:
-                return path, f"the task's path meets a singular task Jacobian: {exc}"
-            except PPPinError:
-                break  # the rollout's own integration error left an envelope: keep the path
-            fast = np.flatnonzero((speed > 0) & (np.abs(dq) > speed))
-            if fast.size:
-                j = fast[0]
-                return path, (
-                    f"the task's path needs joint {robot.joint_names[j]!r} at {abs(dq[j]):.3g} "
-                    f"rad/s > its velocity limit {speed[j]:.3g} rad/s at t = {t:.3g} s"
-                )
-            q = q + dt * dq
-            outside = np.flatnonzero((q < lower) | (q > upper))
-            if outside.size:
-                j = outside[0]
-                return path, (
-                    f"the task's path takes joint {robot.joint_names[j]!r} to {q[j]:.4g} rad, "
-                    f"outside its limits [{lower[j]:.4g}, {upper[j]:.4g}], at t = {t + dt:.3g} s"
-                )
-            if (k + 1) % every == 0:
-                path.append((t + dt, q.copy(), dq.copy()))
-        return path, ""
 
     def _task_rows(self) -> np.ndarray:
         """∂e/∂θ at q0 by central differences of the task's errors (force row: nᵀ J_v)."""
@@ -342,15 +281,15 @@ class Screen:
                 largest = joints
         return largest
 
-    def _controller(self, candidate: Candidate, settled: bool) -> PrescribedPerformanceController:
+    def controller(self, candidate: Candidate, settled: bool) -> PrescribedPerformanceController:
         """The candidate's controller, reset at the start (raises when it cannot start)."""
         task = apply_envelopes(self.setup.task, dict(candidate.envelopes), settled)
         controller = PrescribedPerformanceController(self.setup.kinematics, task, candidate.gains())
-        # the contact guarantee over the horizon is `_start`'s (once per envelope choice)
+        # the contact guarantee over the horizon is `start_problem`'s (once per envelope choice)
         controller.reset(self.q0, self.dq0, self.f0, self.period)
         return controller
 
-    def _start(self, candidate: Candidate) -> str:
+    def start_problem(self, candidate: Candidate) -> str:
         """Why the candidate's envelopes cannot start (e(0), cases A/B), or ""; cached."""
         key = candidate.envelopes
         if key not in self._starts:
@@ -372,217 +311,16 @@ class Screen:
     def screen(self, candidate: Candidate) -> ScreenResult:
         """Run the checks on one candidate (see the module docstring)."""
         start = time.perf_counter()
-        result = self._screen(candidate)
+        from .checks import run_checks  # the checks module builds on this one
+
+        result = run_checks(self, candidate)
         return result._replace(seconds=time.perf_counter() - start)
 
-    def _screen(self, candidate: Candidate) -> ScreenResult:
-        for kind, choice in candidate.envelopes:
-            rho0 = self._rho0(kind)
-            if not 0 < choice.rho_inf < rho0:
-                return ScreenResult(
-                    candidate,
-                    "range",
-                    f"{kind} rho_inf {choice.rho_inf:.3g} is not in (0, rho0 = {rho0:.3g})",
-                )
-        if self.path_problem:
-            return ScreenResult(candidate, "kinematics", self.path_problem)
-        rho = self.rho_inf(candidate)
-        low = np.flatnonzero(rho < self.floor.rho_inf)
-        if low.size:
-            i = low[0]
-            return ScreenResult(
-                candidate,
-                "noise floor",
-                f"rho_{self.names[i]} inf {rho[i]:.3g} < {self.floor.rho_inf[i]:.3g}: the "
-                f"sensors' error bound {self.floor.bound[i]:.3g} must fit in the "
-                f"{1 - self.target:.0%} of the envelope the margin target leaves",
-            )
-        problem = self._start(candidate)
-        if problem:
-            return ScreenResult(candidate, "start", problem)
-        controllers = {}
-        # the loop as the envelopes end, linearised at q0, only if e(0) fits inside them
-        settles = bool(np.all(np.abs(self.e0) < self.target * self.rho_inf(candidate)))
-        for settled in (False, True) if settles else (False,):
-            try:
-                controllers[settled] = self._controller(candidate, settled)
-            except InfeasibleSpecificationError as exc:
-                return ScreenResult(candidate, "start", f"cannot start: {exc}")
-        checks = []
-        for settled, controller in controllers.items():
-
-            def law(q, dq, f, controller=controller):
-                return controller.torque(0.0, q, dq, f)
-
-            step = 1e-4 * min(candidate.envelope("force").rho_inf, 1.0)
-            try:
-                # on the reference velocity (s_q = 0): the loop's local behaviour, not the
-                # start-up transient of an arm at rest whose q'_r(0) is not
-                on_reference = controller.signals(0.0, self.q0, self.dq0, self.f0).dq_r
-                jacobians = feedback_jacobians(law, self.q0, on_reference, self.f0, step)
-                start = law(self.q0, self.dq0, self.f0)
-            except InadmissibleStateError as exc:
-                return ScreenResult(
-                    candidate, "start", f"cannot start: e(0) lies on an envelope's bound ({exc})"
-                )
-            failed = self._torque(candidate, jacobians._replace(torque=start), settled)
-            if failed is not None:
-                return failed
-            checks.append(jacobians)
-        if not self.twin:
-            return ScreenResult(candidate, "", "")
-        # the robustifying gain on the path: at q0 as the envelopes start (its bracket holds
-        # ρ_f(0)) and as they end; a task that starts off its path has a start-up value
-        # that says nothing about the path: then D alone
-        robust = (
-            max(c.diagnostics()["robust_gain"] for c in controllers.values()) if settles else 0.0
-        )
-        damping = np.diag(np.broadcast_to(candidate.damping, self.q0.shape)) + robust * np.eye(
-            self.q0.size
-        )
-        return self._loop(candidate, checks[0], checks[-1], damping)
-
-    def _rho0(self, kind: str) -> float:
+    def rho0(self, kind: str) -> float:
+        """ρ0 of an envelope family: position, force or orientation."""
         task = self.setup.task
         if kind == "position":
             return task.position_envelopes[0].rho0
         if kind == "force":
             return task.force_envelope.rho0
         return task.orientation.envelopes[0].rho0
-
-    def _torque(
-        self, candidate: Candidate, jacobians: FeedbackJacobians, settled: bool
-    ) -> ScreenResult | None:
-        """The torque budget and the torque noise against the drives' limits."""
-        force_std = filtered_std(self.sensors, self.period)
-        stds = self.stds
-        nv = self.q0.size
-        noise = np.sqrt(
-            (jacobians.K_q**2) @ (stds[:nv] ** 2)
-            + (jacobians.K_dq**2) @ (stds[nv : 2 * nv] ** 2)
-            + (jacobians.K_f * force_std) ** 2
-        )
-        when = "as the envelopes end" if settled else "at the start"
-        if self.twin:
-            planned = np.maximum(np.abs(jacobians.torque + self.drive_torque), self.holding_peak)
-        else:
-            planned = np.abs(jacobians.torque)
-        need = planned + self.k * noise
-        share = EFFORT_SHARE[self.mode]
-        over = np.flatnonzero(need > share * self.effort)
-        if over.size:
-            j = over[0]
-            return ScreenResult(
-                candidate,
-                "torque limit",
-                f"joint {self.setup.robot.joint_names[j]!r} {when}: {planned[j]:.3g} N m "
-                f"+ noise {self.k:.1f} x {noise[j]:.3g} N m > {share:.0%} of its limit "
-                f"{self.effort[j]:.3g} N m",
-            )
-        jump = math.sqrt(2.0) * self.k * noise
-        over = np.flatnonzero(jump > self.rate_step)
-        if over.size:
-            j = over[0]
-            return ScreenResult(
-                candidate,
-                "rate limit",
-                f"joint {self.setup.robot.joint_names[j]!r} {when}: the torque noise moves "
-                f"{jump[j]:.3g} N m per sample > the rate limit's {self.rate_step[j]:.3g} N m",
-            )
-        return None
-
-    def _loop(
-        self,
-        candidate: Candidate,
-        start: FeedbackJacobians,
-        settled: FeedbackJacobians,
-        velocity_gain: np.ndarray,
-    ) -> ScreenResult:
-        """The linearised sampled loop at the start and settled; the predicted ρ∞ (twin).
-
-        ``velocity_gain``: D + r I, the velocity feedback along the path (r: the
-        robustifying gain at q0, the larger of start and settled; 0 when e(0) does not fit
-        the settled envelopes).
-        """
-        radius, margin = 0.0, math.inf
-        tolerance = math.exp(GROWTH_RATE * self.period)
-        models = {}
-        for name, jacobians in (("start", start), ("settled", settled)):
-            model = loop_model(
-                self.plant, jacobians, self.drive_jacobians, self.period, self.sensors, self.hold
-            )
-            models[name] = model
-            r = spectral_radius(model.plant + model.feedback)
-            g = gain_margin(model, stable=tolerance)
-            radius, margin = max(radius, r), min(margin, g)
-        loop_gain, worst = self.path_loop_gain(velocity_gain, where=True)
-        path_margin, where = self._path_margin(-velocity_gain)
-        numbers = dict(
-            loop_gain=loop_gain, spectral_radius=radius, gain_margin=min(margin, path_margin)
-        )
-        if path_margin < REQUIRED_GAIN_MARGIN:
-            return ScreenResult(
-                candidate,
-                "loop gain",
-                f"the sampled velocity loop along the path has a gain margin of "
-                f"{path_margin:.3g} < {REQUIRED_GAIN_MARGIN:g} (at t = {where:.3g} s; "
-                f"T_s lambda_max(M^-1 K) up to {loop_gain:.3g} at t = {worst:.3g} s)",
-                **numbers,
-            )
-        if radius > tolerance or margin < REQUIRED_GAIN_MARGIN:
-            stability = "unstable" if radius > tolerance else "stable"
-            return ScreenResult(
-                candidate,
-                "loop gain",
-                f"linearised sampled loop {stability} (max |z| {radius:.6g}), gain margin "
-                f"{margin:.3g} < {REQUIRED_GAIN_MARGIN:g}; T_s lambda_max(M^-1 K) = "
-                f"{loop_gain:.3g}",
-                **numbers,
-            )
-        predicted = self._predicted(candidate, models["settled"], settled)
-        bound = self.bound(candidate, settled)
-        return ScreenResult(candidate, "", "", predicted=predicted, bound=bound, **numbers)
-
-    def _predicted(self, candidate: Candidate, model, settled: FeedbackJacobians) -> tuple:
-        """The ρ∞ each error needs by the linearised loop.
-
-        The offset the unknown residual leaves plus k σ of the noise, over λ, and never
-        below the noise floor.
-        """
-        nv = self.q0.size
-        drift = self.plant.drift.copy()
-        drift[nv:] = np.linalg.solve(
-            self.plant.mass, settled.torque + self.drive_torque - self.holding
-        )
-        offset = steady_state(model, drift, self.integral)[:nv]
-        errors = self.rows[:-1] @ offset
-        force = self.plant.force_row[:nv] @ offset
-        covariance = noise_covariance(model, self.stds, self.samples)[: 2 * nv, : 2 * nv]
-        rows = np.zeros((len(self.names), 2 * nv))
-        rows[:-1, :nv] = self.rows[:-1]
-        rows[-1] = self.plant.force_row
-        spread = np.sqrt(np.maximum(np.diag(rows @ covariance @ rows.T), 0.0))
-        need = (np.abs(np.append(errors, force)) + self.k * spread) / self.target
-        return tuple(np.maximum(need, self.floor.rho_inf).tolist())
-
-    def bound(self, candidate: Candidate, settled: FeedbackJacobians) -> SamplingBound:
-        """The sampling-period bound (`sampling_bound`) at the candidate's settled loop.
-
-        Its static residual: the torque that holds the arm still (the unknown payload's
-        weight, the contact force) less the drives' compensation and the controller's own
-        command there; its drift: the largest reference acceleration
-        θ̈_r = A⁺ (Eᵀ p̈_d, 0, f̈_d/∂f) over the horizon.
-        """
-        rates = np.full(len(self.names), candidate.alpha)
-        rates[-1] = candidate.beta
-        return sampling_bound(
-            self.plant.mass,
-            -settled.K_dq,
-            self.rows,
-            rates,
-            self.rho_inf(candidate),
-            self.holding - self.drive_torque - settled.torque,
-            self.reference_acceleration,
-            self.target,
-            self.stiffness,
-        )

@@ -1,0 +1,75 @@
+"""The pp-pin command line: run scenarios, list them, plot results.
+
+One module per command (its parser and its handler together); this module puts them
+under one parser and runs the chosen one with the errors and signals handled once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import signal
+import sys
+
+from .._signals import Terminated, exit_code, signal_name, terminate_as_exception
+from ..exceptions import PPPinError
+from . import advise, compare, export_html, listing, plot, run, schema, sweep, tune, view
+from ._common import EXIT_INTERNAL, EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, configure_logging, say
+
+__all__ = ["EXIT_INTERNAL", "EXIT_OK", "EXIT_RUN_FAILED", "EXIT_USAGE", "main", "parser"]
+
+COMMANDS = (run, listing, plot, compare, view, export_html, sweep, advise, schema, tune)
+"""The command modules, in the order ``pp-pin --help`` lists them."""
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of ``pp-pin``."""
+    top = argparse.ArgumentParser(prog="pp-pin", description=__doc__.splitlines()[0])
+    commands = top.add_subparsers(dest="command", required=True)
+    for command in COMMANDS:
+        command.add_parser(commands)
+    return top
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``pp-pin``; returns the exit code (see `EXIT_OK` and below).
+
+    Every error ends as one line on stderr: ``pp-pin: error: ...`` (exit 2) for bad input,
+    ``pp-pin: stopped by SIGNAL`` (128 + its number) for Ctrl-C, SIGTERM or SIGHUP, and,
+    as the last resort, ``pp-pin: internal error: ...`` (exit 3) for an exception that is
+    a bug (``PP_PIN_TRACEBACK=1`` shows its traceback).
+    """
+    args = parser().parse_args(argv)
+    if getattr(args, "argv", 0) is None:
+        args.argv = list(sys.argv[2:] if argv is None else argv[1:])
+    handler = configure_logging()
+    with terminate_as_exception():
+        try:
+            code = args.handler(args)
+            sys.stdout.flush()  # here, so that a closed pipe is handled below
+            return code
+        except (KeyboardInterrupt, Terminated) as stop:
+            say(f"stopped by {signal_name(stop)}")
+            return exit_code(stop)
+        except PPPinError as exc:
+            say(f"error: {exc}")
+            return EXIT_USAGE
+        except BrokenPipeError:  # stdout closed by the reader (`pp-pin list | head -1`)
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return 128 + signal.SIGPIPE  # as if SIGPIPE had ended it, without a message
+        except OSError as exc:
+            say(f"error: {exc}")
+            return EXIT_USAGE
+        except Exception as exc:  # the last resort: a bug, still no traceback
+            if os.environ.get("PP_PIN_TRACEBACK"):
+                raise
+            say(
+                f"internal error: {type(exc).__name__}: {exc} (a bug in pp-pin: please report "
+                "it with the command that caused it; PP_PIN_TRACEBACK=1 shows the traceback)"
+            )
+            return EXIT_INTERNAL
+        finally:
+            for name in ("pp_pin", "py.warnings"):
+                logging.getLogger(name).removeHandler(handler)
+            logging.captureWarnings(False)

@@ -1,0 +1,152 @@
+"""``pp-pin tune``: gains and envelopes for an arm and its loop."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from . import _arguments as arg
+from ._common import (
+    EXIT_OK,
+    HORIZON,
+    WORKERS,
+    add_force_option,
+    overrides,
+)
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from ..scenario import load_scenario
+    from ..tuning import TuneOptions, tune
+
+    scenario = load_scenario(args.scenario, overrides(args.set))
+    corners = None if args.corners is None else tuple(args.corners)
+    options = TuneOptions(
+        args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
+        args.chains, corners,
+    )  # fmt: skip
+    command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
+    output = _tune_output(args.out, args.force)
+    result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
+    with output.transaction(adopt=[n for n in TUNE_FILES if (args.out / n).is_file()]):
+        pass  # the files tune wrote in place, listed in the manifest: complete
+    t = result.timings
+    print(
+        f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
+        f"verification {t['search']:.1f} s)"
+    )
+    name = "tuned.toml" if result.held else "best_tried.toml"
+    print(f"wrote {args.out / name} and {args.out / 'report.md'}", file=sys.stderr)
+    if not result.held:
+        from ..tuning.report import failure_summary
+
+        print(f"pp-pin: tuning did not hold: {failure_summary(result)}", file=sys.stderr)
+        return 1
+    print(result.candidate.describe())
+    return EXIT_OK
+
+
+TUNE_FILES = ("tuned.toml", "best_tried.toml", "report.md")
+
+
+def _tune_output(out: Path, force: bool):
+    """The tune's output directory, checked before any work (see `pp_pin._output_dir`).
+
+    Its files are claimed (a file of that name pp-pin did not write is refused unless
+    ``force``), and so are the folders the tuner replaces: ``trials/`` (its runs, removed
+    at the end) and ``verification/`` (a result directory).
+    """
+    from .._output_dir import MANIFEST, OutputDirectory
+    from ..exceptions import ResultDirectoryError
+
+    output = OutputDirectory(out, force, kind="tune")
+    for name in ("trials", "verification"):
+        folder = out / name
+        ours = name == "verification" and (folder / MANIFEST).is_file()
+        if (folder.exists() or folder.is_symlink()) and not ours and not force:
+            raise ResultDirectoryError(
+                f"{folder} exists and was not written by pp-pin tune; choose another "
+                "directory, or pass --force to overwrite it"
+            )
+    output.begin(TUNE_FILES)
+    return output
+
+
+def _corners(text: str) -> list[str]:
+    items = [v.strip() for v in text.split(",") if v.strip()]
+    if len(items) > arg.MAX_VALUES:
+        raise argparse.ArgumentTypeError(f"{len(items)} values; at most {arg.MAX_VALUES} are taken")
+    values = []
+    for item in items:
+        if item == "nominal":
+            values.append(item)
+            continue
+        try:
+            factor = float(item)
+        except ValueError:
+            factor = math.nan
+        if not (math.isfinite(factor) and factor > 0):
+            raise argparse.ArgumentTypeError(
+                f"expected 'nominal' or contact stiffness factors > 0, got {item!r}"
+            )
+        values.append(f"stiffness x{factor:g}")
+    return values
+
+
+def add_parser(commands) -> None:
+    """Add the command to ``commands`` (the subparsers of ``pp-pin``)."""
+    tune = commands.add_parser(
+        "tune",
+        help="find gains and envelopes that hold with a margin on this arm and loop",
+        description="Tune the PPC of a scenario for its arm, task, sampled loop (--period), "
+        "sensors, drive limits and plant perturbation: screen gain candidates (range, noise "
+        "floor, contact, torque and rate limits, and in twin mode the linearised sampled loop), "
+        "simulate the best in parallel to find the tightest envelopes that hold with max |xi| "
+        "<= --target of every bound and no torque or rate limit active, verify on every plant "
+        "corner, and write OUT/tuned.toml (a scenario `pp-pin run` takes as it is), "
+        "OUT/report.md and the verification run's figures. Prints the wall time. Exit code 0 "
+        "when the tuned scenario held, 1 when nothing held (OUT/best_tried.toml and the report "
+        "say why), 2 for bad input.",
+    )
+    tune.add_argument("scenario", help="bundled scenario name or TOML file (a PPC task)")
+    tune.add_argument("--out", required=True, type=arg.path, help="output directory")
+    add_force_option(tune)
+    tune.add_argument(
+        "--period",
+        type=arg.number(0, 1),
+        help="control period T_s [s] (default: the scenario's, or 1e-3)",
+    )
+    tune.add_argument(
+        "--mode",
+        choices=("twin", "model-free"),
+        default="twin",
+        help="twin: the simulator's plant screens and ranks the candidates; model-free: only "
+        "kinematics, T_s, sensor specs and limits (default: twin)",
+    )
+    tune.add_argument(
+        "--target",
+        type=arg.number(0, 1),
+        default=0.8,
+        help="margin: max |xi| of every bound, < 1 (0.8)",
+    )
+    tune.add_argument(
+        "--workers", type=WORKERS, help="processes for the simulations (default: all)"
+    )
+    tune.add_argument("--horizon", type=HORIZON, help="simulated time of every run [s]")
+    tune.add_argument(
+        "--rounds", type=arg.integer(1, 50), default=8, help="envelope-search rounds, 1-50 (8)"
+    )
+    tune.add_argument(
+        "--chains", type=arg.integer(1, 100), default=4, help="gain sets simulated, 1-100 (4)"
+    )
+    tune.add_argument(
+        "--corners",
+        type=_corners,
+        help="plant corners to verify on besides the scenario's plant: 'nominal' (without "
+        "the [plant] perturbation) and/or contact stiffness factors, e.g. nominal,0.5,2 "
+        "(default: nominal when the scenario has a [plant])",
+    )
+    tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    tune.set_defaults(handler=_tune, argv=None)

@@ -1,0 +1,60 @@
+"""``[plant]``: how the ground-truth arm differs from its URDF."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from pydantic import Field
+
+from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
+from ._keys import Offset3, Table, domain_check, key
+
+
+class PlantTable(Table):
+    """``[plant]``: how the ground-truth arm differs from its URDF; the controller never sees it."""
+
+    mass_scale: float = key(
+        1.0,
+        doc="every link's mass and rotational inertia of the plant are multiplied by this",
+        gt=0,
+    )
+    payload: float = key(
+        0.0,
+        doc="the mass of a tool or load held at the tip (unknown to the drives)",
+        unit="[kg]",
+        ge=0.0,
+    )
+    payload_offset: Offset3 = key(
+        [0.0, 0.0, 0.0], doc="its centre of mass, in the tip frame", unit="[m]"
+    )
+    payload_inertia: Annotated[
+        list[Annotated[float, Field(ge=0.0)]], Field(min_length=3, max_length=3)
+    ] = key(
+        [0.0, 0.0, 0.0],
+        doc="its principal moments of inertia about its centre of mass, along the tip "
+        "frame's axes (zeros: a point mass)",
+        unit="[kg m²]",
+        valid="each ≥ 0, the triangle inequality; needs `payload` > 0",
+        type_name="list of 3 numbers",
+    )
+    friction_scale: float = key(
+        1.0,
+        doc="the plant's joint Coulomb friction is the URDF's times this (the drives keep "
+        "the URDF's)",
+        ge=FRICTION_SCALE_RANGE[0],
+        le=FRICTION_SCALE_RANGE[1],
+    )
+
+    def make(self) -> PlantPerturbation:
+        """The perturbation."""
+        return PlantPerturbation(
+            self.mass_scale,
+            self.payload,
+            tuple(self.payload_offset),
+            tuple(self.payload_inertia),
+            self.friction_scale,
+        )
+
+    @domain_check
+    def _check(self) -> None:
+        self.make()
