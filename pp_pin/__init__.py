@@ -4,6 +4,8 @@ Implements Bechlioulis, Doulgeri & Rovithakis, "Model Free Force/Position Robot 
 with Prescribed Performance" (2010).
 """
 
+from importlib.metadata import version
+
 from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
 from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
 from .dynamics import GroundTruthDynamics
@@ -27,7 +29,7 @@ from .simulation import SimulationOptions, SimulationResult, Simulator
 from .task import ForcePositionTask
 from .tuning import TuneOptions, TuneResult, tune
 
-__version__ = "0.1.0"
+__version__ = version("pp-pin")  # pyproject.toml's, as installed
 
 __all__ = [
     "ContactGuaranteeError",

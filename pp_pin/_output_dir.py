@@ -31,6 +31,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Collection, Iterable, Iterator
+from importlib.metadata import version
 from pathlib import Path
 
 from ._signals import deferred
@@ -217,14 +218,12 @@ class OutputDirectory:
             os.close(fd)
 
     def _write_manifest(self, files: dict, complete: bool) -> None:
-        from . import __version__
-
         manifest = {
             "format": _FORMAT,
             "version": _VERSION,
             "kind": self.kind,
             "complete": complete,
-            "pp_pin": __version__,
+            "pp_pin": version("pp-pin"),
             "files": dict(sorted(files.items())),
         }
         write_atomically(self.path / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
