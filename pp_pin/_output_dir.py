@@ -1,12 +1,16 @@
 """Directories pp_pin writes: staged, renamed into place, complete once their manifest says so.
 
-Every command that writes a directory (``run``, ``plot``, ``compare``, ``sweep``, and
-`SimulationResult.save`) follows one protocol:
+Every command that writes a directory (``run``, ``plot``, ``compare``, ``sweep``,
+``campaign``, ``tune``, and `SimulationResult.save`) follows one protocol:
 
-1. Before any work, `OutputDirectory` refuses a path that is a file or cannot be created,
-   and `OutputDirectory.check` any file it would replace that pp_pin did not write (one the
-   directory's manifest does not list), unless ``force``.
-2. The files are written into a hidden staging folder inside the directory
+1. Before any work, `OutputDirectory` refuses a path that is a file or cannot be created;
+   `OutputDirectory.claimed` takes the directory's lock for the whole command (a second
+   writer is refused, naming the directory), refuses a directory another kind of command
+   wrote (its manifest's ``kind``: a run, a tune, a sweep …) and any file it would replace
+   that pp_pin did not write (one the manifest does not list) or that was changed since
+   (its SHA-256 differs from the manifest's), unless ``force``, which says what it replaces.
+2. The files (and folders: a sweep's kept runs, a tune's verification run, a comparison's
+   runs) are written into a hidden staging folder inside the directory
    (`OutputDirectory.transaction`). An exception, Ctrl-C or SIGTERM before the commit
    removes it: the directory is left as it was, and a directory the transaction created is
    removed again.
@@ -16,9 +20,10 @@ Every command that writes a directory (``run``, ``plot``, ``compare``, ``sweep``
    are renamed into place, and the manifest is written last, marked complete, with the
    size and SHA-256 of every file.
 
-Readers (`check_complete`) accept a directory only when its manifest is complete and every
-file it lists is there, unchanged: an interrupted write (only SIGKILL or a power cut can
-interrupt the commit) or a file of another run is refused, not read.
+Readers (`check_complete`) accept a directory only when its manifest is of this format's
+version and of the kind they read, is complete, and every file it lists is there,
+unchanged: an interrupted write (only SIGKILL or a power cut can interrupt the commit) or
+a file of another run is refused, not read.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import contextlib
 import fcntl
 import hashlib
 import json
+import logging
 import os
 import shutil
 import tempfile
@@ -45,10 +51,25 @@ _FORMAT = "pp_pin output directory"
 _VERSION = 1
 _STAGING = ".pp_pin-staging-"
 _FORCE_HINT = "choose another directory, or pass --force to overwrite it"
+KINDS = {
+    "run": "`pp-pin run` result",
+    "figures": "`pp-pin plot` figures",
+    "compare": "`pp-pin compare` table",
+    "sweep": "`pp-pin sweep` table",
+    "tune": "`pp-pin tune` output",
+}
+"""The kinds of directory pp_pin writes, as a message names them."""
+ADDS_TO = {"figures": ("run",)}
+"""Kinds that may write into a directory of another kind, which keeps its kind."""
+
+_log = logging.getLogger(__name__)
 
 
 def _digest(path: Path) -> dict:
-    """Size [bytes] and SHA-256 of a file."""
+    """Size [bytes] and SHA-256 of a file; a folder pp_pin wrote: its manifest's kind."""
+    if path.is_dir() and not path.is_symlink():
+        manifest, _ = _parse_manifest(path)
+        return {"folder": None if manifest is None else manifest.get("kind")}
     sha = hashlib.sha256()
     with path.open("rb") as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):
@@ -94,6 +115,13 @@ def _parse_manifest(directory: Path) -> tuple[dict | None, str]:
         return None, f"not readable JSON: {exc}"
     if not isinstance(data, dict) or data.get("format") != _FORMAT:
         return None, f'no "format": "{_FORMAT}"'
+    if data.get("version") != _VERSION:
+        return None, (
+            f"format version {str(data.get('version'))[:20]!r}; this pp-pin reads version "
+            f"{_VERSION}"
+        )
+    if data.get("kind") not in KINDS:
+        return None, f"kind {str(data.get('kind'))[:40]!r} is none of {', '.join(KINDS)}"
     files = data.get("files")
     if (
         not isinstance(files, dict)
@@ -123,17 +151,21 @@ class OutputDirectory:
     """A directory pp_pin writes, following the protocol of this module.
 
     Args:
-        path: The directory (created when the first transaction starts).
-        force: Overwrite files of the same name that pp_pin did not write.
-        kind: What writes it (``"run"``, ``"figures"``, ``"compare"``, ``"sweep"``),
-            recorded in the manifest.
+        path: The directory (created when a claim or the first transaction starts).
+        force: Overwrite files of the same name that pp_pin did not write, that were
+            changed since, or that another kind of command wrote.
+        kind: What writes it (one of `KINDS`), recorded in the manifest.
 
     Raises:
         ResultDirectoryError: ``path`` is a file, or cannot be created or written.
     """
 
     def __init__(self, path: str | Path, force: bool = False, kind: str = "run"):
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
         self.path, self.force, self.kind = Path(path), force, kind
+        self._lock: int | None = None  # the directory's descriptor while it is claimed
+        self.committed = False  # a transaction committed in it
         if self.path.is_dir():
             writable = self.path
         elif _exists(self.path):
@@ -155,25 +187,96 @@ class OutputDirectory:
         return set() if manifest is None else {*manifest["files"], MANIFEST}
 
     def check(self, names: Iterable[str], owned: set[str] | None = None) -> None:
-        """Refuse, before any work, to replace files pp_pin did not write.
+        """Refuse, before any work, to write where pp_pin must not (unless ``force``).
 
         Raises:
-            ResultDirectoryError: One of ``names`` (or the manifest) exists in the directory
-                as a directory, or as a file that the manifest does not list (unless
-                ``force``).
+            ResultDirectoryError: The directory holds what another kind of command wrote;
+                one of ``names`` (or the manifest) exists there and the manifest does not
+                list it, or it was changed after pp_pin wrote it; a name pp_pin writes as
+                a file is a folder there.
         """
-        owned = self.owned() if owned is None else owned
+        manifest, _ = _parse_manifest(self.path)
+        listed = {} if manifest is None else manifest["files"]
+        owned = ({*listed, MANIFEST} if manifest is not None else set()) if owned is None else owned
+        if manifest is not None and not self._may_write_into(manifest):
+            found = manifest["kind"]
+            if not self.force:
+                raise ResultDirectoryError(
+                    f"{self.path} holds a {KINDS[found]} (its {MANIFEST} says kind "
+                    f"{found!r}); this command writes a {KINDS[self.kind]}: {_FORCE_HINT} "
+                    f"(which removes {_listing(listed)})"
+                )
+            _log.warning(
+                "--force: replacing the %s in %s (%s)", KINDS[found], self.path, _listing(listed)
+            )
         for name in (*names, MANIFEST):
             target = self.path / name
-            if target.is_dir() and not target.is_symlink():
+            entry = listed.get(name)
+            folder = isinstance(entry, dict) and "folder" in entry
+            if not _exists(target):
+                continue
+            if self.force:
+                if name not in owned:
+                    _log.warning("--force: replacing %s, which pp-pin did not write", target)
+                continue
+            if target.is_dir() and not target.is_symlink() and not folder:
                 raise ResultDirectoryError(
-                    f"{target} is a directory; pp-pin writes a file of that name: choose "
-                    "another directory"
+                    f"{target} is a folder that pp-pin did not write; {_FORCE_HINT}"
                 )
-            if _exists(target) and name not in owned and not self.force:
+            if name not in owned:
                 raise ResultDirectoryError(
                     f"{target} exists and was not written by pp-pin; {_FORCE_HINT}"
                 )
+            if _changed(target, entry):
+                raise ResultDirectoryError(
+                    f"{target} was changed after pp-pin wrote it (its size or SHA-256 differs "
+                    f"from {MANIFEST}); pp-pin would replace it: {_FORCE_HINT}"
+                )
+
+    def _may_write_into(self, manifest: dict) -> bool:
+        found = manifest["kind"]
+        return found == self.kind or found in ADDS_TO.get(self.kind, ())
+
+    @contextlib.contextmanager
+    def claimed(self, names: Collection[str] = ()) -> Iterator[OutputDirectory]:
+        """Hold the directory for a whole command: its lock, and ``names`` checked (`check`).
+
+        A directory the claim creates is removed again unless a transaction committed in
+        it. A second claim of the same directory, by this process or another, is refused.
+
+        Raises:
+            ResultDirectoryError: Another pp-pin command holds the directory, or `check`
+                refuses it.
+        """
+        created = self._create()
+        committed = False
+        fd = os.open(self.path, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
+        try:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                raise ResultDirectoryError(
+                    f"{self.path} is being written by another pp-pin command{self._writer()}; "
+                    "wait until it ends, or choose another directory"
+                ) from None
+            self._lock = fd
+            self.check(names)
+            yield self
+            committed = self.committed
+        finally:
+            self._lock = None
+            os.close(fd)
+            if created is not None and not committed:
+                shutil.rmtree(self.path, ignore_errors=True)
+                self._remove_created(created)
+
+    def _writer(self) -> str:
+        """`` (process N)`` for a live staging folder's process, or ""."""
+        for folder in self.path.glob(f"{_STAGING}*"):
+            pid = folder.name[len(_STAGING) :].partition("-")[0]
+            if pid.isdigit() and _alive(int(pid)):
+                return f" (process {pid})"
+        return ""
 
     def _create(self) -> Path | None:
         """Create the directory; the topmost folder created, or None if it existed."""
@@ -209,54 +312,43 @@ class OutputDirectory:
 
     @contextlib.contextmanager
     def _locked(self) -> Iterator[None]:
-        """An exclusive lock on the directory: two commits into it do not interleave."""
-        fd = os.open(self.path, os.O_RDONLY)
+        """An exclusive lock on the directory: two commits into it do not interleave.
+
+        Held already while the directory is `claimed`; waited for otherwise.
+        """
+        if self._lock is not None:
+            yield
+            return
+        fd = os.open(self.path, os.O_RDONLY | getattr(os, "O_CLOEXEC", 0))
         try:
             fcntl.flock(fd, fcntl.LOCK_EX)
             yield
         finally:
             os.close(fd)
 
-    def _write_manifest(self, files: dict, complete: bool) -> None:
+    def _write_manifest(self, files: dict, complete: bool, kind: str | None = None) -> None:
         manifest = {
             "format": _FORMAT,
             "version": _VERSION,
-            "kind": self.kind,
+            "kind": kind or self.kind,
             "complete": complete,
             "pp_pin": version("pp-pin"),
             "files": dict(sorted(files.items())),
         }
         write_atomically(self.path / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
 
-    def begin(self, names: Collection[str]) -> None:
-        """Claim ``names`` for files written in place (e.g. a journal), before a transaction.
-
-        The directory is marked incomplete until a `transaction` commits (with ``names`` in
-        its ``adopt``).
-        """
-        self._create()
-        with self._locked():
-            owned = self.owned()
-            self.check(names, owned)
-            manifest, _ = _parse_manifest(self.path)
-            files = {} if manifest is None else manifest["files"]
-            self._write_manifest({**files, **dict.fromkeys(names)}, complete=False)
-
     @contextlib.contextmanager
-    def transaction(
-        self, replaces: Collection[str] | None = None, adopt: Collection[str] = ()
-    ) -> Iterator[Path]:
-        """Yield a staging folder; on success, commit its files into the directory.
+    def transaction(self, replaces: Collection[str] | None = None) -> Iterator[Path]:
+        """Yield a staging folder; on success, commit its files and folders into the directory.
 
         Args:
             replaces: The names of earlier pp_pin files that the new content replaces
                 (removed unless written again); None for all of them.
-            adopt: Files already written in place (see `begin`) that the manifest lists.
 
         Raises:
             ResultDirectoryError: At the commit, a staged name that exists in the
-                directory and was not written by pp_pin (unless ``force``); nothing is
-                changed then.
+                directory and was not written by pp_pin, or was changed since (unless
+                ``force``); nothing is changed then.
         """
         created = self._create()
         self._remove_abandoned_staging()
@@ -265,50 +357,80 @@ class OutputDirectory:
         try:
             yield staging
             with deferred():
-                self._commit(staging, replaces, adopt)
+                self._commit(staging, replaces)
                 committed = True
+                self.committed = True
         finally:
             shutil.rmtree(staging, ignore_errors=True)
             if created is not None and not committed:
                 self._remove_created(created)
 
-    def _commit(self, staging: Path, replaces: Collection[str] | None, adopt: Collection[str]):
+    def _commit(self, staging: Path, replaces: Collection[str] | None) -> None:
         staged = sorted(p.name for p in staging.iterdir())
         entries = {name: _digest(staging / name) for name in staged}
         with self._locked():
             manifest, _ = _parse_manifest(self.path)
             old = {} if manifest is None else manifest["files"]
-            self.check(staged, set() if manifest is None else {*old, MANIFEST})
-            entries.update({name: _digest(self.path / name) for name in adopt})
-            kept = {
-                name: entry
-                for name, entry in old.items()
-                if replaces is not None and name not in replaces and name not in entries
-            }
-            stale = [name for name in old if name not in entries and name not in kept]
-            self._write_manifest({**old, **dict.fromkeys(entries)}, complete=False)
-            for name in stale:
-                target = self.path / name
-                if not target.is_dir() or target.is_symlink():
-                    target.unlink(missing_ok=True)
+            kind = self.kind
+            if manifest is not None and manifest["kind"] in ADDS_TO.get(self.kind, ()):
+                kind = manifest["kind"]  # figures added to a run: still a run
+            replaced = [n for n in old if replaces is None or n in replaces or n in entries]
+            self.check([*staged, *replaced], set() if manifest is None else {*old, MANIFEST})
+            kept = {name: entry for name, entry in old.items() if name not in replaced}
+            self._write_manifest({**old, **dict.fromkeys(entries)}, complete=False, kind=kind)
+            for name in {*replaced, *staged}:  # a staged name on disk: forced past `check`
+                _remove(self.path / name)
             for name in staged:
                 os.replace(staging / name, self.path / name)
-            self._write_manifest({**kept, **entries}, complete=True)
+            self._write_manifest({**kept, **entries}, complete=True, kind=kind)
             _fsync_directory(self.path)
 
 
-def check_complete(directory: Path, required: Iterable[str], hint: str) -> dict:
+def _listing(files: dict) -> str:
+    """The names of a manifest's files, for a message: ``a, b and 3 more``."""
+    names = sorted(files)
+    if not names:
+        return "nothing"
+    shown = ", ".join(names[:6])
+    return shown if len(names) <= 6 else f"{shown} and {len(names) - 6} more"
+
+
+def _changed(path: Path, entry: object) -> bool:
+    """A file pp_pin listed that is no longer what it wrote (a placeholder entry: not)."""
+    if not isinstance(entry, dict):
+        return False
+    if "folder" in entry:
+        return not path.is_dir()
+    return not path.is_file() or _digest(path) != {
+        "bytes": entry.get("bytes"),
+        "sha256": entry.get("sha256"),
+    }
+
+
+def _remove(target: Path) -> None:
+    """Remove a file or a folder pp_pin wrote (a folder with everything in it)."""
+    if target.is_dir() and not target.is_symlink():
+        shutil.rmtree(target)
+    else:
+        target.unlink(missing_ok=True)
+
+
+def check_complete(
+    directory: Path, required: Iterable[str], hint: str, kinds: Collection[str] = ("run",)
+) -> dict:
     """The manifest of a complete directory whose files are as pp_pin wrote them.
 
     Args:
         directory: The directory.
         required: Files it must hold.
         hint: How to write one, for the message (e.g. "write one with `pp-pin run`").
+        kinds: The kinds of directory the reader reads (see `KINDS`).
 
     Raises:
-        ResultDirectoryError: The directory has no manifest or a malformed one, is marked
-            incomplete, lacks a required file, or a listed file is missing or differs in
-            size or SHA-256 from what was written.
+        ResultDirectoryError: The directory has no manifest or a malformed one (another
+            format version, an unknown kind), is of another kind, is marked incomplete,
+            lacks a required file, or a listed file is missing or differs in size or
+            SHA-256 from what was written.
     """
     required = list(required)
     manifest, why = _parse_manifest(directory)
@@ -321,6 +443,11 @@ def check_complete(directory: Path, required: Iterable[str], hint: str) -> dict:
                 "stopped) or was not written by this pp-pin version; write it again"
             )
         raise ResultDirectoryError(f"{directory} holds no {required[0]} ({hint})")
+    if manifest["kind"] not in kinds:
+        raise ResultDirectoryError(
+            f"{directory} holds a {KINDS[manifest['kind']]}, not a "
+            f"{' or '.join(KINDS[k] for k in kinds)} ({hint})"
+        )
     if not manifest["complete"]:
         raise ResultDirectoryError(
             f"{directory} is incomplete: the pp-pin command writing it was stopped "
@@ -331,15 +458,13 @@ def check_complete(directory: Path, required: Iterable[str], hint: str) -> dict:
             raise ResultDirectoryError(f"{directory} holds no {name} ({hint})")
     for name, entry in manifest["files"].items():
         path = directory / name
-        if not path.is_file():
+        folder = isinstance(entry, dict) and "folder" in entry
+        if not (path.is_dir() if folder else path.is_file()):
             raise ResultDirectoryError(
                 f"{path} is missing, although {MANIFEST} lists it: the directory was changed "
                 "after pp-pin wrote it"
             )
-        if not isinstance(entry, dict) or _digest(path) != {
-            "bytes": entry.get("bytes"),
-            "sha256": entry.get("sha256"),
-        }:
+        if not isinstance(entry, dict) or (not folder and _changed(path, entry)):
             raise ResultDirectoryError(
                 f"{path} is not the file pp-pin wrote there (its size or SHA-256 differs from "
                 f"{MANIFEST}): it was changed, or comes from another run"

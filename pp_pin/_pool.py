@@ -6,8 +6,10 @@ in a native library, the OOM killer) costs only the task it was running: that ta
 outcome is a `Crash` naming the signal, and a new worker takes the next task.
 
 Workers ignore SIGINT (a Ctrl-C in a terminal reaches the whole process group): the
-parent alone decides. When the iteration ends, normally or not (an exception, a signal,
-``close()``), the tasks not started are dropped and every worker is stopped and joined
+parent alone decides; a worker starts with SIGINT blocked, so that a Ctrl-C while it
+imports prints nothing. A worker whose parent died (SIGKILL, the OOM killer) exits within
+`ORPHAN_POLL` seconds, whatever it was doing. When the iteration ends, normally or not
+(an exception, a signal, ``close()``), the tasks not started are dropped and every worker is stopped and joined
 (SIGTERM, then SIGKILL after `STOP_TIMEOUT`): none outlives the pool, none keeps the
 caller's pipes open.
 """
@@ -15,7 +17,10 @@ caller's pipes open.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
+import threading
+import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from multiprocessing.connection import wait
@@ -25,6 +30,8 @@ from ._signals import deferred
 
 STOP_TIMEOUT = 5.0
 """How long a stopped worker has to exit before it is killed [s]."""
+ORPHAN_POLL = 0.5
+"""How often a worker checks that its parent is alive [s]."""
 
 
 class Crash(NamedTuple):
@@ -47,9 +54,18 @@ class Crash(NamedTuple):
         return f"the worker process exited with code {self.exitcode}"
 
 
-def _serve(connection, function: Callable, initializer: Callable | None) -> None:
+def _exit_with_parent(parent: int) -> None:
+    """End this worker as soon as its parent is gone (it is then adopted by another)."""
+    while os.getppid() == parent:
+        time.sleep(ORPHAN_POLL)
+    os._exit(1)
+
+
+def _serve(connection, function: Callable, initializer: Callable | None, parent: int) -> None:
     """A worker's loop: receive a task, send back its result, until None or end of pipe."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked by `_Worker`
+    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
     if initializer is not None:
         initializer()
     while True:
@@ -77,9 +93,14 @@ class _Worker:
     def __init__(self, context, function: Callable, initializer: Callable | None):
         self.connection, child = context.Pipe()
         self.process = context.Process(
-            target=_serve, args=(child, function, initializer), daemon=True
+            target=_serve, args=(child, function, initializer, os.getpid()), daemon=True
         )
-        self.process.start()
+        # the child inherits the blocked SIGINT: no KeyboardInterrupt while it imports
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            self.process.start()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child.close()
         self.task: Any = None
 

@@ -70,7 +70,8 @@ def test_replaces_limits_what_is_replaced(tmp_path):
     with output.transaction(replaces={"fig1.png", "fig2.png"}) as staging:
         (staging / "fig1.png").write_text("new")
     assert listing(tmp_path) == {"fig1.png": "new", "result": "r"}
-    assert check_complete(tmp_path, ["result", "fig1.png"], "hint")["kind"] == "figures"
+    # figures added to a run keep it a run: readers of runs still read it
+    assert check_complete(tmp_path, ["result", "fig1.png"], "hint")["kind"] == "run"
 
 
 def test_a_file_pp_pin_did_not_write_is_never_overwritten_without_force(tmp_path):
@@ -89,19 +90,17 @@ def test_a_file_pp_pin_did_not_write_is_never_overwritten_without_force(tmp_path
     assert listing(tmp_path) == {"scenario.toml": "ours"}
 
 
-def test_a_journal_claimed_by_begin_is_adopted_at_the_commit(tmp_path):
+def test_a_folder_staged_with_the_files_is_listed_and_replaced_whole(tmp_path):
     output = OutputDirectory(tmp_path, kind="sweep")
-    output.begin(["rows.jsonl"])
-    assert manifest(tmp_path)["complete"] is False
-    with pytest.raises(ResultDirectoryError, match="is incomplete"):
-        check_complete(tmp_path, ["rows.jsonl"], "hint")
-    (tmp_path / "rows.jsonl").write_text('{"run": 0}\n')
-    with output.transaction(adopt=["rows.jsonl"]) as staging:
-        (staging / "table.csv").write_text("run\n0\n")
-    assert sorted(check_complete(tmp_path, ["rows.jsonl"], "hint")["files"]) == [
-        "rows.jsonl",
-        "table.csv",
-    ]
+    with output.claimed(["rows.jsonl", "runs"]), output.transaction() as staging:
+        (staging / "rows.jsonl").write_text('{"run": 0}\n')
+        with OutputDirectory(staging / "runs" / "0000").transaction() as run:
+            (run / "result").write_text("r0")
+    files = check_complete(tmp_path, ["rows.jsonl"], "hint", kinds=("sweep",))["files"]
+    assert files["runs"] == {"folder": None} and "sha256" in files["rows.jsonl"]
+    with output.claimed(["rows.jsonl"]), output.transaction() as staging:
+        (staging / "rows.jsonl").write_text("")
+    assert not (tmp_path / "runs").exists()  # the earlier sweep's kept runs went with it
 
 
 def test_an_abandoned_staging_folder_is_removed(tmp_path):

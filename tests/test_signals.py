@@ -185,9 +185,9 @@ SWEEP = ("sweep", "paper", "--set", "simulation.horizon=0.05", "--workers", "2")
 def test_a_signal_stops_a_sweep_and_writes_what_finished(tmp_path, sig, group, code):
     out = tmp_path / "sweep"
     command = Command(*SWEEP, "--set", "contact.friction.mu=0:1:40", "--out", str(out))
-    journal = out / "runs.jsonl"  # a row is appended as each run finishes
     deadline = time.monotonic() + TIMEOUT
-    while not (journal.is_file() and journal.read_text().strip()):
+    while not any(j.read_text().strip() for j in out.glob(".pp_pin-staging-*/runs.jsonl")):
+        # a row is appended to the staged journal as each run finishes
         assert time.monotonic() < deadline, command.stderr.decode(errors="replace")
         time.sleep(0.05)
     workers = command.descendants()

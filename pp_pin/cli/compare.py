@@ -17,7 +17,6 @@ def _compare(args: argparse.Namespace) -> int:
     from ..comparison_plot import plot_comparison
     from ..exceptions import UsageError
     from ..scenario import load_scenario
-    from ..simulation.result import METRICS_FILE, RESULT_FILE, SCENARIO_FILE
 
     scenario = load_scenario(args.scenario, simulation_overrides(args, ("horizon",)))
     if args.stiffness_scale != 1.0:
@@ -28,32 +27,30 @@ def _compare(args: argparse.Namespace) -> int:
         raise UsageError(f"--controllers: {exc}") from None
     out = Path(args.out)
     output = OutputDirectory(out, args.force, kind="compare")
-    output.check(_comparison_files(args.format))
-    for kind in controllers:
-        OutputDirectory(out / kind, args.force).check((RESULT_FILE, METRICS_FILE, SCENARIO_FILE))
-    bars: list[Progress] = []
+    with output.claimed((*_comparison_files(args.format), *controllers)):
+        bars: list[Progress] = []
 
-    def progress(kind: str) -> Progress:
-        for bar in bars:  # one bar at a time (rich draws one live display)
-            bar.close()
-        bars.append(Progress(f"{scenario.name}/{kind}", scenario.simulation.horizon))
-        return bars[-1]
+        def progress(kind: str) -> Progress:
+            for bar in bars:  # one bar at a time (rich draws one live display)
+                bar.close()
+            bars.append(Progress(f"{scenario.name}/{kind}", scenario.simulation.horizon))
+            return bars[-1]
 
-    try:
-        runs = compare(scenario, controllers, progress)
-    finally:
-        for bar in bars:
-            bar.close()
-    rows = [row for row, _, _ in runs]
-    for row, result, _ in runs:  # result.npz + metrics.json per controller
-        result.save(out / row["controller"], args.force)
-    title = (
-        f"{scenario.name}, contact stiffness x{args.stiffness_scale:g}, "
-        f"horizon {scenario.simulation.horizon:g} s"
-    )
-    with output.transaction() as staging:
-        names = [write_table(rows, staging, fmt, title).name for fmt in args.format]
-        names.append(plot_comparison(runs, staging / "comparison.png", title).name)
+        try:
+            runs = compare(scenario, controllers, progress)
+        finally:
+            for bar in bars:
+                bar.close()
+        rows = [row for row, _, _ in runs]
+        title = (
+            f"{scenario.name}, contact stiffness x{args.stiffness_scale:g}, "
+            f"horizon {scenario.simulation.horizon:g} s"
+        )
+        with output.transaction() as staging:  # the table, the plot and a run per controller
+            for row, result, _ in runs:
+                result.save(staging / row["controller"])
+            names = [write_table(rows, staging, fmt, title).name for fmt in args.format]
+            names.append(plot_comparison(runs, staging / "comparison.png", title).name)
     print(terminal_table(rows, title), end="")
     for name in names:
         print(f"wrote {out / name}", file=sys.stderr)

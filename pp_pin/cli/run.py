@@ -20,20 +20,20 @@ def _run(args: argparse.Namespace) -> int:
     from ..simulation.result import METRICS_FILE, RESULT_FILE, SCENARIO_FILE
 
     output = OutputDirectory(args.out, args.force)
-    output.check((RESULT_FILE, METRICS_FILE, SCENARIO_FILE, *FIGURES))
-    scenario = load_scenario(args.scenario, simulation_overrides(args))
-    progress = Progress(scenario.name, scenario.simulation.horizon)
-    try:
-        result = run_scenario(scenario, progress)
-    finally:
-        progress.close()
-    result.metrics["scenario_file"] = str(_scenario_file(args.scenario))
-    with output.transaction() as staging:  # complete, or nothing (see pp_pin._output_dir)
-        result.write(staging)  # with scenario.toml: the scenario as run
-        if not args.no_figures:
-            from ..plotting import plot_result
+    with output.claimed((RESULT_FILE, METRICS_FILE, SCENARIO_FILE, *FIGURES)):
+        scenario = load_scenario(args.scenario, simulation_overrides(args))
+        progress = Progress(scenario.name, scenario.simulation.horizon)
+        try:
+            result = run_scenario(scenario, progress)
+        finally:
+            progress.close()
+        result.metrics["scenario_file"] = str(_scenario_file(args.scenario))
+        with output.transaction() as staging:  # complete, or nothing (see pp_pin._output_dir)
+            result.write(staging)  # with scenario.toml: the scenario as run
+            if not args.no_figures:
+                from ..plotting import plot_result
 
-            plot_result(result, staging)
+                plot_result(result, staging)
     out = output.path
     m = result.metrics
     summary = {

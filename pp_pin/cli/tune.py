@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 from . import _arguments as arg
 from ._common import (
@@ -18,20 +17,23 @@ from ._common import (
 
 
 def _tune(args: argparse.Namespace) -> int:
+    from .._output_dir import OutputDirectory
     from ..scenario import load_scenario
     from ..tuning import TuneOptions, tune
 
-    scenario = load_scenario(args.scenario, overrides(args.set))
-    corners = None if args.corners is None else tuple(args.corners)
-    options = TuneOptions(
-        args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
-        args.chains, corners,
-    )  # fmt: skip
-    command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
-    output = _tune_output(args.out, args.force)
-    result = tune(scenario, options, args.out, command, lambda line: print(line, file=sys.stderr))
-    with output.transaction(adopt=[n for n in TUNE_FILES if (args.out / n).is_file()]):
-        pass  # the files tune wrote in place, listed in the manifest: complete
+    output = OutputDirectory(args.out, args.force, kind="tune")
+    with output.claimed(TUNE_FILES):
+        scenario = load_scenario(args.scenario, overrides(args.set))
+        corners = None if args.corners is None else tuple(args.corners)
+        options = TuneOptions(
+            args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
+            args.chains, corners,
+        )  # fmt: skip
+        command = "pp-pin tune " + " ".join(args.argv or [args.scenario])
+        with output.transaction() as staging:  # everything, or nothing: see pp_pin._output_dir
+            result = tune(
+                scenario, options, staging, command, lambda line: print(line, file=sys.stderr)
+            )
     t = result.timings
     print(
         f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
@@ -48,30 +50,8 @@ def _tune(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-TUNE_FILES = ("tuned.toml", "best_tried.toml", "report.md")
-
-
-def _tune_output(out: Path, force: bool):
-    """The tune's output directory, checked before any work (see `pp_pin._output_dir`).
-
-    Its files are claimed (a file of that name pp-pin did not write is refused unless
-    ``force``), and so are the folders the tuner replaces: ``trials/`` (its runs, removed
-    at the end) and ``verification/`` (a result directory).
-    """
-    from .._output_dir import MANIFEST, OutputDirectory
-    from ..exceptions import ResultDirectoryError
-
-    output = OutputDirectory(out, force, kind="tune")
-    for name in ("trials", "verification"):
-        folder = out / name
-        ours = name == "verification" and (folder / MANIFEST).is_file()
-        if (folder.exists() or folder.is_symlink()) and not ours and not force:
-            raise ResultDirectoryError(
-                f"{folder} exists and was not written by pp-pin tune; choose another "
-                "directory, or pass --force to overwrite it"
-            )
-    output.begin(TUNE_FILES)
-    return output
+TUNE_FILES = ("tuned.toml", "best_tried.toml", "report.md", "verification", "trials")
+"""What ``pp-pin tune`` writes in its directory (``trials/`` only while it runs)."""
 
 
 def _corners(text: str) -> list[str]:

@@ -289,6 +289,10 @@ def run_all(
     return sorted(rows, key=lambda r: r["run"])
 
 
+RUNS_FOLDER = "runs"
+"""The folder of a sweep's directory where ``--keep-results`` keeps each run's result."""
+
+
 def keep_dir(out: Path, index: int) -> str:
     """Where run ``index`` keeps its result files under the sweep's output directory."""
-    return str(out / "runs" / f"{index:04d}")
+    return str(out / RUNS_FOLDER / f"{index:04d}")

@@ -20,9 +20,9 @@ from .._text import read_toml
 from ..exceptions import SweepError
 from ..scenario.reading import validate
 from ..scenario.schema import MAX_SEED, Table, key, kind_of, one_of
-from ..simulation.result import METRICS_FILE, RESULT_FILE
 from .plot import plot_summary
 from .runner import (
+    RUNS_FOLDER,
     Variation,
     check_scheduler,
     check_variations,
@@ -131,64 +131,64 @@ def run_sweep(
     check_table_name(table)
     check_table_path(out / table)
     workers = check_workers(workers)
-    variations = sweep.variations(out if keep_results else None)
+    sweep.variations(None)  # a spec that makes no runs, or too many, refused before any folder
     output = OutputDirectory(out, force, kind="sweep")
-    output.check((table, JOURNAL_FILE, PLOT_FILE, SPEC_FILE))
-    for variation in variations if keep_results else ():
-        OutputDirectory(variation.keep, force).check((RESULT_FILE, METRICS_FILE))
-    rows = check_variations(variations)
-    bad = {r["run"] for r in rows}
-    check_scheduler(scheduler)
-    output.begin((JOURNAL_FILE,))
-    start = time.perf_counter()
-    stop: BaseException | None = None
-    with (out / JOURNAL_FILE).open("w") as journal:
+    with output.claimed((table, JOURNAL_FILE, PLOT_FILE, SPEC_FILE, RUNS_FOLDER)):
+        # everything is staged (the journal and the kept runs too) and committed at the end,
+        # after an interruption too: a sweep into a folder replaces what an earlier one left
+        with output.transaction() as staging:
+            variations = sweep.variations(staging if keep_results else None)
+            rows = check_variations(variations)
+            bad = {r["run"] for r in rows}
+            check_scheduler(scheduler)
+            start = time.perf_counter()
+            stop: BaseException | None = None
+            with (staging / JOURNAL_FILE).open("w") as journal:
 
-        def finished(row: dict) -> None:
-            journal.write(json.dumps(row, default=str) + "\n")
-            journal.flush()
-            os.fsync(journal.fileno())
-            if progress is not None:
-                progress(len(rows))
+                def finished(row: dict) -> None:
+                    journal.write(json.dumps(row, default=str) + "\n")
+                    journal.flush()
+                    os.fsync(journal.fileno())
+                    if progress is not None:
+                        progress(len(rows))
 
-        for row in rows:
-            finished(row)
-        stream = dispatch([v for v in variations if v.index not in bad], workers, scheduler)
-        try:
-            with contextlib.closing(stream):
-                for row in stream:
-                    rows.append(row)
+                for row in rows:
                     finished(row)
-        except (KeyboardInterrupt, Terminated, Exception) as exc:  # the table still comes
-            stop = exc
-    wall = time.perf_counter() - start
-    rows.sort(key=lambda r: r["run"])
-    record = {
-        "scenario": sweep.scenario,
-        "set": [dataclasses.asdict(p) for p in sweep.parameters],
-        "fixed": dict(sweep.fixed),
-        "mode": "grid" if sweep.samples is None else "random",
-        "samples": sweep.samples,
-        "seed": sweep.seed,
-        "planned": len(variations),
-        "runs": len(rows),
-        "held": sum(bool(r.get("holds")) for r in rows),
-        "errors": sum(r.get("status") == "error" for r in rows),
-        "crashed": sum(r.get("status") == "crashed" for r in rows),
-        "interrupted": None if stop is None else _reason(stop),
-        "workers": workers,
-        "scheduler": scheduler,
-        "wall_time_s": wall,
-    }
-    # a second signal does not cut the table of an interrupted sweep in two
-    with deferred() if stop is not None else contextlib.nullcontext():
-        with output.transaction(adopt=(JOURNAL_FILE,)) as staging:
-            write_table(rows, staging / table)
-            if rows:
-                keys = [p.key for p in sweep.parameters]
-                logs = frozenset(p.key for p in sweep.parameters if p.log)
-                plot_summary(rows, keys, staging / PLOT_FILE, sweep.name, logs)
-            (staging / SPEC_FILE).write_text(json.dumps(record, indent=2, default=str) + "\n")
+                stream = dispatch([v for v in variations if v.index not in bad], workers, scheduler)
+                try:
+                    with contextlib.closing(stream):
+                        for row in stream:
+                            rows.append(row)
+                            finished(row)
+                except (KeyboardInterrupt, Terminated, Exception) as exc:  # the table still comes
+                    stop = exc
+            wall = time.perf_counter() - start
+            rows.sort(key=lambda r: r["run"])
+            record = {
+                "scenario": sweep.scenario,
+                "set": [dataclasses.asdict(p) for p in sweep.parameters],
+                "fixed": dict(sweep.fixed),
+                "mode": "grid" if sweep.samples is None else "random",
+                "samples": sweep.samples,
+                "seed": sweep.seed,
+                "planned": len(variations),
+                "runs": len(rows),
+                "held": sum(bool(r.get("holds")) for r in rows),
+                "errors": sum(r.get("status") == "error" for r in rows),
+                "crashed": sum(r.get("status") == "crashed" for r in rows),
+                "interrupted": None if stop is None else _reason(stop),
+                "workers": workers,
+                "scheduler": scheduler,
+                "wall_time_s": wall,
+            }
+            # a second signal does not cut the table of an interrupted sweep in two
+            with deferred() if stop is not None else contextlib.nullcontext():
+                write_table(rows, staging / table)
+                if rows:
+                    keys = [p.key for p in sweep.parameters]
+                    logs = frozenset(p.key for p in sweep.parameters if p.log)
+                    plot_summary(rows, keys, staging / PLOT_FILE, sweep.name, logs)
+                (staging / SPEC_FILE).write_text(json.dumps(record, indent=2, default=str) + "\n")
     if stop is not None:
         raise stop
     return SweepOutcome(rows, out / table, out / PLOT_FILE if rows else None, wall)

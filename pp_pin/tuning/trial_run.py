@@ -116,6 +116,14 @@ def run_trial(job: tuple) -> Trial:
     return trial
 
 
+def crashed_trial(job: tuple, crash) -> Trial:
+    """The trial of a job whose worker process died (`pp_pin._pool.Crash`): it failed."""
+    _, _, candidate, corner, _, _ = job
+    families = tuple(k for k, _ in candidate.envelopes)
+    failure = f"crashed: {crash.describe()}"
+    return Trial(candidate, corner, "crashed", failure, False, {}, {}, {}, families, 0.0, 0.0)
+
+
 def combined(trials: Sequence[Trial]) -> Trial:
     """One candidate's trial over several plant corners: it holds only where every corner's does.
 

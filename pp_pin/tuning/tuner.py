@@ -22,12 +22,12 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 
+from .._pool import Crash, imap_unordered
 from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
 from .candidate import Candidate, envelope_choices
 from .generation import distinct, generate
@@ -35,7 +35,7 @@ from .options import TuneOptions
 from .preparation import corners_of, largest_per_family, own_candidate, prepare, start_envelopes
 from .screen import Screen, ScreenResult
 from .search import Chain, tightness
-from .trial_run import Trial, combined, run_trial
+from .trial_run import Trial, combined, crashed_trial, run_trial
 
 
 class TuneResult(NamedTuple):
@@ -81,11 +81,22 @@ def _move(source: str | None, target: str | None) -> None:
 
 
 def _map(jobs: list[tuple], workers: int) -> list[Trial]:
-    """`run_trial` over the jobs, in parallel processes when there is more than one."""
+    """`run_trial` over the jobs, in order; in worker processes when there is more than one.
+
+    The workers are `pp_pin._pool`'s: a worker that dies costs only its trial, which
+    fails naming the signal; Ctrl-C or SIGTERM stops them all.
+    """
     if workers <= 1 or len(jobs) <= 1:
         return [run_trial(job) for job in jobs]
-    with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
-        return list(pool.map(run_trial, jobs))
+    trials: dict[int, Trial] = {}
+    for (index, job), outcome in imap_unordered(_numbered_trial, list(enumerate(jobs)), workers):
+        trials[index] = crashed_trial(job, outcome) if isinstance(outcome, Crash) else outcome
+    return [trials[i] for i in range(len(jobs))]
+
+
+def _numbered_trial(numbered: tuple[int, tuple]) -> Trial:
+    """`run_trial` of a job that travels with its index (a worker's function)."""
+    return run_trial(numbered[1])
 
 
 def tune(
