@@ -9,9 +9,9 @@ Workers ignore SIGINT (a Ctrl-C in a terminal reaches the whole process group): 
 parent alone decides; a worker starts with SIGINT blocked, so that a Ctrl-C while it
 imports prints nothing. A worker whose parent died (SIGKILL, the OOM killer) exits within
 `ORPHAN_POLL` seconds, whatever it was doing. When the iteration ends, normally or not
-(an exception, a signal, ``close()``), the tasks not started are dropped and every worker is stopped and joined
-(SIGTERM, then SIGKILL after `STOP_TIMEOUT`): none outlives the pool, none keeps the
-caller's pipes open.
+(an exception, a signal, ``close()``), the tasks not started are dropped and every
+worker is stopped and joined (SIGTERM, then SIGKILL after `STOP_TIMEOUT`): none outlives
+the pool, none keeps the caller's pipes open.
 """
 
 from __future__ import annotations

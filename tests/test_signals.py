@@ -291,8 +291,9 @@ def test_view_stops_its_server_on_a_signal(result, sig):
     assert ports, "the meshcat server listens on no port"
     os.kill(command.process.pid, sig)
     exit_code, stdout, stderr = command.finish()
-    assert exit_code == 0, stderr
+    assert exit_code == 128 + sig, stderr  # as every command stopped by a signal
     assert "Traceback" not in stderr
+    assert last_line(stderr) == f"pp-pin: stopped by {sig.name}"
     assert stdout.startswith("http://127.0.0.1:")
     assert_gone(servers)
     assert not any(listening(port) for port in ports)

@@ -40,12 +40,15 @@ def main(argv: list[str] | None = None) -> int:
     as the last resort, ``pp-pin: internal error: ...`` (exit 3) for an exception that is
     a bug (``PP_PIN_TRACEBACK=1`` shows its traceback).
     """
-    args = parser().parse_args(argv)
-    if getattr(args, "argv", 0) is None:
-        args.argv = list(sys.argv[2:] if argv is None else argv[1:])
     handler = configure_logging()
+    # a path given in bytes that are not UTF-8 is printed back as those bytes
+    for stream in (sys.stdout, sys.stderr):
+        stream.reconfigure(errors="surrogateescape")
     with terminate_as_exception():
-        try:
+        try:  # from the start: a Ctrl-C while the commands' modules load is one line too
+            args = parser().parse_args(argv)
+            if getattr(args, "argv", 0) is None:
+                args.argv = list(sys.argv[2:] if argv is None else argv[1:])
             code = args.handler(args)
             sys.stdout.flush()  # here, so that a closed pipe is handled below
             return code

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .._signals import Terminated
 from . import _arguments as arg
 from ._common import EXIT_OK
 from ._replay import add_replay_arguments, record
@@ -25,14 +24,10 @@ def _view(args: argparse.Namespace) -> int:
             file=sys.stderr,
             flush=True,
         )
-        try:
-            if args.duration is None:
-                while True:
-                    time.sleep(1.0)
-            else:
-                time.sleep(args.duration)
-        except (KeyboardInterrupt, Terminated):  # the ways to stop serving: exit 0
-            pass
+        if args.duration is None:
+            while True:  # until a signal: 128 + its number, the server stopped
+                time.sleep(1.0)
+        time.sleep(args.duration)
     return EXIT_OK
 
 
@@ -43,8 +38,9 @@ def add_parser(commands) -> None:
         help="replay a result in the browser (local meshcat server)",
         description="Replay a result with meshcat: robot, plane, desired path, tip trace "
         "and force arrow, with a time slider. Starts a meshcat server on 127.0.0.1, prints "
-        "its URL and serves until Ctrl-C, SIGTERM or SIGHUP (or --duration), exit code 0; the "
-        "server stops with it (and by itself if pp-pin view is killed).",
+        "its URL and serves until Ctrl-C, SIGTERM or SIGHUP (exit code 128 + the signal: 130 for "
+        "Ctrl-C) or for --duration (exit code 0); the server stops with it (and by itself if "
+        "pp-pin view is killed).",
     )
     add_replay_arguments(view)
     view.add_argument(

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 import typing
 from pathlib import Path
 from typing import Any, Literal
@@ -252,6 +253,11 @@ def _tidy(schema: Any) -> Any:
             if name in ("x-type", "x-absent", "x-valid") or (name == "default" and value is None):
                 continue
             out[name] = _tidy(value)
+        if out.get("type") in ("number", "integer"):  # what a float holds, at most
+            if not {"maximum", "exclusiveMaximum"} & out.keys():
+                out["maximum"] = sys.float_info.max
+            if not {"minimum", "exclusiveMinimum"} & out.keys():
+                out["minimum"] = -sys.float_info.max
         unit = out.pop("x-unit", "—")
         if unit != "—" and "description" in out:
             out["description"] = f"{out['description']} {unit}"

@@ -31,10 +31,20 @@ ITEM_UNITS = {"robot.locked_joints": "[rad] or [m]"}  # tables of free keys: the
 
 
 def scenario_toml(data: dict, header: Sequence[str] = ()) -> str:
-    """``data`` (a scenario's TOML data) as TOML text, ``header`` as comment lines on top."""
-    lines = [f"# {line}".rstrip() for line in header]
+    """``data`` (a scenario's TOML data) as TOML text, ``header`` as comment lines on top.
+
+    A header line is one comment line whatever it holds: control characters (a newline in
+    a path) and what UTF-8 cannot encode (a path's bytes that are not UTF-8) are escaped.
+    """
+    lines = [f"# {_comment(line)}".rstrip() for line in header]
     _table(lines, (), ScenarioFile, data)
     return "\n".join(lines).strip("\n") + "\n"
+
+
+def _comment(text: str) -> str:
+    """``text`` as the body of one TOML comment line (TOML forbids control characters there)."""
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return "".join(c if c == "\t" or c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def _model(node: _Node, value: Any) -> type[BaseModel] | None:

@@ -19,7 +19,7 @@ from .._signals import Terminated, deferred, signal_name
 from .._text import read_toml
 from ..exceptions import SweepError
 from ..scenario.reading import validate
-from ..scenario.schema import MAX_SEED, Table, key, kind_of, one_of
+from ..scenario.schema import MAX_SEED, Table, Whole, key, kind_of, one_of
 from .plot import plot_summary
 from .runner import (
     RUNS_FOLDER,
@@ -208,10 +208,10 @@ class CampaignFile(Table):
 
     description: str = key("", doc="one line: what the campaign asks")
     scenario: str = key(doc="the scenario: a bundled name, or a file (relative: from here)")
-    samples: int | None = key(
+    samples: Whole | None = key(
         None, doc="number of seeded random samples", absent="the grid", ge=1, le=MAX_RUNS
     )
-    seed: int = key(0, doc="seed of the random samples", ge=0, lt=MAX_SEED)
+    seed: Whole = key(0, doc="seed of the random samples", ge=0, lt=MAX_SEED)
     set: dict[str, one_of(kind_of, __keyword=str, __number=float)] = key(
         doc='the swept keys: dotted scenario key = "SPEC" (v1,v2,... | lo:hi[:N][:log])',
         type_name="table of strings",

@@ -14,7 +14,7 @@ Conventions that `pp_pin.scenario.errors` relies on to phrase errors:
 - a domain check raises `invalid`, optionally naming a key of the table.
 """
 
-from ._keys import MAX_SEED, Table, key, kind_of, one_of
+from ._keys import MAX_SEED, Table, Whole, key, kind_of, one_of
 from .scenario_file import ScenarioFile
 from .task import EnvelopeTable
 from .trajectory import FORCE_TRAJECTORIES, POSITION_TRAJECTORIES
@@ -26,6 +26,7 @@ __all__ = [
     "EnvelopeTable",
     "ScenarioFile",
     "Table",
+    "Whole",
     "key",
     "kind_of",
     "one_of",

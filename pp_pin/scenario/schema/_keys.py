@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Annotated, Any, Union
 
 from pydantic import (
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Discriminator,
     Field,
@@ -113,6 +115,17 @@ Offset3 = Annotated[
     list[Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH)]], Field(min_length=3, max_length=3)
 ]
 """A point within `MAX_LENGTH` of a frame's origin [m]."""
+
+
+def _whole(value: Any) -> Any:
+    """A float with no fractional part as the integer it is (TOML's 1.0 for 1)."""
+    if isinstance(value, float) and math.isfinite(value) and value.is_integer():
+        return int(value)
+    return value
+
+
+Whole = Annotated[int, BeforeValidator(_whole)]
+"""An integer key: 1 or 1.0 (JSON Schema's "integer" holds both)."""
 Numbers = Annotated[list[float], Field(min_length=1)]
 Positive = Annotated[float, Field(gt=0)]
 PositiveOrList = one_of(

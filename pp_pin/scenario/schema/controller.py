@@ -58,7 +58,7 @@ class PPCTable(Table):
     )
     saturation_margin: float = key(
         _GAINS.saturation_margin,
-        doc="δ of the sampled loop's `simulation.envelope_policy = \"saturate\"`: ξ is "
+        doc='δ of the sampled loop\'s `simulation.envelope_policy = "saturate"`: ξ is '
         "clipped δ × (domain width) inside the domain",
         gt=0,
         lt=0.5,

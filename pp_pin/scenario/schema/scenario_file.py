@@ -30,6 +30,23 @@ class ScenarioFile(Table):
                     },
                     "else": {"required": ["task", "contact"]},
                 },
+                {  # the continuous-time loop has exact measurements and no rate limiter
+                    "if": {
+                        "not": {
+                            "required": ["simulation"],
+                            "properties": {
+                                "simulation": {
+                                    "required": ["mode"],
+                                    "properties": {"mode": {"const": "sampled"}},
+                                }
+                            },
+                        }
+                    },
+                    "then": {
+                        "not": {"required": ["sensors"]},
+                        "properties": {"actuators": {"not": {"required": ["rate_limit"]}}},
+                    },
+                },
             ]
         },
     )

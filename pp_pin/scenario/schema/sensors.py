@@ -7,7 +7,7 @@ from typing import Literal
 
 from ...sensors import ForceSensor, JointEncoders
 from ...simulation.options import MAX_OUTPUT_SAMPLES
-from ._keys import MAX_SEED, Table, domain_check, key
+from ._keys import MAX_SEED, Table, Whole, domain_check, key
 
 
 # ------------------------------------------------------------------ [sensors], [actuators]
@@ -32,7 +32,7 @@ class ForceSensorTable(Table):
         absent="no filter",
         gt=0,
     )
-    latency: int = key(
+    latency: Whole = key(
         ForceSensor().latency,
         doc="delay of the delivered value",
         unit="[samples]",
@@ -48,7 +48,7 @@ class ForceSensorTable(Table):
         doc="on a missing sample: the controller gets the last delivered force; the "
         "controller is not run (last torque held); the run ends",
     )
-    seed: int = key(
+    seed: Whole = key(
         ForceSensor().seed, doc="seed of the noise and dropout draws", ge=0, lt=MAX_SEED
     )
 
@@ -86,7 +86,7 @@ class EncodersTable(Table):
         JointEncoders().velocity,
         doc="q̇ + noise, or the difference quotient of the quantised q",
     )
-    seed: int = key(JointEncoders().seed, doc="seed of the noise draws", ge=0, lt=MAX_SEED)
+    seed: Whole = key(JointEncoders().seed, doc="seed of the noise draws", ge=0, lt=MAX_SEED)
 
     def make(self) -> JointEncoders:
         """The encoders."""

@@ -5,7 +5,10 @@ from __future__ import annotations
 import math
 from typing import Literal
 
+from pydantic import ConfigDict
+
 from ...simulation import SamplingOptions, SimulationOptions
+from ...simulation.options import MAX_HORIZON
 from ._keys import Table, domain_check, invalid, key
 
 # ------------------------------------------------------------------ [simulation]
@@ -16,7 +19,20 @@ SAMPLED_ONLY = ("control_period", "physics_dt", "envelope_policy")
 class SimulationTable(Table):
     """``[simulation]``: the integration."""
 
-    horizon: float = key(_SIM.horizon, doc="simulated time", unit="[s]", gt=0)
+    model_config = ConfigDict(
+        json_schema_extra={  # the sampled loop's keys only with mode = "sampled"
+            "if": {"not": {"required": ["mode"], "properties": {"mode": {"const": "sampled"}}}},
+            "then": {"not": {"anyOf": [{"required": [name]} for name in SAMPLED_ONLY]}},
+        }
+    )
+
+    horizon: float = key(
+        _SIM.horizon,
+        doc="simulated time",
+        unit="[s]",
+        gt=0,
+        schema={"maximum": MAX_HORIZON},  # SimulationOptions refuses more, with its message
+    )
     method: Literal["Radau"] = key(_SIM.method, doc="the implicit integrator (scipy's Radau IIA)")
     rtol: float = key(_SIM.rtol, doc="relative tolerance of the error control", ge=1e-13, le=1.0)
     atol: float = key(_SIM.atol, doc="absolute tolerance on q and q̇", unit="[rad, rad/s]", gt=0)

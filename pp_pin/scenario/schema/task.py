@@ -58,7 +58,10 @@ class InitialOrientationTable(Table):
 
     target: Literal["initial"] = key(doc="R_d: the tip's orientation at `q0`, or `rotation`")
     components: Annotated[list[Literal["x", "y", "z"]], Field(min_length=1)] = key(
-        ["x", "y", "z"], doc="which components of e_o are controlled", valid="a subset"
+        ["x", "y", "z"],
+        doc="which components of e_o are controlled",
+        valid="a subset",
+        schema={"uniqueItems": True},
     )
     envelope: EnvelopeTable = key(
         doc="the envelope of each orientation component [rad]", valid="an `<envelope>`"
