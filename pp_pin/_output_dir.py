@@ -195,7 +195,11 @@ class OutputDirectory:
                 list it, or it was changed after pp_pin wrote it; a name pp_pin writes as
                 a file is a folder there.
         """
-        manifest, _ = _parse_manifest(self.path)
+        manifest, why = _parse_manifest(self.path)
+        if why and not self.force:
+            raise ResultDirectoryError(
+                f"{self.path / MANIFEST} is not a pp-pin manifest ({why}); {_FORCE_HINT}"
+            )
         listed = {} if manifest is None else manifest["files"]
         owned = ({*listed, MANIFEST} if manifest is not None else set()) if owned is None else owned
         if manifest is not None and not self._may_write_into(manifest):
@@ -297,6 +301,8 @@ class OutputDirectory:
         while True:
             try:
                 folder.rmdir()
+            except FileNotFoundError:
+                pass  # removed with what was in it
             except OSError:
                 return
             if folder == top:
@@ -413,6 +419,17 @@ def _remove(target: Path) -> None:
         shutil.rmtree(target)
     else:
         target.unlink(missing_ok=True)
+
+
+def belongs_to(path: Path) -> Path | None:
+    """The pp-pin output directory whose manifest lists ``path`` (or that it is the manifest of)."""
+    folder = path.parent
+    manifest, _ = _parse_manifest(folder)
+    if manifest is not None and (path.name in manifest["files"] or path.name == MANIFEST):
+        return folder
+    if folder.name.startswith(_STAGING):
+        return folder.parent
+    return None
 
 
 def check_complete(

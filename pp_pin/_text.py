@@ -63,3 +63,13 @@ def read_toml(path: Path, error: type[PPPinError]) -> dict:
         raise error(f"{path}: not valid TOML ({too_long(exc)})") from None
     except RecursionError:
         raise error(f"{path}: not valid TOML (nested too deeply)") from None
+
+
+def plain_label(text: str) -> str:
+    """``text`` as matplotlib draws it literally, whatever a file name holds.
+
+    ``$`` is escaped (no mathtext), and what UTF-8 cannot encode (a name's bytes that are
+    not UTF-8) becomes escapes.
+    """
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text.replace("$", r"\$")

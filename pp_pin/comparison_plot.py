@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from ._text import plain_label
 from .plotting import DPI
 
 
@@ -40,7 +41,7 @@ def plot_comparison(
     for ax in (position, force_error, force):
         ax.grid(True, alpha=0.3)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(plain_label(title))
     path = Path(path)
     fig.savefig(path, dpi=DPI)
     return path

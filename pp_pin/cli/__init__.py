@@ -43,7 +43,8 @@ def main(argv: list[str] | None = None) -> int:
     handler = configure_logging()
     # a path given in bytes that are not UTF-8 is printed back as those bytes
     for stream in (sys.stdout, sys.stderr):
-        stream.reconfigure(errors="surrogateescape")
+        if stream is sys.__stdout__ or stream is sys.__stderr__:  # not a caller's own stream
+            stream.reconfigure(errors="surrogateescape")
     with terminate_as_exception():
         try:  # from the start: a Ctrl-C while the commands' modules load is one line too
             args = parser().parse_args(argv)

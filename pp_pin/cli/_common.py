@@ -6,6 +6,7 @@ import argparse
 import logging
 import os
 import re
+import stat
 import sys
 from pathlib import Path
 
@@ -62,21 +63,33 @@ def overrides(texts: list[str] | None) -> dict:
     return dict(parse_override(text) for text in texts or ())
 
 
+def is_device(path: Path) -> bool:
+    """Whether ``path`` is something other than a regular file that exists (a device, a pipe)."""
+    target = Path(os.path.realpath(path))
+    return target.exists() and not target.is_dir() and not stat.S_ISREG(target.stat().st_mode)
+
+
 def write_file(path: Path, text: str) -> None:
     """Write a file the user named (``-o``, ``--out FILE``); refuse a directory.
 
     A regular file (or a link to one) is written atomically, to a temporary name renamed;
-    a device or a pipe (``/dev/null``, ``/dev/stdout``) is written to, never replaced.
+    a device or a pipe (``/dev/null``, ``/dev/stdout``) is written to, never replaced. A
+    file a pp-pin output directory lists (a result's, its manifest) is refused: writing
+    it would break that directory.
     """
-    import stat
-
-    from .._output_dir import write_atomically
+    from .._output_dir import belongs_to, write_atomically
     from ..exceptions import ResultDirectoryError
 
     target = Path(os.path.realpath(path))
     if target.is_dir():
         raise ResultDirectoryError(f"{path} is a directory; give a file name")
-    if target.exists() and not stat.S_ISREG(target.stat().st_mode):
+    owner = belongs_to(target)
+    if owner is not None:
+        raise ResultDirectoryError(
+            f"{path} is part of the pp-pin output in {owner} (its manifest.json lists it): "
+            "writing it would break that directory; give a file outside it"
+        )
+    if is_device(target):
         with target.open("w") as handle:
             handle.write(text)
         return

@@ -9,11 +9,13 @@ import os
 import sys
 
 from .._progress import Progress
+from ..exceptions import UsageError
 from . import _arguments as arg
 from ._common import (
     EXIT_OK,
     HORIZON,
     WORKERS,
+    is_device,
     simulation_overrides,
     write_file,
 )
@@ -24,6 +26,11 @@ def _advise(args: argparse.Namespace) -> int:
     from ..scenario import build, load_scenario, sampled_keys, with_overrides
 
     check_grid(len(args.periods), len(args.overshoots), args.iterations)  # before any work
+    if args.out is not None and args.out.suffix == ".json" and not is_device(args.out):
+        raise UsageError(
+            f"--out {args.out}: names the Markdown table; its JSON is written beside it with "
+            f"the suffix .json (give e.g. {args.out.with_suffix('.md')})"
+        )
     scenario = load_scenario(args.scenario, simulation_overrides(args, ("horizon",)))
     keys = {} if scenario.sampling is not None else sampled_keys(scenario.source)
     if args.force_noise is not None:
@@ -75,6 +82,9 @@ def _advise(args: argparse.Namespace) -> int:
     if args.out is not None:
         trials = [{**a._asdict(), "trials": [t._asdict() for t in a.trials]} for a in table]
         write_file(args.out, text)
+        if is_device(args.out):  # /dev/null, a pipe: no file to put a JSON beside
+            print(f"wrote {args.out} (the JSON is written beside a file only)", file=sys.stderr)
+            return EXIT_OK
         write_file(args.out.with_suffix(".json"), json.dumps(trials, indent=1))
         print(f"wrote {args.out} and {args.out.with_suffix('.json')}", file=sys.stderr)
     return EXIT_OK

@@ -72,6 +72,9 @@ def _corners(text: str) -> list[str]:
                 f"expected 'nominal' or contact stiffness factors > 0, got {item!r}"
             )
         values.append(f"stiffness x{factor:g}")
+    twice = sorted({v for v in values if values.count(v) > 1})
+    if twice:
+        raise argparse.ArgumentTypeError(f"{', '.join(twice)} given twice in {text!r}")
     return values
 
 

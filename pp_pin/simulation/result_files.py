@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..exceptions import ResultDirectoryError
+from .verdict import STATUSES
 
 MAX_ARRAY_BYTES = 4 * 2**30
 """The most bytes the arrays of one result may take in memory."""
@@ -120,6 +121,13 @@ def read_metrics(path: Path) -> dict:
         raise _fail(path, "nested too deeply to be metrics") from None
     if not isinstance(metrics, dict):
         raise _fail(path, f"holds a JSON {type(metrics).__name__}, expected an object")
+    status = metrics.get("status")
+    if status is not None and status not in STATUSES:
+        raise _fail(
+            path, f'"status" is {str(status)[:40]!r}, none of the statuses: {", ".join(STATUSES)}'
+        )
+    if "t_end" in metrics and not (_is_number(metrics["t_end"]) and metrics["t_end"] >= 0):
+        raise _fail(path, f'"t_end" is {metrics["t_end"]!r}, expected a time >= 0 [s]')
     errors = metrics.get("errors", [])
     if not isinstance(errors, list) or not all(isinstance(e, str) for e in errors):
         raise _fail(path, f'"errors" is {errors!r}, expected a list of names')
@@ -163,6 +171,8 @@ def check_arrays(arrays: dict[str, np.ndarray], errors: list[str], path: Path) -
             raise _fail(
                 path, f"array {name!r} has {len(array)} rows but {grid!r} has {len(arrays[grid])}"
             )
+        if name in _FINITE and array.dtype.kind != "f":
+            raise _fail(path, f"array {name!r} has dtype {array.dtype}; expected floats")
         if name in _FINITE and not np.all(np.isfinite(array)):
             raise _fail(path, f"array {name!r} holds NaN or infinite values")
     if np.any(np.diff(t) <= 0):

@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .._text import plain_label
+
 OUTCOMES = {"holds": "tab:green", "fails": "tab:red", "error": "0.5"}
 
 
@@ -103,7 +105,7 @@ def plot_summary(
         ]
         fig.legend(handles=handles, loc="upper right")
     total = f"{int(held.sum())} of {len(rows)} runs held"
-    fig.suptitle(f"{title}: {total}" if title else total)
+    fig.suptitle(f"{plain_label(title)}: {total}" if title else total)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -37,14 +37,30 @@ def prepare(scenario: Scenario, options: TuneOptions) -> tuple[dict, float, floa
     for key in ("rtol", "atol", "output_dt", "max_step", "method"):
         simulation.pop(key, None)  # continuous-time settings: not used by a sampled loop
     keys.update(
-        {
-            "simulation.horizon": float(horizon),
-            "simulation.envelope_policy": "stop",
-            "simulation.limits": "stop",
-        }
+        {"simulation.horizon": float(horizon), **{f"simulation.{k}": "stop" for k in TRIAL_ONLY}}
     )
     data = apply_overrides(data, keys)
     return data, period, float(horizon)
+
+
+TRIAL_ONLY = ("envelope_policy", "limits")
+"""[simulation] keys every trial sets to "stop" (a run that fails ends there), which the
+tuned scenario takes back as the user wrote them (`as_written`)."""
+
+
+def as_written(data: dict, source: dict) -> dict:
+    """The tuned TOML ``data`` with the `TRIAL_ONLY` keys as in the user's ``source``.
+
+    A candidate that held ended no trial early, so these keys do not change its verdict.
+    """
+    data = copy.deepcopy(data)
+    simulation, own = data["simulation"], source.get("simulation", {})
+    for name in TRIAL_ONLY:
+        if name in own:
+            simulation[name] = own[name]
+        else:
+            simulation.pop(name, None)
+    return data
 
 
 def corners_of(scenario: Scenario, options: TuneOptions) -> tuple[str, ...]:

@@ -32,7 +32,14 @@ from ..scenario import Scenario, apply_overrides, load_scenario, parse_scenario
 from .candidate import Candidate, envelope_choices
 from .generation import distinct, generate
 from .options import TuneOptions
-from .preparation import corners_of, largest_per_family, own_candidate, prepare, start_envelopes
+from .preparation import (
+    as_written,
+    corners_of,
+    largest_per_family,
+    own_candidate,
+    prepare,
+    start_envelopes,
+)
 from .screen import Screen, ScreenResult
 from .search import Chain, tightness
 from .trial_run import Trial, combined, crashed_trial, run_trial
@@ -188,6 +195,7 @@ def tune(
     else:
         chosen = None
     tuned = apply_overrides(data, chosen.overrides(data)) if chosen is not None else data
+    tuned = as_written(tuned, scenario.source)
     bound = None
     if chosen is not None and screen.twin:
         bound = screen.screen(chosen).bound

@@ -90,9 +90,16 @@ def load_replay(directory: str | Path, geometry: str = "visual") -> Replay:
         )
     model = pin.buildModelFromUrdf(str(robot.urdf_path))
     kind = pin.GeometryType.VISUAL if geometry == "visual" else pin.GeometryType.COLLISION
-    geom = pin.buildGeomFromUrdf(
-        model, str(robot.urdf_path), kind, package_dirs=list(robot.package_dirs)
-    )
+    try:
+        geom = pin.buildGeomFromUrdf(
+            model, str(robot.urdf_path), kind, package_dirs=list(robot.package_dirs)
+        )
+    except Exception as exc:  # coal and assimp raise their own kinds, for a file not a mesh
+        other = "collision" if geometry == "visual" else "visual"
+        raise VisualizationError(
+            f"{robot.urdf_path}: its {geometry} geometry cannot be loaded ({exc}); try "
+            f"--geometry {other}"
+        ) from None
     return Replay(
         model,
         geom,

@@ -1,7 +1,8 @@
-"""Test hook (on PYTHONPATH only in tests/test_signals.py): a sweep worker that segfaults.
+"""Test hook (on PYTHONPATH only in tests that set it): a worker that segfaults.
 
-With ``PP_PIN_TEST_CRASH_MU`` set, the run whose ``contact.friction.mu`` equals it kills
-its worker process with SIGSEGV, as a crash in a native library would.
+With ``PP_PIN_TEST_CRASH_MU`` set, the sweep run whose ``contact.friction.mu`` equals it
+kills its worker process with SIGSEGV, as a crash in a native library would; with
+``PP_PIN_TEST_CRASH_CORNER`` set, so does the tuning trial on that plant corner.
 """
 
 import functools
@@ -22,3 +23,16 @@ if os.environ.get("PP_PIN_TEST_CRASH_MU"):
         return _run_variation(variation)
 
     runner.run_variation = run_variation
+
+if os.environ.get("PP_PIN_TEST_CRASH_CORNER"):
+    from pp_pin.tuning import tuner
+
+    _run_trial = tuner.run_trial
+
+    @functools.wraps(_run_trial)
+    def run_trial(job):
+        if job[3] == os.environ["PP_PIN_TEST_CRASH_CORNER"]:
+            os.kill(os.getpid(), signal.SIGSEGV)
+        return _run_trial(job)
+
+    tuner.run_trial = run_trial
