@@ -632,8 +632,8 @@ def plot_out_holds_the_users_figure(tmp):
 
 @case(
     2,
-    "pp-pin: error: {tmp}/result/metrics.json is a directory; pp-pin writes a file of that "
-    "name: choose another directory",
+    "pp-pin: error: {tmp}/result/metrics.json is a folder that pp-pin did not write; choose "
+    "another directory, or pass --force to overwrite it",
 )
 def run_out_with_a_folder_named_like_a_result_file(tmp):
     copy = result_with(tmp)
@@ -671,7 +671,7 @@ def tune_out_holds_the_users_report(tmp):
 
 @case(
     2,
-    "pp-pin: error: {tmp}/out/trials exists and was not written by pp-pin tune; choose "
+    "pp-pin: error: {tmp}/out/trials is a folder that pp-pin did not write; choose "
     "another directory, or pass --force to overwrite it",
 )
 def tune_out_holds_a_folder_the_tuner_replaces(tmp):

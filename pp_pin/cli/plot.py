@@ -18,9 +18,9 @@ def _plot(args: argparse.Namespace) -> int:
     directory = Path(args.result)
     if not directory.is_dir():
         raise ResultDirectoryError(f"{directory} is not a directory (write one with `pp-pin run`)")
+    result = SimulationResult.load(directory)  # a reader's message first, for a reader
     output = OutputDirectory(args.out or directory, args.force, kind="figures")
     with output.claimed(FIGURES):
-        result = SimulationResult.load(directory)
         with output.transaction(replaces=FIGURES) as staging:  # the other files stay
             names = [path.name for path in plot_result(result, staging)]
     for name in names:
