@@ -51,12 +51,19 @@ target_compile_definitions(
 set_target_properties(pp_pin_rigid_body PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # NOMINSIZE: the loops are the hot path, compiled for speed (-O2), not for size (-Os)
+# src/native/bindings: the Python module, one exposure file per concept (as Pinocchio's)
 nanobind_add_module(
   _native NB_STATIC NOMINSIZE
-  src/native/module.cpp src/native/references.cpp src/native/task.cpp
-  src/native/prescribed_performance.cpp src/native/contact.cpp src/native/plant.cpp
-  src/native/monitor.cpp src/native/recorder.cpp src/native/radau.cpp src/native/sensors.cpp
-  src/native/simulation.cpp src/native/limits.cpp src/native/step_torque.cpp
+  src/native/bindings/module.cpp src/native/bindings/expose-model.cpp
+  src/native/bindings/expose-task.cpp src/native/bindings/expose-contact.cpp
+  src/native/bindings/expose-controller.cpp src/native/bindings/expose-sensors.cpp
+  src/native/bindings/expose-verdict.cpp src/native/bindings/expose-loops.cpp
+  src/native/bindings/expose-testing.cpp
+  src/native/references.cpp src/native/task.cpp src/native/prescribed_performance.cpp
+  src/native/contact.cpp src/native/plant.cpp src/native/monitor.cpp src/native/recorder.cpp
+  src/native/radau.cpp src/native/sensors.cpp src/native/closed_loop.cpp
+  src/native/continuous_loop.cpp src/native/sampled_loop.cpp src/native/run_result.cpp
+  src/native/limits.cpp src/native/step_torque.cpp
   $<TARGET_OBJECTS:pp_pin_rigid_body>)
 target_include_directories(_native SYSTEM PRIVATE "${EIGEN_INCLUDE}")
 target_compile_definitions(_native PRIVATE PP_PIN_PINOCCHIO_VERSION="${PINOCCHIO_VERSION}")

@@ -5,6 +5,10 @@ wheel (``libpinocchio``). It rebuilds each Pinocchio model from the Python one â
 joint, the same joint types, placements and inertias, the tip frame â€” so that the locked
 joints, the added tip frame, the stripped kinematic copy or the perturbed plant carry over
 exactly, and no URDF is parsed twice.
+
+Every Python object that owns a compiled object does it one way (`CompiledObject`): a
+read-only ``native`` property, built once on first use and rebuilt, not pickled, in another
+process.
 """
 
 from __future__ import annotations
@@ -13,6 +17,8 @@ import importlib.metadata
 
 import numpy as np
 import pinocchio as pin  # loads Pinocchio's libraries, which the compiled core links
+
+from . import exceptions
 
 try:
     from . import _native
@@ -30,6 +36,41 @@ if _installed != _native.pinocchio_version:  # pragma: no cover - a broken insta
     )
 
 native = _native
+# the errors a Python controller raises at an inadmissible state, which the compiled loops
+# turn into a run's status (any other error propagates)
+native.register_errors(
+    outside_domain=exceptions.OutsideDomainError,
+    singular_jacobian=exceptions.SingularJacobianError,
+    inadmissible_state=exceptions.InadmissibleStateError,
+)
+
+
+class CompiledObject:
+    """The owner of one compiled object: `native`, built by `_compile` on first use.
+
+    The compiled object is not pickled: a copy in another process builds its own. A class
+    whose compiled object checks its input builds it in its constructor (``self.native``).
+    """
+
+    def _compile(self):
+        """Build the compiled object (called once)."""
+        raise NotImplementedError
+
+    @property
+    def native(self):
+        """The compiled object (built once)."""
+        compiled = self.__dict__.get("_native")
+        if compiled is None:
+            compiled = self.__dict__["_native"] = self._compile()
+        return compiled
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state.pop("_native", None)  # rebuilt, not pickled
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
 
 def describe(model: pin.Model, frame_id: int) -> _native.ModelDescription:

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ._compiled import describe, native
+from ._compiled import CompiledObject, describe, native
 from .exceptions import InfeasibleSpecificationError
 
 GRAVITY_COMPENSATIONS = ("none", "drive")
@@ -117,7 +117,7 @@ class Actuators:
         return Drive(self.effort(urdf_effort), rate * period)
 
 
-class Compensation:
+class Compensation(CompiledObject):
     """What the drives add to the command: g_d(θ) and F_c,d tanh(θ̇/v) of their own model.
 
     The compiled drive model (`native`) evaluates it: Pinocchio's generalised gravity of
@@ -135,9 +135,9 @@ class Compensation:
         self._model = pin.Model(model)
         self.gravity, self.friction = gravity, friction
         self._velocity = float(friction_velocity)
-        self.native = self._compile()
 
     def _compile(self) -> native.Compensation:
+        """The compiled compensation, from its own copy of the model."""
         coulomb = np.array(self._model.friction, dtype=float)
         description = describe(self._model, 0)
         return native.Compensation(
@@ -148,17 +148,8 @@ class Compensation:
         """c(θ, θ̇) [N m] at joint coordinates θ [rad] and velocities θ̇ [rad/s]."""
         return self.native.torque(np.asarray(q, dtype=float), np.asarray(dq, dtype=float))
 
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["native"]  # rebuilt from the model
-        return state
 
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self.native = self._compile()
-
-
-class Drive:
+class Drive(CompiledObject):
     """The limits of `Actuators` during one sampled run (their state: the last torque).
 
     Args:
@@ -168,11 +159,14 @@ class Drive:
 
     def __init__(self, effort: np.ndarray, step: np.ndarray):
         self.effort, self.step = effort, step
-        self._native = native.Drive(effort, step)
+
+    def _compile(self) -> native.Drive:
+        """The compiled limits (they hold the last applied torque)."""
+        return native.Drive(self.effort, self.step)
 
     def apply(self, command: np.ndarray) -> ActuatorOutput:
         """The motor torque [N m] for a requested torque [N m] (command + compensation)."""
         command = np.asarray(command, dtype=float)
         if not np.all(np.isfinite(command)):
             raise ValueError(f"actuator command must be finite, got {command.tolist()}")
-        return ActuatorOutput(*self._native.apply(command))
+        return ActuatorOutput(*self.native.apply(command))

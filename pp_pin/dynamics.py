@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._compiled import describe, native
+from ._compiled import CompiledObject, describe, native
 from .contact import ContactModel, ContactState
 from .exceptions import InfeasibleSpecificationError
 from .joint_coordinates import JointCoordinates
@@ -28,7 +28,7 @@ def _per_joint(name: str, unit: str, value, nv: int) -> np.ndarray:
     return array
 
 
-class GroundTruthDynamics:
+class GroundTruthDynamics(CompiledObject):
     """M(q) q̈ + C(q, q̇) q̇ + B q̇ + F_c tanh(q̇/v) + g(q) = u + J_cᵀ F_c.
 
     The contact wrench acts at the contact point and enters ABA as an external force on
@@ -70,14 +70,17 @@ class GroundTruthDynamics:
                 f"got {friction_velocity!r}"
             )
         self.friction_velocity = float(friction_velocity)
-        self.native = native.Plant(
-            native.Dynamics(describe(self.model, robot.tip_frame_id)),
-            None if contact is None else contact.native(),
+        self._tip = (np.zeros(3), np.eye(3))
+
+    def _compile(self) -> native.Plant:
+        """The compiled plant (its own Pinocchio model and data, the contact)."""
+        return native.Plant(
+            native.Dynamics(describe(self.model, self.robot.tip_frame_id)),
+            None if self.contact is None else self.contact.native,
             self.joint_damping,
             self.joint_friction,
             self.friction_velocity,
         )
-        self._tip = (np.zeros(3), np.eye(3))
 
     def clone(self) -> GroundTruthDynamics:
         """The same plant with its own Pinocchio data (its evaluations do not disturb these)."""

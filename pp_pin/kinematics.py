@@ -14,7 +14,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from ._compiled import describe, native
+from ._compiled import CompiledObject, describe, native
 from .exceptions import FrameNotFoundError
 
 
@@ -55,7 +55,7 @@ def strip_dynamics(model: pin.Model) -> pin.Model:
     return kinematic
 
 
-class KinematicModel:
+class KinematicModel(CompiledObject):
     """Forward kinematics, Jacobian and J̇ of one tip frame, and nothing else.
 
     Every method takes the joint coordinates θ (nv numbers, see `pp_pin.joint_coordinates`):
@@ -70,7 +70,6 @@ class KinematicModel:
         if not model.existFrame(tip_frame):
             raise FrameNotFoundError(tip_frame, [f.name for f in model.frames])
         self._model = strip_dynamics(model)
-        self.native = native.Kinematics(describe(self._model, self._model.getFrameId(tip_frame)))
         self.tip_frame = tip_frame
         self.nv = self._model.nv
         self.joint_names = tuple(self._model.names[1:])
@@ -87,12 +86,6 @@ class KinematicModel:
         """Tip position p_t(q) [m]."""
         return self.native.tip_position(q)
 
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["native"]  # rebuilt from the stripped model
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        frame = self._model.getFrameId(self.tip_frame)
-        self.native = native.Kinematics(describe(self._model, frame))
+    def _compile(self) -> native.Kinematics:
+        """The compiled kinematics of the stripped model (no dynamic parameters)."""
+        return native.Kinematics(describe(self._model, self._model.getFrameId(self.tip_frame)))

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._compiled import native
+from ._compiled import CompiledObject, native
 from .exceptions import ContactGuaranteeError, InfeasibleSpecificationError
 from .orientation import AXES, OrientationTarget
 from .performance import Envelope, EnvelopeSet
@@ -24,7 +24,7 @@ def _axis_name(direction: np.ndarray, fallback: str) -> str:
 
 
 @dataclass(frozen=True)
-class ForcePositionTask:
+class ForcePositionTask(CompiledObject):
     """Track a path on the plane and a normal force (paper Sec. IV).
 
     The position error is e_p = Eᵀ(p − p_d) with E = [o a] the plane's tangent basis (so
@@ -65,30 +65,17 @@ class ForcePositionTask:
             )
         object.__setattr__(self, "position_envelopes", tuple(self.position_envelopes))
 
-    @property
-    def native(self) -> native.Task:
-        """The compiled task the controller and the envelope monitor evaluate (built once)."""
-        task = self.__dict__.get("_native")
-        if task is None:
-            target = self.orientation
-            task = native.Task(
-                self.plane.basis,
-                self.plane.normal,
-                self.position.native,
-                self.force.native,
-                None if target is None else target.rotation,
-                [] if target is None else [AXES.index(c) for c in target.components],
-            )
-            self.__dict__["_native"] = task
-        return task
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state.pop("_native", None)  # compiled objects are rebuilt, not pickled
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
+    def _compile(self) -> native.Task:
+        """The compiled task the controller and the envelope monitor evaluate."""
+        target = self.orientation
+        return native.Task(
+            self.plane.basis,
+            self.plane.normal,
+            self.position.native,
+            self.force.native,
+            None if target is None else target.rotation,
+            [] if target is None else [AXES.index(c) for c in target.components],
+        )
 
     @property
     def error_names(self) -> tuple[str, ...]:

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from pp_pin._native.testing import trap_plant
 
 import pp_pin
 from pp_pin import (
@@ -364,7 +365,7 @@ def test_controller_runs_with_every_dynamics_entry_point_disabled(paper_setup, m
         pin.aba(None)  # the trap is armed
     plant = paper_setup.dynamics.native
     q0 = np.array([np.pi / 4, 0.7849, np.pi / 2])
-    native.trap_plant(True)  # and the compiled plant's: Pinocchio's C++ ABA/RNEA/CRBA, contact
+    trap_plant(True)  # and the compiled plant's: Pinocchio's C++ ABA/RNEA/CRBA, contact
     try:
         with pytest.raises(RuntimeError, match="trapped"):
             plant.contact_state(q0, np.zeros(3))
@@ -373,7 +374,7 @@ def test_controller_runs_with_every_dynamics_entry_point_disabled(paper_setup, m
         u = controller.torque(0.01, q0 + 1e-4, rng.normal(size=3) * 0.1, 3.2)
         signals = controller.signals(0.02, q0 - 1e-4, rng.normal(size=3) * 0.1, 3.1)
     finally:
-        native.trap_plant(False)
+        trap_plant(False)
     assert np.all(np.isfinite(u)) and np.all(np.isfinite(signals.torque))
     assert np.all(np.isfinite(plant.contact_state(q0, np.zeros(3))[3]))  # disarmed again
 

@@ -29,7 +29,7 @@ def van_der_pol(mu):
 def test_the_same_steps_as_scipy(mu):
     fun, jac = van_der_pol(mu)
     y0, horizon = np.array([2.0, 0.0]), 2.0 if mu > 1 else 10.0
-    ours = native.Radau(fun, jac, 0.0, y0, horizon, 1e-6, 1e-9, np.inf)
+    ours = native.testing.Radau(fun, jac, 0.0, y0, horizon, 1e-6, 1e-9, np.inf)
     scipys = Radau(fun, 0.0, y0, horizon, rtol=1e-6, atol=1e-9, jac=jac)
     steps = 0
     while scipys.status == "running":
@@ -47,7 +47,7 @@ def test_the_same_steps_as_scipy(mu):
 
 
 def test_accurate_on_an_oscillator():
-    ours = native.Radau(
+    ours = native.testing.Radau(
         lambda t, y: np.array([y[1], -y[0]]),
         lambda t, y: np.array([[0.0, 1.0], [-1.0, 0.0]]),
         0.0,
@@ -69,7 +69,7 @@ def test_nan_in_a_trial_makes_it_retry_shorter():
     def wall(t, y):
         return np.array([np.nan]) if y[0] > 0.5 else np.array([1.0])
 
-    ours = native.Radau(
+    ours = native.testing.Radau(
         wall, lambda t, y: np.zeros((1, 1)), 0.0, np.array([0.0]), 2.0, 1e-3, 1e-6, np.inf
     )
     message = ""
@@ -81,7 +81,7 @@ def test_nan_in_a_trial_makes_it_retry_shorter():
 
 
 def test_max_step_is_respected():
-    ours = native.Radau(
+    ours = native.testing.Radau(
         lambda t, y: -y, lambda t, y: -np.eye(1), 0.0, np.array([1.0]), 1.0, 1e-6, 1e-9, 0.01
     )
     last = 0.0

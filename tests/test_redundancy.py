@@ -4,9 +4,9 @@ the Panda (7-DoF, fingers locked, a spherical tip 12 cm below the hand)."""
 import numpy as np
 import pytest
 from arms import ARMS, load_arm, wide_controller
+from pp_pin._native.testing import pseudo_inverse, pseudo_inverse_rate
 
 from pp_pin import KinematicModel
-from pp_pin._compiled import native
 from pp_pin.exceptions import OutsideDomainError
 
 H = 1e-6
@@ -38,7 +38,7 @@ def test_pseudo_inverse_and_its_derivative(arm, rng, lam):
         v = rng.normal(size=3)
         tip = kin.evaluate(q, dq)
         J, dJ = tip.jacobian[:3].copy(), tip.jacobian_dot[:3].copy()
-        J_pinv, W, ok = native.pseudo_inverse(J, lam, J @ J.T)
+        J_pinv, W, ok = pseudo_inverse(J, lam, J @ J.T)
         assert ok
         if lam == 0.0:
             np.testing.assert_allclose(J_pinv, np.linalg.pinv(J), atol=1e-10)
@@ -46,10 +46,10 @@ def test_pseudo_inverse_and_its_derivative(arm, rng, lam):
 
         def pinv_at(s, q=q, dq=dq):
             Js = kin.evaluate(q + s * dq, dq).jacobian[:3].copy()
-            return native.pseudo_inverse(Js, lam, Js @ Js.T)[0]
+            return pseudo_inverse(Js, lam, Js @ Js.T)[0]
 
         fd = (pinv_at(H) - pinv_at(-H)) / (2 * H) @ v
-        np.testing.assert_allclose(native.pseudo_inverse_rate(J, dJ, J_pinv, W, v), fd, atol=1e-6)
+        np.testing.assert_allclose(pseudo_inverse_rate(J, dJ, J_pinv, W, v), fd, atol=1e-6)
 
 
 def _controller(robot, kin, rng):

@@ -239,7 +239,7 @@ def test_the_last_step_replaces_a_kept_step_closer_than_10_us(paper_setup, paper
 
     steps = [0.0, 4e-6, 2e-5, 4e-5, 4.5e-5]
     for given, kept in ((steps, [0.0, 2e-5, 4.5e-5]), (steps[:4], [0.0, 2e-5, 4e-5])):
-        torque = native.StepTorque(paper_setup.dynamics.native, None, CONSISTENT_SPACING)
+        torque = native.testing.StepTorque(paper_setup.dynamics.native, None, CONSISTENT_SPACING)
         known = [torque.push(t, paper_scenario.q0, np.zeros(3)) for t in given]
         assert known[:3] == [[], [], []]  # a step's torque is known once the next kept one is
         assert sorted(set(sum(known, []) + torque.finish())) == list(range(len(kept)))

@@ -7,7 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 from ..exceptions import InfeasibleSpecificationError
 from ..plane import Plane
 from .friction_law import FrictionLaw
@@ -33,7 +33,7 @@ class ContactState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class ContactModel:
+class ContactModel(CompiledObject):
     """A spherical fingertip centred at the tip frame origin touching a compliant plane.
 
     Attributes:
@@ -54,20 +54,20 @@ class ContactModel:
 
     def penetration(self, position: np.ndarray) -> float:
         """χ at tip position ``position`` [m]."""
-        return self.plane.signed_distance(position) + self.tip_radius
+        return self.native.penetration(np.asarray(position, dtype=float))
 
-    def native(self) -> native.ContactModel:
+    def _compile(self) -> native.ContactModel:
         """The compiled contact the plant evaluates."""
-        friction = None if self.friction is None else self.friction.native()
+        friction = None if self.friction is None else self.friction.native
         return native.ContactModel(
-            self.plane.point, self.plane.normal, self.tip_radius, self.normal_law.native(), friction
+            self.plane.point, self.plane.normal, self.tip_radius, self.normal_law.native, friction
         )
 
     def evaluate(
         self, position: np.ndarray, velocity: np.ndarray, angular_velocity: np.ndarray
     ) -> ContactState:
         """The contact at tip position [m], velocity [m/s] and angular velocity [rad/s]."""
-        chi, chi_dot, f, force, point = self.native().evaluate(position, velocity, angular_velocity)
+        chi, chi_dot, f, force, point = self.native.evaluate(position, velocity, angular_velocity)
         return ContactState(chi, chi_dot, f, force, point)
 
 

@@ -37,13 +37,13 @@ class CoulombFriction(FrictionLaw):
                 f"friction slip_velocity must be > 0 m/s, got {self.slip_velocity}"
             )
 
-    def native(self) -> native.FrictionLaw:
-        """See `FrictionLaw.native`."""
+    def _compile(self) -> native.FrictionLaw:
+        """See `FrictionLaw._compile`."""
         return native.CoulombFriction(self.mu, self.slip_velocity)
 
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""
-        return self.native().force(normal_force, np.asarray(slip_velocity, dtype=float))
+        return self.native.force(normal_force, np.asarray(slip_velocity, dtype=float))
 
     def slope(self, normal_force: float) -> float:
         """See `FrictionLaw.slope`: μ f / v_s."""

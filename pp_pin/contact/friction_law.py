@@ -2,23 +2,24 @@
 
 from __future__ import annotations
 
+import weakref
 from abc import ABC, abstractmethod
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 
 
-class FrictionLaw(ABC):
+class FrictionLaw(CompiledObject, ABC):
     """Tangential force on the tip from the normal force and the slip velocity.
 
     The bundled laws are evaluated by compiled code (`native`); a law of one's own
     implements `force`, which the compiled plant then calls back.
     """
 
-    def native(self) -> native.FrictionLaw:
-        """The compiled law the plant evaluates."""
-        return native.CallbackFrictionLaw(self.force)
+    def _compile(self) -> native.FrictionLaw:
+        """The compiled law the plant evaluates: this one's `force`, called back."""
+        return native.CallbackFrictionLaw(weakref.proxy(self))  # no cycle through `native`
 
     @abstractmethod
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:

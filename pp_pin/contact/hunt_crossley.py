@@ -32,23 +32,8 @@ class HuntCrossley(PowerLaw):
                 f"Hunt-Crossley damping d must be >= 0, got {self.damping_coefficient}"
             )
 
-    def _active(self, chi: float, chi_dot: float) -> bool:
-        return chi > 0 and 1.0 + self.damping_coefficient * chi_dot > 0
-
-    def native(self) -> native.NormalForceLaw:
-        """See `NormalForceLaw.native`."""
+    def _compile(self) -> native.NormalForceLaw:
+        """The compiled law (with its derivatives: src/native/contact.cpp)."""
         return native.HuntCrossley(
             self.stiffness_coefficient, self.exponent, self.damping_coefficient
         )
-
-    def stiffness(self, chi: float, chi_dot: float = 0.0) -> float:
-        """See `NormalForceLaw.stiffness`."""
-        if not self._active(chi, chi_dot):
-            return 0.0
-        return super().stiffness(chi) * (1.0 + self.damping_coefficient * chi_dot)
-
-    def damping(self, chi: float, chi_dot: float = 0.0) -> float:
-        """See `NormalForceLaw.damping`."""
-        if not self._active(chi, chi_dot):
-            return 0.0
-        return super().force(chi) * self.damping_coefficient

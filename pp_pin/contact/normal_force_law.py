@@ -2,22 +2,23 @@
 
 from __future__ import annotations
 
+import weakref
 from abc import ABC, abstractmethod
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 
 
-class NormalForceLaw(ABC):
+class NormalForceLaw(CompiledObject, ABC):
     """Normal force magnitude f [N] as a function of penetration χ [m] and its rate χ̇ [m/s].
 
     f = 0 for χ ≤ 0 (no contact) and f ≥ 0 always (the surface only pushes). The bundled
-    laws are evaluated by compiled code (`native`); a law of one's own implements `force`,
-    which the compiled plant then calls back.
+    laws and their derivatives are evaluated by compiled code (`native`); a law of one's own
+    implements `force`, `stiffness` and `damping`, which the compiled plant then calls back.
     """
 
-    def native(self) -> native.NormalForceLaw:
-        """The compiled law the plant evaluates."""
-        return native.CallbackNormalForceLaw(self.force)
+    def _compile(self) -> native.NormalForceLaw:
+        """The compiled law the plant evaluates: this one's methods, called back."""
+        return native.CallbackNormalForceLaw(weakref.proxy(self))  # no cycle through `native`
 
     @abstractmethod
     def force(self, chi: float, chi_dot: float = 0.0) -> float:

@@ -31,23 +31,21 @@ class PowerLaw(NormalForceLaw):
                 f"power-law exponent n must be >= 1, got {self.exponent}"
             )
 
-    def native(self) -> native.NormalForceLaw:
-        """See `NormalForceLaw.native`."""
+    def _compile(self) -> native.NormalForceLaw:
+        """The compiled law (with its derivatives: src/native/contact.cpp)."""
         return native.PowerLaw(self.stiffness_coefficient, self.exponent)
 
     def force(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.force`."""
-        return self.native().force(chi, chi_dot)
+        return self.native.force(chi, chi_dot)
 
     def stiffness(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.stiffness`."""
-        if chi <= 0:
-            return 0.0
-        return self.stiffness_coefficient * self.exponent * chi ** (self.exponent - 1)
+        return self.native.stiffness(chi, chi_dot)
 
     def damping(self, chi: float, chi_dot: float = 0.0) -> float:
         """See `NormalForceLaw.damping`."""
-        return 0.0
+        return self.native.damping(chi, chi_dot)
 
     def penetration(self, force: float) -> float:
         """See `NormalForceLaw.penetration`."""

@@ -27,13 +27,13 @@ class ViscousFriction(FrictionLaw):
                 f"viscous friction coefficient must be >= 0 N s/m, got {self.coefficient}"
             )
 
-    def native(self) -> native.FrictionLaw:
-        """See `FrictionLaw.native`."""
+    def _compile(self) -> native.FrictionLaw:
+        """See `FrictionLaw._compile`."""
         return native.ViscousFriction(self.coefficient)
 
     def force(self, normal_force: float, slip_velocity: np.ndarray) -> np.ndarray:
         """See `FrictionLaw.force`."""
-        return self.native().force(normal_force, np.asarray(slip_velocity, dtype=float))
+        return self.native.force(normal_force, np.asarray(slip_velocity, dtype=float))
 
     def slope(self, normal_force: float) -> float:
         """See `FrictionLaw.slope`: b."""

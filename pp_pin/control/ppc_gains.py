@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._compiled import native
 from ..exceptions import InfeasibleSpecificationError
 
 
@@ -62,6 +63,24 @@ class PPCGains:
                 raise InfeasibleSpecificationError(
                     f"gain {name} must be finite and >= 0, got {value!r}"
                 )
+
+    def compiled(self, nv: int, saturation_margin: float = 0.0) -> native.PPCGains:
+        """The gains the compiled law takes, D one entry per joint of an ``nv``-joint arm.
+
+        Args:
+            nv: The number of joints.
+            saturation_margin: δ of the ``saturate`` policy (0: ``stop``), see
+                `PrescribedPerformanceController`.
+        """
+        gains = native.PPCGains()
+        gains.alpha, gains.beta = self.alpha, self.beta
+        gains.zeta_f, gains.zeta_r = self.zeta_f, self.zeta_r
+        gains.jacobian_damping = self.jacobian_damping
+        gains.force_rate_floor = self.force_rate_floor
+        gains.saturation_margin = saturation_margin
+        damping = np.broadcast_to(np.atleast_1d(self.damping), (nv,))
+        gains.damping = damping.astype(float)
+        return gains
 
     @classmethod
     def paper(cls) -> PPCGains:

@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 from ..exceptions import InfeasibleSpecificationError, OutsideDomainError, SingularJacobianError
 from ..kinematics import KinematicModel
 from ..performance import EnvelopeSet
@@ -52,7 +52,7 @@ class PPCSignals(NamedTuple):
     condition_number: float
 
 
-class PrescribedPerformanceController(Controller):
+class PrescribedPerformanceController(CompiledObject, Controller):
     """The controller of Bechlioulis, Doulgeri & Rovithakis (2010), for any arm.
 
     It is model-free by construction: it holds a `KinematicModel` (a Pinocchio model with
@@ -90,27 +90,19 @@ class PrescribedPerformanceController(Controller):
                 f"the task has dimension {m} ({', '.join(task.error_names)}) but the arm has "
                 f"only {kinematics.nv} joints"
             )
-        damping = np.broadcast_to(np.atleast_1d(gains.damping), (kinematics.nv,))
         self.kinematics, self.task, self.gains = kinematics, task, gains
-        self._damping = damping.astype(float).copy()
         self.saturation_margin = saturation_margin
-        parameters = np.array(
-            [
-                gains.alpha,
-                gains.beta,
-                gains.zeta_f,
-                gains.zeta_r,
-                gains.jacobian_damping,
-                gains.force_rate_floor,
-                saturation_margin,
-            ]
-        )
-        # the compiled law: it holds the kinematics' compiled model (no dynamic parameters)
-        # and the task, nothing else
-        self.native = native.PrescribedPerformance(
-            kinematics.native, task.native, parameters, self._damping, list(task.error_names)
-        )
         self.envelopes: EnvelopeSet | None = None
+        _ = self.native  # built now: a D of the wrong size is refused here
+
+    def _compile(self) -> native.PrescribedPerformance:
+        """The compiled law: the kinematics' model (no dynamic parameters), task and gains."""
+        return native.PrescribedPerformance(
+            self.kinematics.native,
+            self.task.native,
+            self.gains.compiled(self.kinematics.nv, self.saturation_margin),
+            list(self.task.error_names),
+        )
 
     def reset(self, q: np.ndarray, dq: np.ndarray, f: float, horizon: float) -> None:
         """Bind the envelopes to the sides of e(0) and check them (see `ForcePositionTask.bind`)."""
@@ -134,7 +126,7 @@ class PrescribedPerformanceController(Controller):
 
     def velocity_gain(self) -> np.ndarray:
         """D + (robustifying gain) I [N m s/rad]: the gain on s_q = q̇ − q̇_r in (27)."""
-        return np.diag(self._damping + self.native.robust_gain)
+        return self.native.velocity_gain()
 
     def diagnostics(self) -> dict[str, float]:
         """Of the last evaluation.

@@ -9,7 +9,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 from ..exceptions import InfeasibleSpecificationError
 from ._checks import check_number
 
@@ -95,17 +95,26 @@ class ForceSensor:
         """The exact force, every sample."""
         return cls(noise_std=0.0)
 
-    def settings(self, period: float) -> dict:
-        """The compiled channel's settings for a run sampled every ``period`` [s]."""
-        cutoff = self.cutoff_frequency
-        return {
-            "noise_std": float(self.noise_std),
-            "bias": float(self.bias),
-            "range": float(self.range),
-            "gain": 1.0 if math.isinf(cutoff) else -math.expm1(-2 * math.pi * cutoff * period),
-            "latency": self.latency,
-            "dropout_probability": float(self.dropout_probability),
-        }
+    def settings(self, period: float) -> native.ForceSensorSettings:
+        """The compiled channel's settings for a run sampled every ``period`` [s].
+
+        Their ``gain`` is the low-pass's, 1 − exp(−2π f_c T_s) (`native.low_pass_gain`).
+        """
+        return native.ForceSensorSettings(
+            noise_std=float(self.noise_std),
+            bias=float(self.bias),
+            range=float(self.range),
+            cutoff_frequency=float(self.cutoff_frequency),
+            period=float(period),
+            latency=self.latency,
+            dropout_probability=float(self.dropout_probability),
+        )
+
+    def sampled_draws(self, period: float, reads: int) -> native.ForceDraws:
+        """The settings, the dropout policy and the draws of a run of ``reads`` samples."""
+        normals, uniforms = self.draws(reads)
+        policy = native.DropoutPolicy[self.dropout_policy]
+        return native.ForceDraws(self.settings(period), policy, normals, uniforms)
 
     def draws(self, reads: int, rng: np.random.Generator | None = None) -> tuple[np.ndarray, ...]:
         """The noise and dropout draws of ``reads`` samples, one of each per sample.
@@ -130,15 +139,18 @@ class ForceSensor:
         return ForceChannel(self, period, f0)
 
 
-class ForceChannel:
+class ForceChannel(CompiledObject):
     """The state of a `ForceSensor` during one run (filter, delay line, random stream)."""
 
     def __init__(self, sensor: ForceSensor, period: float, f0: float):
-        self.sensor = sensor
+        self.sensor, self.period, self.f0 = sensor, period, float(f0)
         self._rng = np.random.default_rng(sensor.seed)
-        self._native = native.ForceChannel(sensor.settings(period), float(f0))
+
+    def _compile(self) -> native.ForceChannel:
+        """The compiled channel (filter and delay line), settled at f(0)."""
+        return native.ForceChannel(self.sensor.settings(self.period), self.f0)
 
     def read(self, f: float) -> ForceReading:
         """The sample of the true normal force ``f`` [N] taken now."""
         normal, uniform = self.sensor.draws(1, self._rng)
-        return ForceReading(*self._native.read(float(f), normal[0], uniform[0]))
+        return ForceReading(*self.native.read(float(f), normal[0], uniform[0]))

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 from ..exceptions import InfeasibleSpecificationError
 from ._checks import check_number
 
@@ -49,14 +49,18 @@ class JointEncoders:
         """Exact positions and velocities."""
         return cls(resolution=0.0, velocity_noise_std=0.0)
 
-    def settings(self) -> dict:
+    def settings(self) -> native.EncoderSettings:
         """The compiled channel's settings."""
-        return {
-            "resolution": float(self.resolution),
-            "noise_std": float(self.noise_std),
-            "velocity_noise_std": float(self.velocity_noise_std),
-            "difference": self.velocity == "difference",
-        }
+        return native.EncoderSettings(
+            resolution=float(self.resolution),
+            noise_std=float(self.noise_std),
+            velocity_noise_std=float(self.velocity_noise_std),
+            difference=self.velocity == "difference",
+        )
+
+    def sampled_draws(self, reads: int, nq: int, nv: int) -> native.EncoderDraws:
+        """The settings and the draws of a run of ``reads`` samples."""
+        return native.EncoderDraws(self.settings(), self.draws(reads, nq, nv))
 
     def draws(
         self, reads: int, nq: int, nv: int, rng: np.random.Generator | None = None
@@ -68,9 +72,7 @@ class JointEncoders:
         (seeded by `seed`, or ``rng``).
         """
         rng = np.random.default_rng(self.seed) if rng is None else rng
-        width = (nq if self.noise_std else 0) + (
-            nv if self.velocity == "measured" and self.velocity_noise_std else 0
-        )
+        width = self.settings().draws(nq, nv)
         return rng.standard_normal((reads, width)) if width else np.zeros((reads, 0))
 
     def channel(self, period: float) -> EncoderChannel:
@@ -78,15 +80,18 @@ class JointEncoders:
         return EncoderChannel(self, period)
 
 
-class EncoderChannel:
+class EncoderChannel(CompiledObject):
     """The state of `JointEncoders` during one run."""
 
     def __init__(self, encoders: JointEncoders, period: float):
         self.encoders, self.period = encoders, period
         self._rng = np.random.default_rng(encoders.seed)
-        self._native = native.EncoderChannel(encoders.settings(), period)
+
+    def _compile(self) -> native.EncoderChannel:
+        """The compiled channel (it holds the last position, for differences)."""
+        return native.EncoderChannel(self.encoders.settings(), self.period)
 
     def read(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The measured (q [rad], q̇ [rad/s]) of the true state."""
         noise = self.encoders.draws(1, q.size, dq.size, self._rng)[0]
-        return self._native.read(q, dq, noise)
+        return self.native.read(q, dq, noise)

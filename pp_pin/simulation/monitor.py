@@ -6,7 +6,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 from ..performance import EnvelopeSet
 from ..task import ForcePositionTask
 
@@ -31,20 +31,18 @@ class Violation(NamedTuple):
     interpolated: bool = False
 
     def describe(self) -> str:
-        """One line for humans."""
-        side = "lower" if self.xi <= self.lower else "upper"
-        where = " (output sample between accepted steps)" if self.interpolated else ""
-        return (
-            f"xi_{self.signal} = {self.xi:.6g} crossed its {side} bound "
-            f"({self.lower + 0.0:g}, {self.upper + 0.0:g}) at t = {self.t:.6g} s{where}"
-        )
+        """One line for humans (the compiled loops' message: `native.Violation.describe`)."""
+        return native.Violation(*self).describe()
+
+    @classmethod
+    def of(cls, found: native.Violation | None) -> Violation | None:
+        """The violation the compiled monitor found, or None."""
+        if found is None:
+            return None
+        return cls(found.t, found.signal, found.xi, found.lower, found.upper, found.interpolated)
 
 
-def _violation(found: dict | None) -> Violation | None:
-    return None if found is None else Violation(**found)
-
-
-class EnvelopeMonitor:
+class EnvelopeMonitor(CompiledObject):
     """Tracks the envelope of a task independently of the controller.
 
     The compiled monitor (`native`) is the one the simulators run, at every accepted step
@@ -57,14 +55,16 @@ class EnvelopeMonitor:
 
     def __init__(self, task: ForcePositionTask, envelopes: EnvelopeSet):
         self.task, self.envelopes = task, envelopes
-        self.native = native.EnvelopeMonitor(
-            task.native, envelopes.parameters, list(envelopes.names)
-        )
+
+    def _compile(self) -> native.EnvelopeMonitor:
+        """The compiled monitor (it holds the smallest margins and the first violation)."""
+        envelopes = self.envelopes
+        return native.EnvelopeMonitor(self.task.native, envelopes.parameters, list(envelopes.names))
 
     @property
     def first_violation(self) -> Violation | None:
         """The first recorded sample outside the envelope."""
-        return _violation(self.native.first_violation)
+        return Violation.of(self.native.first_violation)
 
     @property
     def min_margin(self) -> np.ndarray:
@@ -90,7 +90,7 @@ class EnvelopeMonitor:
 
     def violation(self, t: float, xi: np.ndarray) -> Violation | None:
         """The violation at one sample, if ξ is outside (nothing is recorded)."""
-        return _violation(self.native.violation(float(t), xi))
+        return Violation.of(self.native.violation(float(t), xi))
 
     def check(self, t: float, xi: np.ndarray, interpolated: bool = False) -> Violation | None:
         """Record ξ at a recorded sample; return the violation if it is outside.
@@ -101,4 +101,4 @@ class EnvelopeMonitor:
             interpolated: The sample is an output-grid point of the solver's dense output,
                 not an accepted step.
         """
-        return _violation(self.native.check(float(t), xi, interpolated))
+        return Violation.of(self.native.check(float(t), xi, interpolated))

@@ -10,13 +10,12 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from .. import exceptions
 from .._compiled import native
 from ..actuators import Actuators
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
 from ..exceptions import SingularJacobianError
-from ..sensors import DROPOUT_POLICIES, Sensors
+from ..sensors import Sensors
 from ..task import ForcePositionTask
 from .options import SamplingOptions, SimulationOptions, check_physics_steps, check_sizes
 from .result import SimulationResult
@@ -114,7 +113,10 @@ class SampledSimulator:
         return advise_step(self.dynamics, q0, peak)
 
     def _physics_step(self, q0: np.ndarray, f0: float) -> float:
-        """The RK4 step [s]: `physics_dt` or the advice, rounded down to T_s / n."""
+        """The longest RK4 step [s]: `physics_dt` or the advice, at most T_s.
+
+        The compiled loop rounds it down to T_s / n (`native.SampledOptions.physics_dt`).
+        """
         ts = self.sampling.control_period
         h = self.sampling.physics_dt
         self.advice = self.step_advice(q0, f0)
@@ -131,7 +133,7 @@ class SampledSimulator:
             else ("the physics step advised at q0 (set simulation.physics_dt)")
         )
         check_physics_steps(self.options.horizon, h, key)
-        return ts / math.ceil(ts / h - 1e-9)
+        return h
 
     def run(
         self,
@@ -154,39 +156,28 @@ class SampledSimulator:
         q0, dq0 = initial_state(nv, q0, dq0)
         f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
         ts = sampling.control_period
-        self.physics_dt = h = self._physics_step(q0, f0)
-        n_samples = round(opts.horizon / ts)  # a whole number (`check_sizes`)
+        settings = native.SampledOptions()
+        settings.horizon, settings.control_period = opts.horizon, ts
+        settings.max_physics_dt = self._physics_step(q0, f0)
+        self.physics_dt = settings.physics_dt
+        settings.max_speed, settings.condition_warning = opts.max_speed, opts.condition_warning
+        settings.stop_at_envelope = sampling.envelope_policy == "stop"
+        settings.stop_at_limits = opts.limits == "stop"
         drive = self.actuators.drive(dyn.robot.effort_limit, ts)
-        settings = {
-            "horizon": opts.horizon,
-            "control_period": ts,
-            "physics_dt": h,
-            "max_speed": opts.max_speed,
-            "condition_warning": opts.condition_warning,
-            "n_samples": n_samples,
-            "substeps": round(ts / h),
-            "stop_at_envelope": sampling.envelope_policy == "stop",
-            "stop_at_limits": opts.limits == "stop",
-            "effort": drive.effort,
-            "rate_step": drive.step,
-            "loop_gain_warning": LOOP_GAIN_WARNING,
-            "loop_gain_limit": LOOP_GAIN_LIMIT,
-            "loop_gain_every": LOOP_GAIN_EVERY,
-        }
-        reads = n_samples + 1
-        force = self.sensors.force.settings(ts)
-        force["normals"], force["uniforms"] = self.sensors.force.draws(reads)
-        force["dropout_policy"] = DROPOUT_POLICIES.index(self.sensors.force.dropout_policy)
-        encoders = self.sensors.encoders.settings()
-        encoders["normals"] = self.sensors.encoders.draws(reads, nv, nv)
+        settings.effort, settings.rate_step = drive.effort, drive.step
+        settings.loop_gain_warning, settings.loop_gain_limit = LOOP_GAIN_WARNING, LOOP_GAIN_LIMIT
+        settings.loop_gain_every = LOOP_GAIN_EVERY
+        reads = settings.n_samples + 1  # a whole number of periods (`check_sizes`)
+        force = self.sensors.force.sampled_draws(ts, reads)
+        encoders = self.sensors.encoders.sampled_draws(reads, nv, nv)
 
         def reset(q_m: np.ndarray, dq_m: np.ndarray, f_m: float) -> None:
             self.controller.reset(q_m, dq_m, f_m, opts.horizon)
 
+        # a Python controller's inadmissible-state error that ended the run is raised here
         out = native.simulate_sampled(
             dyn.native,
             compiled_controller(self.controller),
-            exceptions,
             None if monitor is None else monitor.native,
             settings,
             force,
@@ -197,19 +188,15 @@ class SampledSimulator:
             compiled_compensation(self.compensation),
             self.limits.native,
         )
-        if out["status"] == "controller_raised":
-            raise out["pending"]
-        self.n_rhs = out["n_rhs"]
-        event = out["event"]
-        message = out["message"]
-        if out["status"] == "singular_jacobian" and not message:
-            message = str(SingularJacobianError(event["t"], event.pop("q")))
-        elif event is not None:
-            event.pop("q", None)
-        out["message"] = message
-        record = _SampledRecord(self, monitor, out)
-        if out["stopped_at"] is not None:
-            c = self.limits.crossings[out["stopped_at"]]
+        summary = out.summary
+        self.n_rhs = summary.n_rhs
+        message = summary.message
+        if summary.status == "singular_jacobian" and not message:
+            message = str(SingularJacobianError(summary.event.t, summary.event.q))
+        record = _SampledRecord(self, monitor, out, message)
+        event = _event(summary.event)
+        if summary.stopped_at is not None:
+            c = self.limits.crossings[summary.stopped_at]
             event = {"kind": c.status, "t": c.t, "joint": c.joint, "value": c.value}
             event["limit"] = c.limit
         for warning in record.warnings:
@@ -223,20 +210,35 @@ class SampledSimulator:
                     LOOP_GAIN_LIMIT,
                 )
         result = record.result()
-        counts = out["counts"]
+        counts = summary.counts
         result.metrics.update(
             mode="sampled",
             event=event,
             n_samples=len(result.arrays["t"]),
-            n_force_dropouts=counts["dropouts"],
-            n_controller_skipped=counts["skipped"],
-            n_effort_limited=counts["effort_limited"],
-            n_rate_limited=counts["rate_limited"],
-            n_xi_saturated=counts["saturated"],
-            max_loop_gain_ratio=out["max_loop_gain_ratio"],
-            max_loop_gain_ratio_t=out["max_loop_gain_ratio_t"],
+            n_force_dropouts=counts.dropouts,
+            n_controller_skipped=counts.skipped,
+            n_effort_limited=counts.effort_limited,
+            n_rate_limited=counts.rate_limited,
+            n_xi_saturated=counts.saturated,
+            max_loop_gain_ratio=summary.max_loop_gain_ratio,
+            max_loop_gain_ratio_t=summary.max_loop_gain_ratio_t,
         )
         return result
+
+
+def _event(event: native.LoopEvent | None) -> dict | None:
+    """The metrics' ``event``: when and why a sampled run ended early (None: it did not)."""
+    if event is None:
+        return None
+    out = {"kind": event.kind, "t": event.t}
+    if event.signal is not None:
+        out.update(
+            signal=event.signal,
+            xi=event.xi,
+            effort_limited=event.effort_limited,
+            rate_limited=event.rate_limited,
+        )
+    return out
 
 
 class _SampledRecord(RunRecord):

@@ -8,17 +8,16 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from .. import exceptions
 from .._compiled import native
 from ..actuators import Actuators, Compensation
 from ..control import Controller
 from ..dynamics import GroundTruthDynamics
 from ..exceptions import InfeasibleSpecificationError
 from ..task import ForcePositionTask
-from .monitor import EnvelopeMonitor
+from .monitor import EnvelopeMonitor, Violation
 from .options import MAX_STEPS, SimulationOptions, check_sizes
 from .result import SimulationResult
-from .verdict import JointLimits, decide, over_limit
+from .verdict import JointLimits, decide
 
 logger = logging.getLogger(__name__)
 
@@ -165,7 +164,6 @@ class Simulator:
             self._loop = native.ClosedLoop(
                 self.dynamics.native,
                 compiled_controller(self.controller),
-                exceptions,
                 compiled_compensation(self.compensation),
                 self.options.atol,
             )
@@ -202,35 +200,38 @@ class Simulator:
         q0, dq0 = initial_state(dyn.robot.nv, q0, dq0)
         f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
         self.controller.reset(q0, dq0, f0, opts.horizon)
-        settings = {
-            name: getattr(opts, name)
-            for name in (
-                "horizon",
-                "rtol",
-                "atol",
-                "output_dt",
-                "max_step",
-                "max_speed",
-                "max_rollbacks",
-                "condition_warning",
-            )
-        }
-        settings.update(
-            stop_at_limits=opts.limits == "stop", spacing=CONSISTENT_SPACING, max_steps=MAX_STEPS
-        )
         out = native.simulate_continuous(
             dyn.native,
             compiled_controller(self.controller),
-            exceptions,
             None if monitor is None else monitor.native,
-            settings,
+            self.compiled_options(),
             np.concatenate([q0, dq0]),
             progress,
             compiled_compensation(self.compensation),
             self.limits.native,
         )
-        self.n_rhs, self.n_rejected = out["n_rhs"], out["n_rejected"]
+        self.n_rhs, self.n_rejected = out.summary.n_rhs, out.summary.n_rejected
         return RunRecord(self, monitor, out).result()
+
+    def compiled_options(self) -> native.ContinuousOptions:
+        """The integration settings the compiled loop takes."""
+        opts = self.options
+        compiled = native.ContinuousOptions()
+        for name in (
+            "horizon",
+            "rtol",
+            "atol",
+            "output_dt",
+            "max_step",
+            "max_speed",
+            "max_rollbacks",
+            "condition_warning",
+        ):
+            setattr(compiled, name, getattr(opts, name))
+        compiled.stop_at_limits = opts.limits == "stop"
+        compiled.torque_spacing = CONSISTENT_SPACING
+        compiled.max_steps = MAX_STEPS
+        return compiled
 
 
 def _peaks(times: np.ndarray, torque: np.ndarray) -> dict:
@@ -251,36 +252,49 @@ class RunRecord:
         sim: The simulator that ran.
         monitor: Its envelope monitor, or None.
         out: What `pp_pin._native.simulate_continuous` (or ``simulate_sampled``) returned.
+        message: The message of how the run ended (default: the compiled loop's).
     """
 
     COMMAND = "u_raw"  # the name of the controller's output on the output grid
 
-    def __init__(self, sim, monitor: EnvelopeMonitor | None, out: dict):
+    def __init__(
+        self,
+        sim,
+        monitor: EnvelopeMonitor | None,
+        out: native.RunResult,
+        message: str | None = None,
+    ):
         self.sim, self.monitor, self.out = sim, monitor, out
-        self.warnings = out["warnings"]
-        self.min_force = out["min_force"]
-        self.contact_lost_at = out["contact_lost_at"]
-        for warning in self.warnings:
-            if warning["kind"] == "ill_conditioned":
+        self.summary = out.summary
+        self.message = self.summary.message if message is None else message
+        self.warnings = [
+            {"t": w.t, "kind": w.kind, w.field: w.value, "limit": w.limit} for w in out.warnings
+        ]
+        self.min_force = out.min_force
+        self.contact_lost_at = out.contact_lost_at
+        self.violation = Violation.of(out.first_violation)
+        for warning in out.warnings:
+            if warning.kind == "ill_conditioned":
                 logger.warning(
                     "task Jacobian ill-conditioned at t = %.6g s: condition number %.3g > %.3g",
-                    warning["t"],
-                    warning["condition_number"],
-                    warning["limit"],
+                    warning.t,
+                    warning.value,
+                    warning.limit,
                 )
 
     def ended(self) -> tuple[str, str] | None:
         """(status, message) of what ended the run before its horizon, or None."""
-        out = self.out
-        if out["stopped_at"] is not None:
-            crossing = self.sim.limits.crossings[out["stopped_at"]]
+        summary = self.summary
+        if summary.stopped_at is not None:
+            crossing = self.sim.limits.crossings[summary.stopped_at]
             return crossing.status, crossing.describe()
-        return None if out["status"] == "finished" else (out["status"], out["message"])
+        return None if summary.status == "finished" else (summary.status, self.message)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The recorded arrays: one row per output sample (or accepted step)."""
         arrays = {}
-        for name, rows in {**self.out["rows"], **self.out["steps"]}.items():
+        for name in self.out.series_names:
+            rows = self.out.series(name)
             arrays[name] = rows if name in _VECTORS and rows.shape[1] else rows.reshape(-1)
         return arrays
 
@@ -288,11 +302,10 @@ class RunRecord:
         """The arrays and metrics of the run, its verdict decided (`verdict.decide`)."""
         arrays = self.arrays()
         arrays.update(self.torques(arrays))
-        violation = None if self.monitor is None else self.monitor.first_violation
         crossings = list(self.sim.limits.crossings.values())
-        status, message = decide(self.ended(), violation, self.contact_lost_at, crossings)
-        out = self.out
-        metrics = self.metrics(arrays, status, message, out["t_end"], out["wall_time"])
+        status, message = decide(self.ended(), self.violation, self.contact_lost_at, crossings)
+        summary = self.summary
+        metrics = self.metrics(arrays, status, message, summary.t_end, summary.wall_time)
         result = SimulationResult(arrays, metrics)
         result.scenario = self.sim.scenario_data
         return result
@@ -311,9 +324,9 @@ class RunRecord:
         return {
             "u": motor,
             "u_command": motor - arrays["u_drive"],
-            "consistent_t": out["consistent_t"],
-            "consistent_u": out["consistent_u"],
-            "consistent_drive": out["consistent_drive"],
+            "consistent_t": out.torque_t,
+            "consistent_u": out.torque_u,
+            "consistent_drive": out.torque_drive,
         }
 
     def requested_torque(self, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -346,7 +359,7 @@ class RunRecord:
             "peak_command": _peaks(*self.command_torque(arrays)),
             "peak_drive": _peaks(steps_t, drive),
             "effort_limit": limits.effort.tolist(),
-            "over_effort_limit": over_limit(*self.requested_torque(arrays), limits),
+            "over_effort_limit": limits.over_effort(*self.requested_torque(arrays)),
             "limit_policy": sim.options.limits,
             **limits.metrics(),
             "gravity_compensation": sim.actuators.gravity_compensation,
@@ -368,14 +381,14 @@ class RunRecord:
         if monitor is not None:
             names = list(monitor.envelopes.names)
             final = t >= t[-1] - 1.0
-            violation = monitor.first_violation
+            violation, out = self.violation, self.out
             metrics.update(
                 errors=names,
                 inside_envelope=violation is None,
                 first_violation=None if violation is None else violation._asdict(),
-                xi_max=dict(zip(names, monitor.max_xi.tolist())),
-                xi_min=dict(zip(names, monitor.min_xi.tolist())),
-                min_margin=dict(zip(names, monitor.min_margin.tolist())),
+                xi_max=dict(zip(names, out.max_xi.tolist())),
+                xi_min=dict(zip(names, out.min_xi.tolist())),
+                min_margin=dict(zip(names, out.min_margin.tolist())),
                 steady_state_error=dict(zip(names, np.abs(arrays["e"][final]).max(0).tolist())),
                 steady_state_window=[float(t[final][0]), float(t[-1])],
             )

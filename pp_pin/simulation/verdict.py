@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 
 logger = logging.getLogger(__name__)
 
@@ -39,10 +39,11 @@ LIMIT_POLICIES = ("stop", "report")
 """``stop``: a run ends at the first limit crossing; ``report``: it goes on and says so."""
 
 _KINDS = {
-    "position": ("joint_limit_exceeded", "position", "rad"),
-    "velocity": ("velocity_limit_exceeded", "speed", "rad/s"),
-    "effort": ("effort_exceeded", "torque", "N m"),
+    "position": ("position", "rad"),
+    "velocity": ("speed", "rad/s"),
+    "effort": ("torque", "N m"),
 }
+"""Kind -> what is measured and its unit, for the message (the status: `native.limit_status`)."""
 
 
 class LimitCrossing(NamedTuple):
@@ -66,11 +67,11 @@ class LimitCrossing(NamedTuple):
     @property
     def status(self) -> str:
         """The run's status when this is its failure."""
-        return _KINDS[self.kind][0]
+        return native.limit_status(self.kind)
 
     def describe(self) -> str:
         """One line for humans."""
-        _, what, unit = _KINDS[self.kind]
+        what, unit = _KINDS[self.kind]
         if self.kind == "position":
             side = "below its lower" if self.value < self.limit else "above its upper"
             return (
@@ -83,7 +84,7 @@ class LimitCrossing(NamedTuple):
         )
 
 
-class JointLimits:
+class JointLimits(CompiledObject):
     """A run's joint limits and the first crossing of each kind.
 
     The checks are compiled (`native`, which the compiled loops call at every step).
@@ -113,7 +114,10 @@ class JointLimits:
         self.velocity = np.where(velocity > 0, velocity, np.inf)
         self.effort = np.asarray(effort, float)
         self.startup_window = float(startup_window)
-        self.native = native.JointLimits(
+
+    def _compile(self) -> native.JointLimits:
+        """The compiled checks (they hold the first crossings; a copy starts without)."""
+        return native.JointLimits(
             self.lower, self.upper, self.velocity, self.effort, self.startup_window
         )
 
@@ -135,22 +139,18 @@ class JointLimits:
         """Check a motor torque [N m] after the start-up window; a new first crossing."""
         return self._crossing(self.native.check_torque(float(t), np.asarray(u, float)))
 
-    def _crossing(self, found: tuple | None) -> LimitCrossing | None:
+    def over_effort(self, times: np.ndarray, torque: np.ndarray) -> list[bool] | None:
+        """Per joint: |τ| [N m] exceeded the effort limit at a time [s] after the start-up window.
+
+        One row of ``torque`` per time; None when no finite row is that late.
+        """
+        over = self.native.over_effort(np.asarray(times, float), np.asarray(torque, float))
+        return None if over is None else list(over)
+
+    def _crossing(self, found: native.LimitCrossing | None) -> LimitCrossing | None:
         if found is None:
             return None
-        kind, t, joint, value, limit = found
-        return LimitCrossing(kind, t, self.names[joint], value, limit)
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        del state["native"]  # rebuilt (without its crossings)
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self.native = native.JointLimits(
-            self.lower, self.upper, self.velocity, self.effort, self.startup_window
-        )
+        return LimitCrossing(found.kind, found.t, self.names[found.joint], found.value, found.limit)
 
     def metrics(self) -> dict:
         """The limits and their crossings (chronological), for ``metrics.json``."""
@@ -213,12 +213,3 @@ EXIT_HELD, EXIT_FAILED = 0, 1
 def exit_code(metrics: dict) -> int:
     """``pp-pin run``'s exit code: 0 when the run held, 1 otherwise."""
     return EXIT_HELD if holds(metrics) else EXIT_FAILED
-
-
-def over_limit(times: np.ndarray, torque: np.ndarray, limits: JointLimits) -> list[bool] | None:
-    """Per joint: |τ| exceeded the effort limit after the start-up window (None: no sample)."""
-    late = torque[times >= limits.startup_window]
-    late = late[np.isfinite(late).all(axis=1)] if late.size else late
-    if not late.size:
-        return None
-    return [bool(p > lim) for p, lim in zip(np.abs(late).max(axis=0), limits.effort)]

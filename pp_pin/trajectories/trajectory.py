@@ -6,10 +6,10 @@ import weakref
 
 import numpy as np
 
-from .._compiled import native
+from .._compiled import CompiledObject, native
 
 
-class Trajectory:
+class Trajectory(CompiledObject):
     """A smooth reference r(t) ∈ Rᵈ with analytic ṙ(t) and r̈(t).
 
     The bundled trajectories are evaluated by compiled code (`compiled`), which the
@@ -23,18 +23,14 @@ class Trajectory:
         """The compiled reference that evaluates this trajectory, or None (see `evaluate`)."""
         return None
 
-    @property
-    def native(self) -> native.Reference:
-        """The reference the compiled loops evaluate (built once)."""
-        reference = self.__dict__.get("_native")
+    def _compile(self) -> native.Reference:
+        """The reference the compiled loops evaluate: `compiled`, else `evaluate` called back."""
+        reference = self.compiled()
         if reference is None:
-            reference = self.compiled()
-            if reference is None:
-                if type(self).evaluate is Trajectory.evaluate:
-                    raise TypeError(f"{type(self).__name__} must override evaluate() or compiled()")
-                this = weakref.ref(self)  # no reference cycle through the compiled object
-                reference = native.CallbackReference(self.dim, lambda t: this().evaluate(t))
-            self.__dict__["_native"] = reference
+            if type(self).evaluate is Trajectory.evaluate:
+                raise TypeError(f"{type(self).__name__} must override evaluate() or compiled()")
+            this = weakref.ref(self)  # no reference cycle through the compiled object
+            reference = native.CallbackReference(self.dim, lambda t: this().evaluate(t))
         return reference
 
     def evaluate(self, t: float) -> np.ndarray:
@@ -47,8 +43,3 @@ class Trajectory:
     def sample(self, times: np.ndarray) -> np.ndarray:
         """Values at several times, shape (len(times), dim)."""
         return self.native.sample(np.asarray(times, dtype=float).reshape(-1))
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state.pop("_native", None)  # compiled objects are rebuilt, not pickled
-        return state

@@ -10,9 +10,23 @@ double PowerLaw::force(double chi, double) const {
   return chi > 0 ? k_ * std::pow(chi, n_) : 0.0;
 }
 
+double PowerLaw::stiffness(double chi, double) const {
+  return chi > 0 ? k_ * n_ * std::pow(chi, n_ - 1) : 0.0;
+}
+
 double HuntCrossley::force(double chi, double chi_dot) const {
-  if (!(chi > 0 && 1.0 + d_ * chi_dot > 0)) return 0.0;
+  if (!active(chi, chi_dot)) return 0.0;
   return PowerLaw::force(chi, 0.0) * (1.0 + d_ * chi_dot);
+}
+
+double HuntCrossley::stiffness(double chi, double chi_dot) const {
+  if (!active(chi, chi_dot)) return 0.0;
+  return PowerLaw::stiffness(chi, 0.0) * (1.0 + d_ * chi_dot);
+}
+
+double HuntCrossley::damping(double chi, double chi_dot) const {
+  if (!active(chi, chi_dot)) return 0.0;
+  return PowerLaw::force(chi, 0.0) * d_;
 }
 
 Vec3 CoulombFriction::force(double normal_force, const Vec3& slip) const {
@@ -33,12 +47,16 @@ ContactModel::ContactModel(const Vec3& point, const Vec3& normal, double tip_rad
       normal_law_(std::move(normal_law)),
       friction_(std::move(friction)) {}
 
+double ContactModel::penetration(const Vec3& p) const {
+  return normal_[0] * (p[0] - point_[0]) + normal_[1] * (p[1] - point_[1]) +
+         normal_[2] * (p[2] - point_[2]) + radius_;
+}
+
 ContactState ContactModel::evaluate(const Vec3& p, const Vec3& v, const Vec3& w) const {
   check_plant_trap();
   const double nx = normal_[0], ny = normal_[1], nz = normal_[2];
   ContactState s;
-  s.penetration =
-      nx * (p[0] - point_[0]) + ny * (p[1] - point_[1]) + nz * (p[2] - point_[2]) + radius_;
+  s.penetration = penetration(p);
   s.penetration_rate = nx * v[0] + ny * v[1] + nz * v[2];
   const double f = s.normal_force = normal_law_->force(s.penetration, s.penetration_rate);
   const double arm = radius_ - s.penetration;

@@ -2,34 +2,42 @@
 // laws, the friction laws and the contact wrench. Plant side only.
 #pragma once
 
-#include <functional>
 #include <memory>
 
 #include "kinematics.hpp"
 
 namespace pp {
 
-// f(chi, chi_dot) [N] >= 0, 0 without contact.
+// f(chi, chi_dot) [N] >= 0, 0 without contact, and its partial derivatives.
 class NormalForceLaw {
  public:
   virtual ~NormalForceLaw() = default;
   virtual double force(double chi, double chi_dot) const = 0;
+  virtual double stiffness(double chi, double chi_dot) const = 0;  // df/dchi [N/m]
+  virtual double damping(double chi, double chi_dot) const = 0;    // df/dchi_dot [N s/m]
 };
 
+// f = k chi^n for chi > 0.
 class PowerLaw : public NormalForceLaw {
  public:
   PowerLaw(double stiffness, double exponent) : k_(stiffness), n_(exponent) {}
   double force(double chi, double chi_dot) const override;
+  double stiffness(double chi, double chi_dot) const override;
+  double damping(double, double) const override { return 0.0; }
 
  protected:
   double k_, n_;
 };
 
+// f = k chi^n (1 + d chi_dot) while chi > 0 and 1 + d chi_dot > 0 (`active`), else 0.
 class HuntCrossley : public PowerLaw {
  public:
   HuntCrossley(double stiffness, double exponent, double damping)
       : PowerLaw(stiffness, exponent), d_(damping) {}
+  bool active(double chi, double chi_dot) const { return chi > 0 && 1.0 + d_ * chi_dot > 0; }
   double force(double chi, double chi_dot) const override;
+  double stiffness(double chi, double chi_dot) const override;
+  double damping(double chi, double chi_dot) const override;
 
  private:
   double d_;
@@ -60,27 +68,6 @@ class ViscousFriction : public FrictionLaw {
   double b_;
 };
 
-// Laws evaluated by callbacks (a user's own pp_pin.contact law classes).
-class CallbackNormalForceLaw : public NormalForceLaw {
- public:
-  explicit CallbackNormalForceLaw(std::function<double(double, double)> f) : f_(std::move(f)) {}
-  double force(double chi, double chi_dot) const override { return f_(chi, chi_dot); }
-
- private:
-  std::function<double(double, double)> f_;
-};
-
-class CallbackFrictionLaw : public FrictionLaw {
- public:
-  explicit CallbackFrictionLaw(std::function<Vec3(double, const Vec3&)> f) : f_(std::move(f)) {}
-  Vec3 force(double normal_force, const Vec3& slip) const override {
-    return f_(normal_force, slip);
-  }
-
- private:
-  std::function<Vec3(double, const Vec3&)> f_;
-};
-
 struct ContactState {
   double penetration = 0;       // chi [m]
   double penetration_rate = 0;  // dchi/dt [m/s]
@@ -95,6 +82,8 @@ class ContactModel {
                std::shared_ptr<const NormalForceLaw> normal_law,
                std::shared_ptr<const FrictionLaw> friction);
   double tip_radius() const { return radius_; }
+  // The penetration chi = n^T (p - p_s) + r [m] of the tip at p [m]; contact iff chi > 0.
+  double penetration(const Vec3& p) const;
   // The contact at tip position [m], velocity [m/s] and angular velocity [rad/s].
   ContactState evaluate(const Vec3& p, const Vec3& v, const Vec3& w) const;
 

@@ -15,6 +15,11 @@ inline void performance(double t, double rho0, double rho_inf, double decay, dou
   rho_ddot = decay * decay * decaying;
 }
 
+// xi strictly inside (lower, upper), the domain of T (false for NaN).
+inline bool inside_domain(double xi, double lower, double upper) {
+  return lower < xi && xi < upper;
+}
+
 // T(xi) = c ln((xi - a)/(b - xi)) on (a, b) = (lower, upper), and T', T''.
 inline void transformation(double xi, double lower, double upper, double scale, double& T,
                            double& dT, double& ddT) {

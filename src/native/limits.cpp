@@ -51,10 +51,23 @@ const LimitCrossing* JointLimits::check_state(double t, CRef q, CRef dq) {
 }
 
 const LimitCrossing* JointLimits::check_torque(double t, CRef u) {
-  if (find("effort") || t < startup_window_) return nullptr;
+  if (find("effort") || !torque_checked(t)) return nullptr;
   for (int j = 0; j < u.size(); ++j)
-    if (std::abs(u[j]) > effort_[j]) return cross("effort", t, j, u[j], effort_[j]);
+    if (above_effort(u[j], j)) return cross("effort", t, j, u[j], effort_[j]);
   return nullptr;
+}
+
+std::optional<std::vector<bool>> JointLimits::over_effort(const Vec& times,
+                                                          const Mat& torque) const {
+  std::vector<bool> over(torque.cols(), false);
+  bool sampled = false;
+  for (long i = 0; i < times.size(); ++i) {
+    if (!torque_checked(times[i]) || !torque.row(i).allFinite()) continue;
+    sampled = true;
+    for (int j = 0; j < torque.cols(); ++j) over[j] = over[j] || above_effort(torque(i, j), j);
+  }
+  if (!sampled) return std::nullopt;
+  return over;
 }
 
 }  // namespace pp

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
 #include "description.hpp"
 
 namespace pp {
@@ -36,12 +38,18 @@ class JointLimits {
   const LimitCrossing* check_state(double t, CRef q, CRef dq);
   // A motor torque [N m] from the start-up window on; a new first crossing, or nullptr.
   const LimitCrossing* check_torque(double t, CRef u);
+  // Per joint: whether |u| [N m] exceeded its effort limit at a time [s] from the start-up
+  // window on (one row of `torque` per time, rows with a NaN skipped); none without a sample.
+  std::optional<std::vector<bool>> over_effort(const Vec& times, const Mat& torque) const;
   void clear() { crossings.clear(); }
   const LimitCrossing* find(const std::string& kind) const;
   std::vector<LimitCrossing> crossings;  // the first of each kind, in the order found (<= 3)
 
  private:
   const LimitCrossing* cross(const char* kind, double t, int j, double value, double limit);
+  // The effort test: the torque is checked from the start-up window on.
+  bool torque_checked(double t) const { return t >= startup_window_; }
+  bool above_effort(double u, int j) const { return std::abs(u) > effort_[j]; }
   Vec lower_, upper_, velocity_, effort_;
   double startup_window_;
   bool bounded_, fast_;

@@ -3,7 +3,7 @@
 
 #include <pinocchio/multibody.hpp>
 
-#include "kinematics.hpp"
+#include "description.hpp"
 
 namespace pp {
 

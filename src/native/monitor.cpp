@@ -44,8 +44,8 @@ void EnvelopeMonitor::normalized_errors(double t, const Vec3& p, double f, const
 
 std::optional<Violation> EnvelopeMonitor::violation(double t, const Vec& xi) const {
   for (int i = 0; i < size(); ++i) {
-    const bool inside = xi[i] > lower(i) && xi[i] < upper(i);
-    if (!inside || !std::isfinite(xi[i])) return Violation{t, i, xi[i], lower(i), upper(i), false};
+    if (!inside_domain(xi[i], lower(i), upper(i)) || !std::isfinite(xi[i]))
+      return Violation{t, names_[i], xi[i], lower(i), upper(i), false};
   }
   return std::nullopt;
 }
@@ -63,11 +63,11 @@ std::optional<Violation> EnvelopeMonitor::check(double t, const Vec& xi, bool in
   return found;
 }
 
-std::string EnvelopeMonitor::describe(const Violation& v) const {
-  const char* side = v.xi <= v.lower ? "lower" : "upper";
-  const char* where = v.interpolated ? " (output sample between accepted steps)" : "";
-  return format("xi_%s = %.6g crossed its %s bound (%g, %g) at t = %.6g s%s",
-                names_[v.index].c_str(), v.xi, side, v.lower + 0.0, v.upper + 0.0, v.t, where);
+std::string Violation::describe() const {
+  const char* side = xi <= lower ? "lower" : "upper";
+  const char* where = interpolated ? " (output sample between accepted steps)" : "";
+  return format("xi_%s = %.6g crossed its %s bound (%g, %g) at t = %.6g s%s", signal.c_str(),
+                xi, side, lower + 0.0, upper + 0.0, t, where);
 }
 
 }  // namespace pp

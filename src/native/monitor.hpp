@@ -11,11 +11,14 @@
 
 namespace pp {
 
+// A sample outside the envelope (pp_pin.simulation.Violation).
 struct Violation {
-  double t = 0;
-  int index = 0;
+  double t = 0;        // [s]
+  std::string signal;  // the error's name
   double xi = 0, lower = 0, upper = 0;
   bool interpolated = false;  // an output sample between accepted steps
+  // "xi_x = ... crossed its upper bound (-0, 1) at t = ... s".
+  std::string describe() const;
 };
 
 class EnvelopeMonitor {
@@ -35,8 +38,6 @@ class EnvelopeMonitor {
   std::optional<Violation> violation(double t, const Vec& xi) const;
   // Record xi at a recorded sample; the violation if it is outside.
   std::optional<Violation> check(double t, const Vec& xi, bool interpolated);
-  // "xi_x = ... crossed its upper bound (-0, 1) at t = ... s".
-  std::string describe(const Violation& v) const;
 
   Vec min_margin, max_xi, min_xi;
   std::optional<Violation> first_violation;

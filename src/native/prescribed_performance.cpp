@@ -188,7 +188,7 @@ int PrescribedPerformance::evaluate(double t, CRef q, CRef dq, double f) {
   unsigned saturated = 0;
   for (int i = 0; i < m; ++i) {
     const double lower = envelope_(3, i), upper = envelope_(4, i);
-    if (!(lower < xi[i] && xi[i] < upper)) {
+    if (!inside_domain(xi[i], lower, upper)) {
       if (margin == 0.0 || !std::isfinite(xi[i])) return i;
     }
     const double width = margin * (upper - lower);

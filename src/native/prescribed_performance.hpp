@@ -27,6 +27,7 @@ class PrescribedPerformance : public Controller {
   // Rows rho0, rho_inf, l, lower and upper limit of xi, scale c; a column per error.
   void set_envelopes(const Mat& parameters);
   bool ready() const { return envelope_.cols() == task_->size(); }
+  const PPCGains& gains() const { return gains_; }
   // One evaluation: -1, the index of the first error outside the domain of T, or kSingular.
   int evaluate(double t, CRef q, CRef dq, double f);
 

@@ -137,9 +137,4 @@ void Shifted::evaluate(double t, ReferenceRows& out) const {
   out.row(0) += offset_.transpose();
 }
 
-CallbackReference::CallbackReference(int dim, Callback callback)
-    : Reference(dim), callback_(std::move(callback)) {}
-
-void CallbackReference::evaluate(double t, ReferenceRows& out) const { callback_(t, out); }
-
 }  // namespace pp

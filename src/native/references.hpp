@@ -2,7 +2,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <functional>
 #include <memory>
 #include <vector>
 
@@ -90,17 +89,6 @@ class Shifted : public Reference {
  private:
   ReferencePtr base_;
   Eigen::VectorXd offset_;
-};
-
-// A reference evaluated by a callback (a user's own pp_pin.trajectories.Trajectory).
-class CallbackReference : public Reference {
- public:
-  using Callback = std::function<void(double, ReferenceRows&)>;
-  CallbackReference(int dim, Callback callback);
-  void evaluate(double t, ReferenceRows& out) const override;
-
- private:
-  Callback callback_;
 };
 
 }  // namespace pp

@@ -34,8 +34,7 @@ EncoderChannel::EncoderChannel(const EncoderSettings& settings, double period)
 
 void EncoderChannel::read(CRef q, CRef dq, CRef noise, Vec& q_m, Vec& dq_m) {
   const long nq = q.size();
-  const long needed = (s_.noise_std != 0 ? nq : 0) +
-                      (!s_.difference && s_.velocity_noise_std != 0 ? dq.size() : 0);
+  const long needed = s_.draws(nq, dq.size());
   if (noise.size() < needed)
     throw std::invalid_argument("the encoders' read needs " + std::to_string(needed) +
                                 " noise draws, got " + std::to_string(noise.size()));

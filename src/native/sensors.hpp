@@ -3,6 +3,7 @@
 // the order of the sensor's random stream.
 #pragma once
 
+#include <cmath>
 #include <utility>
 #include <vector>
 
@@ -10,9 +11,24 @@
 
 namespace pp {
 
+// The first-order low-pass's gain a = 1 - exp(-2 pi f_c T_s) at cut-off f_c [Hz] and period
+// T_s [s] (1, no filter, at f_c = inf).
+inline double low_pass_gain(double cutoff, double period) {
+  return std::isinf(cutoff) ? 1.0 : -std::expm1(-2 * M_PI * cutoff * period);
+}
+
+// The standard deviation of white noise sigma after that low-pass of gain a, stationary:
+// sigma sqrt(a / (2 - a)).
+inline double filtered_noise_std(double sigma, double gain) {
+  return sigma * std::sqrt(gain / (2.0 - gain));
+}
+
+// What a sampled loop does with a force sample that was dropped (pp_pin.sensors.ForceSensor).
+enum class DropoutPolicy { kHold, kSkip, kStop };
+
 struct ForceSensorSettings {
-  double noise_std = 0, bias = 0, range = INFINITY;
-  double gain = 1;  // of the low-pass: 1 - exp(-2 pi f_c T_s)
+  double noise_std = 0, bias = 0, range = INFINITY;  // [N]
+  double gain = 1;  // of the low-pass (low_pass_gain)
   int latency = 0;  // [samples]
   double dropout_probability = 0;
 };
@@ -41,6 +57,11 @@ class ForceChannel {
 struct EncoderSettings {
   double resolution = 0, noise_std = 0, velocity_noise_std = 0;
   bool difference = false;  // the velocity from the difference of quantised positions
+  // The noise draws of one read: nq with position noise, then nv with noisy measured
+  // velocities.
+  long draws(long nq, long nv) const {
+    return (noise_std != 0 ? nq : 0) + (!difference && velocity_noise_std != 0 ? nv : 0);
+  }
 };
 
 // Quantised, noisy joint positions and velocities of one run.
