@@ -25,8 +25,8 @@ AXES = ("x", "y", "z")
 # [rad] below it Jlog3 and its derivative come from their series: Pinocchio 4.1's Hlog3 is
 # NaN below ~1e-5 rad and off by ~1e-6 at 1e-4 rad, its Jlog3 jumps by ~1e-9 near 1.5e-4 rad;
 # the series' truncation errors (O(θ⁴)) stay below 1e-12 up to here (the compiled core's
-# kSmallAngle, src/native/task.hpp)
-SMALL_ANGLE = 1e-2
+# kSmallAngle, src/native/task.hpp, which decides it)
+SMALL_ANGLE = native.SMALL_ANGLE
 
 
 def jlog3(rotation: np.ndarray, r: np.ndarray | None = None) -> np.ndarray:

@@ -31,6 +31,7 @@ import math
 
 import numpy as np
 
+from ._compiled import native
 from .baselines import PDPIGains
 from .exceptions import InfeasibleSpecificationError, ScenarioInfeasibleError
 from .simulation.options import MAX_OUTPUT_SAMPLES, SamplingOptions, SimulationOptions, check_sizes
@@ -148,7 +149,7 @@ def check_sensors(
         )
     gain = 1.0
     if math.isfinite(force.cutoff_frequency):
-        gain = -math.expm1(-2 * math.pi * force.cutoff_frequency * period)
+        gain = native.low_pass_gain(force.cutoff_frequency, period)
         # the share of a step the filtered reading follows within the run
         followed = -math.expm1(samples * math.log1p(-gain)) if gain < 1 else 1.0
         tau = 1 / (2 * math.pi * force.cutoff_frequency)
@@ -262,7 +263,7 @@ def _check_against_envelopes(sensors, gain: float, task, jacobian, simulation) -
         "sensors.force.noise_std",
         force.noise_std,
         "N",
-        math.sqrt(gain / (2 - gain)),
+        native.filtered_noise_std(1.0, gain),
         "the force reading's noise after the low-pass is",
         "N",
         (task.force_envelope,),

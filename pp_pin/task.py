@@ -106,6 +106,27 @@ class ForcePositionTask(CompiledObject):
         rotation = np.eye(3) if rotation is None else rotation
         return self.native.errors(float(t), p, float(f), rotation)
 
+    def tangent_errors(
+        self, t: float, position: np.ndarray, velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """e_p = Eᵀ(p − p_d) [m] and ė_p = Eᵀ(v − ṗ_d) [m/s] at ``t`` [s], Eq. (14).
+
+        Args:
+            t: Time [s].
+            position: Tip position p [m].
+            velocity: Tip velocity v [m/s].
+        """
+        p, v = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
+        return self.native.tangent_errors(float(t), p, v)
+
+    def tangent_rows(self, jacobian: np.ndarray) -> np.ndarray:
+        """Eᵀ J_v (2 × nv): the tangent rows of the task matrix, from J (its first 3 rows)."""
+        return self.native.tangent_rows(np.asarray(jacobian, dtype=float))
+
+    def force_row(self, jacobian: np.ndarray) -> np.ndarray:
+        """nᵀ J_v (nv): the force row of the task matrix (χ̇ per q̇), from J (first 3 rows)."""
+        return self.native.force_row(np.asarray(jacobian, dtype=float))
+
     def bind(
         self, p0: np.ndarray, f0: float, horizon: float, rotation0: np.ndarray | None = None
     ) -> EnvelopeSet:

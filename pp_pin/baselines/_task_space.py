@@ -54,13 +54,11 @@ def task_space_state(
     """Errors and Jacobian at (t [s], q [rad], q̇ [rad/s])."""
     tip = kinematics.evaluate(q, dq)
     jacobian = tip.jacobian[:3]
-    velocity = jacobian @ dq
-    pd, dpd, _ = task.position.evaluate(t)
-    basis = task.plane.basis
+    position_error, velocity_error = task.tangent_errors(t, tip.position, jacobian @ dq)
     return TaskSpaceState(
         jacobian,
-        basis.T @ (tip.position - pd),
-        basis.T @ (velocity - dpd),
-        float(task.plane.normal @ velocity),
+        position_error,
+        velocity_error,
+        float(task.force_row(jacobian) @ dq),
         float(task.force.evaluate(t)[0][0]),
     )

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .._compiled import native
 from ..exceptions import EnvelopeError
 from .envelope import Envelope
 from .functions import performance, transformation
@@ -62,9 +63,9 @@ class EnvelopeSet:
         self.parameters = np.vstack(
             [self.rho0, self.rho_inf, self.decay, self.lower, self.upper, self.scale]
         )
-        xi0 = e0 / self.rho0
+        inside = self.inside(e0 / self.rho0)
         for i, name in enumerate(self.names):
-            if not self.lower[i] < xi0[i] < self.upper[i]:
+            if not inside[i]:
                 side = (
                     "e(0) >= 0 needs -M rho0 < e(0) < rho0"
                     if self.positive[i]
@@ -90,7 +91,7 @@ class EnvelopeSet:
 
     def inside(self, xi: np.ndarray) -> np.ndarray:
         """Whether each normalised error ξ = e/ρ lies strictly inside the domain of its T."""
-        return (xi > self.lower) & (xi < self.upper)
+        return native.inside_domain(np.asarray(xi, dtype=float), self.lower, self.upper)
 
     def transform(self, xi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """T(ξ), T'(ξ), T''(ξ). ξ must lie inside the domain (see `inside`)."""

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.linalg
 
+from .._compiled import native
 from ..dynamics import GroundTruthDynamics
 from ..sensors import Sensors
 
@@ -165,8 +166,7 @@ def loop_model(
     nv = controller.K_q.shape[0]
     n_x = 2 * nv
     force = sensors.force
-    cutoff = force.cutoff_frequency
-    a = 1.0 if math.isinf(cutoff) else -math.expm1(-2 * math.pi * cutoff * period)
+    a = native.low_pass_gain(force.cutoff_frequency, period)
     latency = force.latency
     n_b = max(latency, 1)  # buffer[j] = y_{k-1-j}
     differenced = sensors.encoders.velocity == "difference"
@@ -259,9 +259,12 @@ def gain_margin(model: LoopModel, stable: float = STABLE, iterations: int = 8) -
 
 
 def velocity_loop_gain(mass: np.ndarray, K_dq: np.ndarray, period: float) -> float:
-    """T_s λ_max(M⁻¹ K) for the velocity gain K = −∂τ/∂θ̇ (its symmetric part)."""
+    """T_s λ_max(M⁻¹ K) for the velocity gain K = −∂τ/∂θ̇ (its symmetric part).
+
+    The sampled loop's own check (`native.loop_gain_ratio`).
+    """
     gain = -0.5 * (K_dq + K_dq.T)
-    return float(period * scipy.linalg.eigh(gain, mass, eigvals_only=True)[-1])
+    return native.loop_gain_ratio(period, gain, np.asarray(mass, dtype=float))
 
 
 def steady_state(model: LoopModel, drift: np.ndarray, integral: np.ndarray) -> np.ndarray:

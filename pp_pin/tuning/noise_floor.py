@@ -17,12 +17,12 @@ dynamic model.
 
 from __future__ import annotations
 
-import math
 from statistics import NormalDist
 from typing import NamedTuple
 
 import numpy as np
 
+from .._compiled import native
 from ..sensors import Sensors
 
 MISS_PROBABILITY = 0.01  # chance that one of the run's samples exceeds the Gaussian bound
@@ -57,10 +57,8 @@ def gaussian_quantile(samples: int, miss: float = MISS_PROBABILITY) -> float:
 def filtered_std(sensors: Sensors, period: float) -> float:
     """The force channel's noise std after its first-order low-pass [N]."""
     force = sensors.force
-    if math.isinf(force.cutoff_frequency):
-        return force.noise_std
-    a = -math.expm1(-2 * math.pi * force.cutoff_frequency * period)
-    return force.noise_std * math.sqrt(a / (2.0 - a))
+    gain = native.low_pass_gain(force.cutoff_frequency, period)  # 1 without a filter
+    return native.filtered_noise_std(force.noise_std, gain)
 
 
 def noise_floor(

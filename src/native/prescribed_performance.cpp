@@ -130,8 +130,6 @@ int PrescribedPerformance::evaluate(double t, CRef q, CRef dq, double f) {
   const Task& task = *task_;
   const TipKinematics& tip = kinematics_->evaluate(q, dq);
   const int k = task.turns(), m = 3 + k, nv = kinematics_->nv(), n = m - 1;
-  const auto& basis = task.basis();
-  const Vec3& normal = task.normal();
   Workspace& w = work_;
   task.references(t, position_ref_, force_ref_);
   task.errors(position_ref_, force_ref_, tip.position, f, tip.rotation, e);
@@ -147,31 +145,22 @@ int PrescribedPerformance::evaluate(double t, CRef q, CRef dq, double f) {
   A.resize(m, nv);
   dA.resize(m, nv);
   for (int j = 0; j < nv; ++j) {
-    for (int i = 0; i < 2; ++i) {
-      A(i, j) = basis(0, i) * J(0, j) + basis(1, i) * J(1, j) + basis(2, i) * J(2, j);
-      dA(i, j) = basis(0, i) * dJ(0, j) + basis(1, i) * dJ(1, j) + basis(2, i) * dJ(2, j);
-    }
+    A.col(j).head<2>() = task.tangent(J.col(j));
+    dA.col(j).head<2>() = task.tangent(dJ.col(j));
     for (int i = 0; i < k; ++i) {
       A(2 + i, j) = w.J_o(i, j);
       dA(2 + i, j) = w.dJ_o(i, j);
     }
-    A(m - 1, j) = normal[0] * J(0, j) + normal[1] * J(1, j) + normal[2] * J(2, j);
-    dA(m - 1, j) = normal[0] * dJ(0, j) + normal[1] * dJ(1, j) + normal[2] * dJ(2, j);
+    A(m - 1, j) = task.along_normal(J.col(j));
+    dA(m - 1, j) = task.along_normal(dJ.col(j));
   }
   matvec(A, dq, w.motion);  // E^T dp, de_o, dchi along the measured motion
   Vec& ref_rate = w.ref_rate;
   Vec& ref_acc = w.ref_acc;
   ref_rate.setZero(m);
   ref_acc.setZero(m);
-  for (int i = 0; i < 2; ++i) {
-    double vd = 0.0, ad = 0.0;
-    for (int r = 0; r < 3; ++r) {
-      vd += basis(r, i) * position_ref_(1, r);
-      ad += basis(r, i) * position_ref_(2, r);
-    }
-    ref_rate[i] = vd;
-    ref_acc[i] = ad;
-  }
+  ref_rate.head<2>() = task.tangent(position_ref_.row(1).transpose());
+  ref_acc.head<2>() = task.tangent(position_ref_.row(2).transpose());
   ref_rate[n] = dfd;
   ref_acc[n] = ddfd;
   const double zeta_f = gains_.zeta_f, zeta_r = gains_.zeta_r;

@@ -77,9 +77,7 @@ void Task::errors(const ReferenceRows& position, const ReferenceRows& force, con
                   double f, const Mat3& rotation, Vec& e) const {
   const int m = size();
   e.resize(m);
-  const Vec3 d = p - position.row(0).transpose();
-  for (int i = 0; i < 2; ++i)
-    e[i] = basis_(0, i) * d[0] + basis_(1, i) * d[1] + basis_(2, i) * d[2];
+  e.head<2>() = tangent(p - position.row(0).transpose());
   if (!orientation_.empty()) orientation_[0].error(rotation, e.data() + 2);
   e[m - 1] = f - force(0, 0);
 }

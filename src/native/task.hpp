@@ -39,6 +39,17 @@ class Task {
   }
   const Eigen::Matrix<double, 3, 2, Eigen::DontAlign>& basis() const { return basis_; }
   const Vec3& normal() const { return normal_; }
+  // E^T v: a vector's components along the plane's tangent axes (the rows of e_p, Eq. (14)).
+  template <typename V>
+  Eigen::Vector2d tangent(const Eigen::MatrixBase<V>& v) const {
+    return {basis_(0, 0) * v[0] + basis_(1, 0) * v[1] + basis_(2, 0) * v[2],
+            basis_(0, 1) * v[0] + basis_(1, 1) * v[1] + basis_(2, 1) * v[2]};
+  }
+  // n^T v: its component along the plane's normal, into the surface (the force row).
+  template <typename V>
+  double along_normal(const Eigen::MatrixBase<V>& v) const {
+    return normal_[0] * v[0] + normal_[1] * v[1] + normal_[2] * v[2];
+  }
   const OrientationTarget* orientation() const {
     return orientation_.empty() ? nullptr : &orientation_[0];
   }

@@ -113,6 +113,27 @@ void expose_task(nb::module_& m) {
                              std::move(orientation));
            })
       .def_prop_ro("size", &Task::size)
+      // (E^T (p - p_d), E^T (v - dp_d)) at t [s] for tip position p [m] and velocity v [m/s]
+      .def("tangent_errors",
+           [](const Task& task, double t, const Vec3& p, const Vec3& v) {
+             ReferenceRows position, force;
+             task.references(t, position, force);
+             return nb::make_tuple(Eigen::Vector2d(task.tangent(p - position.row(0).transpose())),
+                                   Eigen::Vector2d(task.tangent(v - position.row(1).transpose())));
+           })
+      // E^T J_v (2 x nv) and n^T J_v (nv) of the linear tip Jacobian J_v (its first 3 rows)
+      .def("tangent_rows",
+           [](const Task& task, const Mat& J) {
+             Mat rows(2, J.cols());
+             for (long j = 0; j < J.cols(); ++j) rows.col(j) = task.tangent(J.col(j));
+             return rows;
+           })
+      .def("force_row",
+           [](const Task& task, const Mat& J) {
+             Vec row(J.cols());
+             for (long j = 0; j < J.cols(); ++j) row[j] = task.along_normal(J.col(j));
+             return row;
+           })
       .def("errors",
            [](const Task& task, double t, const Vec3& p, double f, const Mat3& rotation) {
              Vec e;
