@@ -78,9 +78,22 @@ class PPCGains:
         gains.jacobian_damping = self.jacobian_damping
         gains.force_rate_floor = self.force_rate_floor
         gains.saturation_margin = saturation_margin
-        damping = np.broadcast_to(np.atleast_1d(self.damping), (nv,))
-        gains.damping = damping.astype(float)
+        gains.damping = self.joint_damping(nv)
         return gains
+
+    def joint_damping(self, nv: int) -> np.ndarray:
+        """D's diagonal for an ``nv``-joint arm [N m s/rad]."""
+        return np.broadcast_to(np.atleast_1d(self.damping), (nv,)).astype(float)
+
+    def velocity_gain(self, nv: int, robust_gain: float) -> np.ndarray:
+        """D + (robustifying gain) I [N m s/rad], the gain on s_q in (27) (nv × nv).
+
+        Args:
+            nv: The number of joints.
+            robust_gain: The bracket of (28) times ζ_r (the controller's ``robust_gain``
+                diagnostic) [N m s/rad].
+        """
+        return native.velocity_gain(self.joint_damping(nv), float(robust_gain))
 
     @classmethod
     def paper(cls) -> PPCGains:

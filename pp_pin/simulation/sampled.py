@@ -21,11 +21,10 @@ from .options import SamplingOptions, SimulationOptions, check_physics_steps, ch
 from .result import SimulationResult
 from .simulator import (
     RunRecord,
+    StartChecks,
     compiled_compensation,
     compiled_controller,
     drive_of,
-    initial_checks,
-    initial_state,
     joint_limits,
 )
 from .step_size import StepSizeAdvice, advise_step
@@ -38,7 +37,7 @@ LOOP_GAIN_WARNING = 1.0  # warn at half the limit
 LOOP_GAIN_EVERY = 10  # it is evaluated every this many samples
 
 
-class SampledSimulator:
+class SampledSimulator(StartChecks):
     """The controller every T_s on sensor readings, its torque held through the drives.
 
     Per sample t_k = k T_s: the true state is read through the sensors; the controller's
@@ -153,8 +152,7 @@ class SampledSimulator:
         """
         dyn, opts, sampling = self.dynamics, self.options, self.sampling
         nv = dyn.robot.nv
-        q0, dq0 = initial_state(nv, q0, dq0)
-        f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
+        q0, dq0, f0, monitor = self._start(q0, dq0)
         ts = sampling.control_period
         settings = native.SampledOptions()
         settings.horizon, settings.control_period = opts.horizon, ts

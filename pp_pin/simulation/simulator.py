@@ -100,6 +100,44 @@ def initial_checks(
     return f0, EnvelopeMonitor(task, task.bind(p0, f0, horizon, rotation0))
 
 
+class StartChecks:
+    """The checks of a run's start (`initial_checks`), made once per run.
+
+    A caller that needs them before the run (the scenario builder, which names the
+    scenario key of a failure) calls `check_start`; the next `run` from the same state uses
+    what it found instead of checking again.
+    """
+
+    dynamics: GroundTruthDynamics
+    task: ForcePositionTask | None
+    options: SimulationOptions
+    _checked: tuple | None = None
+
+    def check_start(self, q0: np.ndarray, dq0: np.ndarray | None = None) -> float:
+        """Check a run from (q0 [rad], q̇0 [rad/s], default rest); f(0) [N].
+
+        Raises:
+            InfeasibleSpecificationError: As `initial_checks`.
+        """
+        q0, dq0 = initial_state(self.dynamics.robot.nv, q0, dq0)
+        horizon = self.options.horizon
+        f0, monitor = initial_checks(self.dynamics, self.task, q0, dq0, horizon)
+        self._checked = (q0, dq0, horizon, f0, monitor)
+        return f0
+
+    def _start(
+        self, q0: np.ndarray, dq0: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray, float, EnvelopeMonitor | None]:
+        """(q0, q̇0, f(0), a new envelope monitor) of a run: `check_start`'s, or checked now."""
+        q0, dq0 = initial_state(self.dynamics.robot.nv, q0, dq0)
+        checked, self._checked = self._checked, None  # a monitor serves one run
+        same = checked is not None and checked[2] == self.options.horizon
+        if not (same and np.array_equal(checked[0], q0) and np.array_equal(checked[1], dq0)):
+            self.check_start(q0, dq0)
+            checked, self._checked = self._checked, None
+        return q0, dq0, checked[3], checked[4]
+
+
 def compiled_controller(controller: Controller):
     """What the compiled loops call.
 
@@ -110,7 +148,7 @@ def compiled_controller(controller: Controller):
     return law if isinstance(law, native.PrescribedPerformance) else controller
 
 
-class Simulator:
+class Simulator(StartChecks):
     """Integrates M q̈ + C q̇ + B q̇ + F_c tanh(q̇/v) + g = τ + J_cᵀ F_c from rest or any state.
 
     The motor torque is τ = u(t, q, q̇, f) + c(q, q̇): the controller's command plus the
@@ -197,8 +235,7 @@ class Simulator:
                 cannot hold (see `ForcePositionTask.bind`).
         """
         opts, dyn = self.options, self.dynamics
-        q0, dq0 = initial_state(dyn.robot.nv, q0, dq0)
-        f0, monitor = initial_checks(dyn, self.task, q0, dq0, opts.horizon)
+        q0, dq0, f0, monitor = self._start(q0, dq0)
         self.controller.reset(q0, dq0, f0, opts.horizon)
         out = native.simulate_continuous(
             dyn.native,

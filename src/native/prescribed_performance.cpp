@@ -280,7 +280,7 @@ ControlVerdict PrescribedPerformance::torque(double t, CRef q, CRef dq, double f
 }
 
 bool PrescribedPerformance::velocity_gain(Mat& K) {
-  K = (gains_.damping.array() + robust_gain).matrix().asDiagonal();
+  K = pp::velocity_gain(gains_.damping, robust_gain);
   return true;
 }
 

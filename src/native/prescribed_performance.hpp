@@ -19,6 +19,12 @@ struct PPCGains {
   Vec damping;                  // diagonal of D [N m s/rad]
 };
 
+// D + (robustifying gain) I [N m s/rad]: the gain on s_q = dq - dq_r in (27), for D's
+// diagonal `damping` [N m s/rad] and the bracket of (28) times zeta_r.
+inline Mat velocity_gain(const Vec& damping, double robust_gain) {
+  return (damping.array() + robust_gain).matrix().asDiagonal();
+}
+
 class PrescribedPerformance : public Controller {
  public:
   static constexpr int kSingular = -2;

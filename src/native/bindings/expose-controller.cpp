@@ -28,6 +28,8 @@ void expose_controller(nb::module_& m) {
       "The classes of pp_pin.exceptions that a Python controller raises at an inadmissible "
       "state (pp_pin._compiled registers them once).");
 
+  m.def("velocity_gain", &velocity_gain, "damping"_a, "robust_gain"_a,
+        "D + (robustifying gain) I [N m s/rad] for D's diagonal [N m s/rad] (Eq. (27)).");
   nb::class_<PPCGains>(m, "PPCGains")
       .def(nb::init<>())
       .def_rw("alpha", &PPCGains::alpha)
