@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._compiled import native
+from ._compiled import CompiledObject, native
 from .exceptions import ContactGuaranteeError, InfeasibleSpecificationError
 from .orientation import AXES, OrientationTarget
 from .performance import Envelope, EnvelopeSet
@@ -24,7 +24,7 @@ def _axis_name(direction: np.ndarray, fallback: str) -> str:
 
 
 @dataclass(frozen=True)
-class ForcePositionTask:
+class ForcePositionTask(CompiledObject):
     """Track a path on the plane and a normal force (paper Sec. IV).
 
     The position error is e_p = Eᵀ(p − p_d) with E = [o a] the plane's tangent basis (so
@@ -65,30 +65,17 @@ class ForcePositionTask:
             )
         object.__setattr__(self, "position_envelopes", tuple(self.position_envelopes))
 
-    @property
-    def native(self) -> native.Task:
-        """The compiled task the controller and the envelope monitor evaluate (built once)."""
-        task = self.__dict__.get("_native")
-        if task is None:
-            target = self.orientation
-            task = native.Task(
-                self.plane.basis,
-                self.plane.normal,
-                self.position.native,
-                self.force.native,
-                None if target is None else target.rotation,
-                [] if target is None else [AXES.index(c) for c in target.components],
-            )
-            self.__dict__["_native"] = task
-        return task
-
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
-        state.pop("_native", None)  # compiled objects are rebuilt, not pickled
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
+    def _compile(self) -> native.Task:
+        """The compiled task the controller and the envelope monitor evaluate."""
+        target = self.orientation
+        return native.Task(
+            self.plane.basis,
+            self.plane.normal,
+            self.position.native,
+            self.force.native,
+            None if target is None else target.rotation,
+            [] if target is None else [AXES.index(c) for c in target.components],
+        )
 
     @property
     def error_names(self) -> tuple[str, ...]:
@@ -118,6 +105,27 @@ class ForcePositionTask:
         """
         rotation = np.eye(3) if rotation is None else rotation
         return self.native.errors(float(t), p, float(f), rotation)
+
+    def tangent_errors(
+        self, t: float, position: np.ndarray, velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """e_p = Eᵀ(p − p_d) [m] and ė_p = Eᵀ(v − ṗ_d) [m/s] at ``t`` [s], Eq. (14).
+
+        Args:
+            t: Time [s].
+            position: Tip position p [m].
+            velocity: Tip velocity v [m/s].
+        """
+        p, v = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
+        return self.native.tangent_errors(float(t), p, v)
+
+    def tangent_rows(self, jacobian: np.ndarray) -> np.ndarray:
+        """Eᵀ J_v (2 × nv): the tangent rows of the task matrix, from J (its first 3 rows)."""
+        return self.native.tangent_rows(np.asarray(jacobian, dtype=float))
+
+    def force_row(self, jacobian: np.ndarray) -> np.ndarray:
+        """nᵀ J_v (nv): the force row of the task matrix (χ̇ per q̇), from J (first 3 rows)."""
+        return self.native.force_row(np.asarray(jacobian, dtype=float))
 
     def bind(
         self, p0: np.ndarray, f0: float, horizon: float, rotation0: np.ndarray | None = None

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._compiled import native
 from ..exceptions import InfeasibleSpecificationError
 
 
@@ -70,6 +71,37 @@ class PPCGains:
             raise InfeasibleSpecificationError(
                 f"saturation_margin must be in (0, 0.5), got {margin!r}"
             )
+
+    def compiled(self, nv: int, saturation_margin: float = 0.0) -> native.PPCGains:
+        """The gains the compiled law takes, D one entry per joint of an ``nv``-joint arm.
+
+        Args:
+            nv: The number of joints.
+            saturation_margin: δ of the ``saturate`` policy (0: ``stop``), see
+                `PrescribedPerformanceController`.
+        """
+        gains = native.PPCGains()
+        gains.alpha, gains.beta = self.alpha, self.beta
+        gains.zeta_f, gains.zeta_r = self.zeta_f, self.zeta_r
+        gains.jacobian_damping = self.jacobian_damping
+        gains.force_rate_floor = self.force_rate_floor
+        gains.saturation_margin = saturation_margin
+        gains.damping = self.joint_damping(nv)
+        return gains
+
+    def joint_damping(self, nv: int) -> np.ndarray:
+        """D's diagonal for an ``nv``-joint arm [N m s/rad]."""
+        return np.broadcast_to(np.atleast_1d(self.damping), (nv,)).astype(float)
+
+    def velocity_gain(self, nv: int, robust_gain: float) -> np.ndarray:
+        """D + (robustifying gain) I [N m s/rad], the gain on s_q in (27) (nv × nv).
+
+        Args:
+            nv: The number of joints.
+            robust_gain: The bracket of (28) times ζ_r (the controller's ``robust_gain``
+                diagnostic) [N m s/rad].
+        """
+        return native.velocity_gain(self.joint_damping(nv), float(robust_gain))
 
     @classmethod
     def paper(cls) -> PPCGains:

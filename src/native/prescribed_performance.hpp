@@ -19,6 +19,12 @@ struct PPCGains {
   Vec damping;                  // diagonal of D [N m s/rad]
 };
 
+// D + (robustifying gain) I [N m s/rad]: the gain on s_q = dq - dq_r in (27), for D's
+// diagonal `damping` [N m s/rad] and the bracket of (28) times zeta_r.
+inline Mat velocity_gain(const Vec& damping, double robust_gain) {
+  return (damping.array() + robust_gain).matrix().asDiagonal();
+}
+
 class PrescribedPerformance : public Controller {
  public:
   static constexpr int kSingular = -2;
@@ -27,6 +33,7 @@ class PrescribedPerformance : public Controller {
   // Rows rho0, rho_inf, l, lower and upper limit of xi, scale c; a column per error.
   void set_envelopes(const Mat& parameters);
   bool ready() const { return envelope_.cols() == task_->size(); }
+  const PPCGains& gains() const { return gains_; }
   // One evaluation: -1, the index of the first error outside the domain of T, or kSingular.
   int evaluate(double t, CRef q, CRef dq, double f);
 
