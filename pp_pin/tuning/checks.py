@@ -130,7 +130,7 @@ def run_checks(screen: Screen, candidate: Candidate) -> ScreenResult:
     if settles:
         velocity_gain = np.maximum.reduce([c.velocity_gain() for c in controllers.values()])
     else:
-        velocity_gain = np.diag(np.broadcast_to(candidate.damping, screen.q0.shape)).astype(float)
+        velocity_gain = candidate.gains().velocity_gain(screen.q0.size, 0.0)
     return loop_check(screen, candidate, loops[0], loops[-1], velocity_gain)
 
 

@@ -262,18 +262,17 @@ class Screen:
             step[j] = 1e-7
             rows[:, j] = (errors(self.q0 + step) - errors(self.q0 - step)) / 2e-7
         tip = kinematics.evaluate(self.q0, np.zeros(nv))
-        rows[-1] = task.plane.normal @ tip.jacobian[:3]
+        rows[-1] = task.force_row(tip.jacobian)
         return rows
 
     def _reference_acceleration(self) -> np.ndarray:
         """The largest θ̈_r = A⁺ (Eᵀ p̈_d, 0, f̈_d/∂f) on a grid over the horizon [rad/s²]."""
         task = self.setup.task
-        basis = task.plane.basis
         pseudo = np.linalg.pinv(self.rows)
         largest = np.zeros(self.q0.size)
         for t in np.linspace(0.0, self.horizon, 201):
             wanted = np.zeros(len(self.names))
-            wanted[:2] = basis.T @ task.position.evaluate(t)[2]
+            wanted[:2] = task.tangent_rows(task.position.evaluate(t)[2][:, None])[:, 0]
             if self.stiffness > 0:
                 wanted[-1] = task.force.evaluate(t)[2][0] / self.stiffness
             joints = pseudo @ wanted
