@@ -20,7 +20,7 @@ Every command that writes a directory (``run``, ``plot``, ``compare``, ``sweep``
    are renamed into place, and the manifest is written last, marked complete, with the
    size and SHA-256 of every file.
 
-Readers (`check_complete`) accept a directory only when its manifest is of this format's
+Readers (`pp_pin._manifest.check_complete`) accept a directory only when its manifest is of this format's
 version and of the kind they read, is complete, and every file it lists is there,
 unchanged: an interrupted write (only SIGKILL or a power cut can interrupt the commit) or
 a file of another run is refused, not read.
@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
 import json
 import logging
 import os
@@ -40,97 +39,27 @@ from collections.abc import Collection, Iterable, Iterator
 from importlib.metadata import version
 from pathlib import Path
 
+from ._manifest import (
+    FORMAT,
+    KINDS,
+    MANIFEST,
+    STAGING,
+    VERSION,
+    changed,
+    digest,
+    exists,
+    fsync_directory,
+    parse_manifest,
+    write_atomically,
+)
 from ._signals import deferred
 from .exceptions import ResultDirectoryError
 
-MANIFEST = "manifest.json"
-"""The file that lists what pp_pin wrote in a directory; written last."""
-MAX_MANIFEST_BYTES = 4 * 2**20
-MAX_MANIFEST_FILES = 100_000
-_FORMAT = "pp_pin output directory"
-_VERSION = 1
-_STAGING = ".pp_pin-staging-"
 _FORCE_HINT = "choose another directory, or pass --force to overwrite it"
-KINDS = {
-    "run": "`pp-pin run` result",
-    "figures": "`pp-pin plot` figures",
-    "compare": "`pp-pin compare` table",
-    "sweep": "`pp-pin sweep` table",
-    "tune": "`pp-pin tune` output",
-}
-"""The kinds of directory pp_pin writes, as a message names them."""
 ADDS_TO = {"figures": ("run",)}
 """Kinds that may write into a directory of another kind, which keeps its kind."""
 
 _log = logging.getLogger(__name__)
-
-
-def _digest(path: Path) -> dict:
-    """Size [bytes] and SHA-256 of a file; a folder pp_pin wrote: its manifest's kind."""
-    if path.is_dir() and not path.is_symlink():
-        manifest, _ = _parse_manifest(path)
-        return {"folder": None if manifest is None else manifest.get("kind")}
-    sha = hashlib.sha256()
-    with path.open("rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            sha.update(block)
-    return {"bytes": path.stat().st_size, "sha256": sha.hexdigest()}
-
-
-def _fsync_directory(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def write_atomically(path: Path, data: bytes) -> None:
-    """Write ``data`` to a temporary file beside ``path``, flush it to disk, rename it."""
-    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with temporary.open("wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
-
-
-def _is_plain_name(name: object) -> bool:
-    return isinstance(name, str) and name not in ("", ".", "..") and Path(name).name == name
-
-
-def _parse_manifest(directory: Path) -> tuple[dict | None, str]:
-    """(The manifest, "") or (None, why it is not one); (None, "") when there is no file."""
-    path = directory / MANIFEST
-    if not path.is_file():
-        return None, ""
-    try:
-        if path.stat().st_size > MAX_MANIFEST_BYTES:
-            return None, f"larger than {MAX_MANIFEST_BYTES} bytes"
-        data = json.loads(path.read_bytes())
-    except (OSError, ValueError, RecursionError) as exc:
-        return None, f"not readable JSON: {exc}"
-    if not isinstance(data, dict) or data.get("format") != _FORMAT:
-        return None, f'no "format": "{_FORMAT}"'
-    if data.get("version") != _VERSION:
-        return None, (
-            f"format version {str(data.get('version'))[:20]!r}; this pp-pin reads version "
-            f"{_VERSION}"
-        )
-    if data.get("kind") not in KINDS:
-        return None, f"kind {str(data.get('kind'))[:40]!r} is none of {', '.join(KINDS)}"
-    files = data.get("files")
-    if (
-        not isinstance(files, dict)
-        or len(files) > MAX_MANIFEST_FILES
-        or not all(_is_plain_name(n) for n in files)
-        or not isinstance(data.get("complete"), bool)
-    ):
-        return None, 'its "files" or "complete" entry is malformed'
-    return data, ""
 
 
 def _alive(pid: int) -> bool:
@@ -141,10 +70,6 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
-
-
-def _exists(path: Path) -> bool:
-    return path.exists() or path.is_symlink()
 
 
 class OutputDirectory:
@@ -166,9 +91,10 @@ class OutputDirectory:
         self.path, self.force, self.kind = Path(path), force, kind
         self._lock: int | None = None  # the directory's descriptor while it is claimed
         self.committed = False  # a transaction committed in it
+        self._said: set[str] = set()  # --force's warnings, each said once
         if self.path.is_dir():
             writable = self.path
-        elif _exists(self.path):
+        elif exists(self.path):
             raise ResultDirectoryError(
                 f"{self.path} is a file, not a directory: give a directory for the output"
             )
@@ -183,7 +109,7 @@ class OutputDirectory:
 
     def owned(self) -> set[str]:
         """The names of the files pp_pin wrote in the directory (its manifest among them)."""
-        manifest, _ = _parse_manifest(self.path)
+        manifest, _ = parse_manifest(self.path)
         return set() if manifest is None else {*manifest["files"], MANIFEST}
 
     def check(self, names: Iterable[str], owned: set[str] | None = None) -> None:
@@ -195,7 +121,7 @@ class OutputDirectory:
                 list it, or it was changed after pp_pin wrote it; a name pp_pin writes as
                 a file is a folder there.
         """
-        manifest, why = _parse_manifest(self.path)
+        manifest, why = parse_manifest(self.path)
         if why and not self.force:
             raise ResultDirectoryError(
                 f"{self.path / MANIFEST} is not a pp-pin manifest ({why}); {_FORCE_HINT}"
@@ -210,18 +136,16 @@ class OutputDirectory:
                     f"{found!r}); this command writes a {KINDS[self.kind]}: {_FORCE_HINT} "
                     f"(which removes {_listing(listed)})"
                 )
-            _log.warning(
-                "--force: replacing the %s in %s (%s)", KINDS[found], self.path, _listing(listed)
-            )
+            self._warn(f"--force: replacing the {KINDS[found]} in {self.path} ({_listing(listed)})")
         for name in (*names, MANIFEST):
             target = self.path / name
             entry = listed.get(name)
             folder = isinstance(entry, dict) and "folder" in entry
-            if not _exists(target):
+            if not exists(target):
                 continue
             if self.force:
                 if name not in owned:
-                    _log.warning("--force: replacing %s, which pp-pin did not write", target)
+                    self._warn(f"--force: replacing {target}, which pp-pin did not write")
                 continue
             if target.is_dir() and not target.is_symlink() and not folder:
                 raise ResultDirectoryError(
@@ -231,11 +155,16 @@ class OutputDirectory:
                 raise ResultDirectoryError(
                     f"{target} exists and was not written by pp-pin; {_FORCE_HINT}"
                 )
-            if _changed(target, entry):
+            if changed(target, entry):
                 raise ResultDirectoryError(
                     f"{target} was changed after pp-pin wrote it (its size or SHA-256 differs "
                     f"from {MANIFEST}); pp-pin would replace it: {_FORCE_HINT}"
                 )
+
+    def _warn(self, text: str) -> None:
+        if text not in self._said:
+            self._said.add(text)
+            _log.warning(text)
 
     def _may_write_into(self, manifest: dict) -> bool:
         found = manifest["kind"]
@@ -276,8 +205,8 @@ class OutputDirectory:
 
     def _writer(self) -> str:
         """`` (process N)`` for a live staging folder's process, or ""."""
-        for folder in self.path.glob(f"{_STAGING}*"):
-            pid = folder.name[len(_STAGING) :].partition("-")[0]
+        for folder in self.path.glob(f"{STAGING}*"):
+            pid = folder.name[len(STAGING) :].partition("-")[0]
             if pid.isdigit() and _alive(int(pid)):
                 return f" (process {pid})"
         return ""
@@ -311,8 +240,8 @@ class OutputDirectory:
 
     def _remove_abandoned_staging(self) -> None:
         """Remove staging folders of processes that no longer run (killed by SIGKILL)."""
-        for folder in self.path.glob(f"{_STAGING}*"):
-            pid = folder.name[len(_STAGING) :].partition("-")[0]
+        for folder in self.path.glob(f"{STAGING}*"):
+            pid = folder.name[len(STAGING) :].partition("-")[0]
             if pid.isdigit() and not _alive(int(pid)):
                 shutil.rmtree(folder, ignore_errors=True)
 
@@ -334,8 +263,8 @@ class OutputDirectory:
 
     def _write_manifest(self, files: dict, complete: bool, kind: str | None = None) -> None:
         manifest = {
-            "format": _FORMAT,
-            "version": _VERSION,
+            "format": FORMAT,
+            "version": VERSION,
             "kind": kind or self.kind,
             "complete": complete,
             "pp_pin": version("pp-pin"),
@@ -358,7 +287,7 @@ class OutputDirectory:
         """
         created = self._create()
         self._remove_abandoned_staging()
-        staging = Path(tempfile.mkdtemp(prefix=f"{_STAGING}{os.getpid()}-", dir=self.path))
+        staging = Path(tempfile.mkdtemp(prefix=f"{STAGING}{os.getpid()}-", dir=self.path))
         committed = False
         try:
             yield staging
@@ -373,9 +302,9 @@ class OutputDirectory:
 
     def _commit(self, staging: Path, replaces: Collection[str] | None) -> None:
         staged = sorted(p.name for p in staging.iterdir())
-        entries = {name: _digest(staging / name) for name in staged}
+        entries = {name: digest(staging / name) for name in staged}
         with self._locked():
-            manifest, _ = _parse_manifest(self.path)
+            manifest, _ = parse_manifest(self.path)
             old = {} if manifest is None else manifest["files"]
             kind = self.kind
             if manifest is not None and manifest["kind"] in ADDS_TO.get(self.kind, ()):
@@ -389,7 +318,7 @@ class OutputDirectory:
             for name in staged:
                 os.replace(staging / name, self.path / name)
             self._write_manifest({**kept, **entries}, complete=True, kind=kind)
-            _fsync_directory(self.path)
+            fsync_directory(self.path)
 
 
 def _listing(files: dict) -> str:
@@ -401,89 +330,9 @@ def _listing(files: dict) -> str:
     return shown if len(names) <= 6 else f"{shown} and {len(names) - 6} more"
 
 
-def _changed(path: Path, entry: object) -> bool:
-    """A file pp_pin listed that is no longer what it wrote (a placeholder entry: not)."""
-    if not isinstance(entry, dict):
-        return False
-    if "folder" in entry:
-        return not path.is_dir()
-    return not path.is_file() or _digest(path) != {
-        "bytes": entry.get("bytes"),
-        "sha256": entry.get("sha256"),
-    }
-
-
 def _remove(target: Path) -> None:
     """Remove a file or a folder pp_pin wrote (a folder with everything in it)."""
     if target.is_dir() and not target.is_symlink():
         shutil.rmtree(target)
     else:
         target.unlink(missing_ok=True)
-
-
-def belongs_to(path: Path) -> Path | None:
-    """The pp-pin output directory whose manifest lists ``path`` (or that it is the manifest of)."""
-    folder = path.parent
-    manifest, _ = _parse_manifest(folder)
-    if manifest is not None and (path.name in manifest["files"] or path.name == MANIFEST):
-        return folder
-    if folder.name.startswith(_STAGING):
-        return folder.parent
-    return None
-
-
-def check_complete(
-    directory: Path, required: Iterable[str], hint: str, kinds: Collection[str] = ("run",)
-) -> dict:
-    """The manifest of a complete directory whose files are as pp_pin wrote them.
-
-    Args:
-        directory: The directory.
-        required: Files it must hold.
-        hint: How to write one, for the message (e.g. "write one with `pp-pin run`").
-        kinds: The kinds of directory the reader reads (see `KINDS`).
-
-    Raises:
-        ResultDirectoryError: The directory has no manifest or a malformed one (another
-            format version, an unknown kind), is of another kind, is marked incomplete,
-            lacks a required file, or a listed file is missing or differs in size or
-            SHA-256 from what was written.
-    """
-    required = list(required)
-    manifest, why = _parse_manifest(directory)
-    if manifest is None and why:
-        raise ResultDirectoryError(f"{directory / MANIFEST} is not a pp-pin manifest ({why})")
-    if manifest is None:
-        if any(_exists(directory / name) for name in required):
-            raise ResultDirectoryError(
-                f"{directory} has no {MANIFEST}: it is incomplete (the command writing it was "
-                "stopped) or was not written by this pp-pin version; write it again"
-            )
-        raise ResultDirectoryError(f"{directory} holds no {required[0]} ({hint})")
-    if manifest["kind"] not in kinds:
-        raise ResultDirectoryError(
-            f"{directory} holds a {KINDS[manifest['kind']]}, not a "
-            f"{' or '.join(KINDS[k] for k in kinds)} ({hint})"
-        )
-    if not manifest["complete"]:
-        raise ResultDirectoryError(
-            f"{directory} is incomplete: the pp-pin command writing it was stopped "
-            f"({MANIFEST} is marked incomplete); write it again"
-        )
-    for name in required:
-        if name not in manifest["files"]:
-            raise ResultDirectoryError(f"{directory} holds no {name} ({hint})")
-    for name, entry in manifest["files"].items():
-        path = directory / name
-        folder = isinstance(entry, dict) and "folder" in entry
-        if not (path.is_dir() if folder else path.is_file()):
-            raise ResultDirectoryError(
-                f"{path} is missing, although {MANIFEST} lists it: the directory was changed "
-                "after pp-pin wrote it"
-            )
-        if not isinstance(entry, dict) or (not folder and _changed(path, entry)):
-            raise ResultDirectoryError(
-                f"{path} is not the file pp-pin wrote there (its size or SHA-256 differs from "
-                f"{MANIFEST}): it was changed, or comes from another run"
-            )
-    return manifest

@@ -26,7 +26,8 @@ import numpy as np
 import pytest
 
 from pp_pin import _urdf_graph
-from pp_pin._output_dir import MANIFEST, OutputDirectory
+from pp_pin._manifest import MANIFEST
+from pp_pin._output_dir import OutputDirectory
 from pp_pin._resources import urdf_dir
 from pp_pin._text import read_toml
 from pp_pin.cli import main

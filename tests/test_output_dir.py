@@ -8,7 +8,8 @@ import signal
 
 import pytest
 
-from pp_pin._output_dir import MANIFEST, OutputDirectory, check_complete
+from pp_pin._manifest import MANIFEST, check_complete
+from pp_pin._output_dir import OutputDirectory
 from pp_pin._signals import Terminated, deferred, terminate_as_exception
 from pp_pin.exceptions import ResultDirectoryError
 

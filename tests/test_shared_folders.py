@@ -23,7 +23,8 @@ import numpy as np
 import psutil
 import pytest
 
-from pp_pin._output_dir import MANIFEST, OutputDirectory
+from pp_pin._manifest import MANIFEST
+from pp_pin._output_dir import OutputDirectory
 from pp_pin.cli import main
 
 SHORT = ("--set", "simulation.horizon=0.05")

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from pp_pin._output_dir import MANIFEST
+from pp_pin._manifest import MANIFEST
 
 psutil = pytest.importorskip("psutil")
 

@@ -77,7 +77,7 @@ def write_file(path: Path, text: str) -> None:
     file a pp-pin output directory lists (a result's, its manifest) is refused: writing
     it would break that directory.
     """
-    from .._output_dir import belongs_to, write_atomically
+    from .._manifest import belongs_to, write_atomically
     from ..exceptions import ResultDirectoryError
 
     target = Path(os.path.realpath(path))

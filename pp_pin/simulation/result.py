@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from .._output_dir import OutputDirectory, check_complete
+from .._manifest import check_complete
+from .._output_dir import OutputDirectory
 from .._text import read_toml
 from ..exceptions import ResultDirectoryError
 from .result_files import check_arrays, read_arrays, read_metrics

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .._output_dir import check_complete
+from .._manifest import check_complete
 from ..exceptions import PPPinError, VisualizationError
 from ..plane import Plane
 from ..scenario import build, parse_scenario
