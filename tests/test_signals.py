@@ -172,6 +172,23 @@ def test_a_signal_stops_a_compiled_run_without_a_progress_callback(tmp_path, mod
     assert not returned
 
 
+# --- start-up ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("delay", [0.02, 0.1, 0.3, 0.8])
+def test_ctrl_c_while_pp_pin_starts_is_one_line_and_130(tmp_path, delay):
+    """SIGINT at any moment of the start (the imports, the parser, the scenario): one line."""
+    command = Command("run", "paper", "--horizon", "100", "--no-figures", "--out",
+                      str(tmp_path / "out"))  # fmt: skip
+    time.sleep(delay)
+    os.killpg(command.process.pid, signal.SIGINT)
+    exit_code, stdout, stderr = command.finish()
+    assert "Traceback" not in stderr
+    assert exit_code == 130, stderr
+    assert last_line(stderr) == "pp-pin: stopped by SIGINT"
+    assert not (tmp_path / "out").exists()
+
+
 # --- sweep -----------------------------------------------------------------------------------
 
 SWEEP = ("sweep", "paper", "--set", "simulation.horizon=0.05", "--workers", "2")
