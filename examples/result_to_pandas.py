@@ -1,7 +1,8 @@
 """A result in pandas and matplotlib: the errors, their envelopes and the force as a table.
 
 Reads a result directory written by ``pp-pin run`` (or makes a short one), puts the grid
-arrays into a pandas DataFrame indexed by time (one column per error, bound and joint),
+arrays into a pandas DataFrame indexed by time (`SimulationResult.to_dataframe`: one
+column per error, bound, joint and signal),
 prints a summary and draws each error inside its envelope to a PNG.
 
     python examples/result_to_pandas.py [RESULT_DIR] [--quick] [--png FILE]
@@ -20,22 +21,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only, no window
 
 import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
 
 from pp_pin.simulation import SimulationResult  # noqa: E402
-
-
-def frame(result: SimulationResult) -> pd.DataFrame:
-    """The grid arrays as one DataFrame indexed by t [s]."""
-    a, names = result.arrays, result.metrics["errors"]
-    columns = {"f": a["f"], "f_d": a["f_d"]}
-    for i in range(a["q"].shape[1]):
-        columns[f"q{i}"] = a["q"][:, i]
-        columns[f"u{i}"] = a["u"][:, i]
-    for i, name in enumerate(names):
-        for key in ("e", "lower", "upper", "xi"):
-            columns[f"{key}_{name}"] = a[key][:, i]
-    return pd.DataFrame(columns, index=pd.Index(a["t"], name="t"))
 
 
 def main(directory: Path | None, horizon: float, png: Path) -> None:
@@ -47,17 +34,18 @@ def main(directory: Path | None, horizon: float, png: Path) -> None:
             check=True, capture_output=True,
         )  # fmt: skip
     result = SimulationResult.load(directory)
-    table = frame(result)
+    table = result.to_dataframe()  # indexed by t; columns e[x], xi[f], q[0], f, ...
     names = result.metrics["errors"]
-    print(table[[f"xi_{n}" for n in names]].abs().describe().loc[["mean", "max"]].round(4))
+    xi = table[[f"xi[{n}]" for n in names]]
+    print(xi.abs().describe().loc[["mean", "max"]].round(4))
     figure, axes = plt.subplots(len(names), 1, sharex=True, figsize=(6, 2 * len(names)))
     for ax, name in zip(axes, names):
-        table[[f"lower_{name}", f"upper_{name}"]].plot(ax=ax, color="grey", legend=False)
-        table[f"e_{name}"].plot(ax=ax, color="C3")
+        table[[f"lower[{name}]", f"upper[{name}]"]].plot(ax=ax, color="grey", legend=False)
+        table[f"e[{name}]"].plot(ax=ax, color="C3")
         ax.set_ylabel(f"e_{name}")
     figure.savefig(png, dpi=100)
     print(f"{len(table)} samples; wrote {png}")
-    assert (table[[f"xi_{n}" for n in names]].abs() < 1).all().all(), "outside an envelope"
+    assert (xi.abs() < 1).all().all(), "outside an envelope"
 
 
 if __name__ == "__main__":

@@ -32,7 +32,7 @@ def main(tilt: float, horizon: float) -> None:
         },
     )
     setup = build(scenario)
-    print(f"plane normal {[round(n, 4) for n in setup.plane.normal]}, task rows "
+    print(f"plane normal {[round(float(n), 4) for n in setup.plane.normal]}, task rows "
           f"{setup.task.error_names}")  # fmt: skip
     result = setup.simulator.run(scenario.q0, scenario.dq0)
     m = result.metrics

@@ -13,13 +13,13 @@ import contextlib
 import dataclasses
 import math
 import os
-import re
 import time
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 from ._logs import quiet
 from ._pool import Crash, imap_unordered
+from ._units import parse_duration
 from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError, UsageError
 from .scenario import Scenario, build, run_scenario, sampled
 from .simulation.verdict import holds
@@ -30,7 +30,6 @@ OVERSHOOTS = (0.0, 0.2)
 POSITION_FLOOR = 1e-5  # [m] the lowest position ρ∞ searched (or ρ∞/100 if that is lower)
 FORCE_FLOOR = 1e-2  # [N] the same for the force
 BELOW_RHO0 = 1e-3  # the loosest ρ∞ tried is ρ0 (1 − this)
-_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6}
 
 
 def parse_periods(text: str) -> list[float]:
@@ -43,11 +42,7 @@ def parse_periods(text: str) -> list[float]:
     for item in (v.strip() for v in text.split(",")):
         if not item:
             continue
-        match = re.fullmatch(r"([0-9.eE+-]+)\s*(s|ms|us|µs)?", item)
-        try:
-            value = float(match[1]) * _UNITS[match[2] or "s"] if match else math.nan
-        except ValueError:
-            value = math.nan
+        value = parse_duration(item)
         if not (math.isfinite(value) and value > 0):
             raise ValueError(
                 f"expected control periods > 0 in seconds (e.g. 1e-3 or 1ms), got {item!r}"

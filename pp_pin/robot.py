@@ -171,11 +171,7 @@ def load_robot(
         The robot.
     """
     path, package_dirs = resolve_urdf(source)
-    check_meshes(check_urdf(path), path, package_dirs)
-    model = build_model(path)
-    locked: tuple[tuple[str, float], ...] = ()
-    if locked_joints:
-        model, locked = _lock_joints(model, locked_joints, path)
+    model, locked = arm_model(path, package_dirs, locked_joints)
     _warn_about_mimic_joints(path, set(model.names[1:]))
     unsupported = unsupported_joints(model)
     if unsupported:
@@ -293,6 +289,23 @@ def _add_tip_frame(
     placement = base.placement * pin.SE3(np.eye(3), np.array(offset))
     frame = pin.Frame(TIP_FRAME, base.parentJoint, base_id, placement, pin.FrameType.OP_FRAME)
     model.addFrame(frame, False)
+
+
+def arm_model(
+    path: Path, package_dirs: Sequence[str] = (), locked_joints: Mapping[str, float] | None = None
+) -> tuple[pin.Model, tuple[tuple[str, float], ...]]:
+    """The checked URDF's model with ``locked_joints`` removed, and the joints locked.
+
+    Args:
+        path: The URDF file (see `resolve_urdf`).
+        package_dirs: Where its ``package://`` meshes are looked up.
+        locked_joints: Joints to lock at a value [rad or m] (see `load_robot`).
+    """
+    check_meshes(check_urdf(path), path, package_dirs)
+    model = build_model(path)
+    if locked_joints:
+        return _lock_joints(model, locked_joints, path)
+    return model, ()
 
 
 def _check_tip_moves(model: pin.Model, tip_frame: str, path: Path) -> None:

@@ -1,10 +1,11 @@
-"""Write the numbers the README quotes from runs, and check that the README still quotes them.
+"""Write the numbers the README and the docs quote from runs, and check that they still do.
 
-Every such number in README.md sits between ``<!--n:NAME-->`` and ``<!--/n-->`` (a table
-between the same markers); docs/readme_numbers.json holds NAME → text. Running a section
-simulates what it quotes, updates the JSON and rewrites the README; ``--check`` compares
-the README with the JSON without running anything (tests/test_readme.py does that, and its
-slow test recomputes the paper section from the paper run).
+Every such number in README.md or a page of docs/ sits between ``<!--n:NAME-->`` and
+``<!--/n-->`` (a table between the same markers); docs/readme_numbers.json holds NAME →
+text. Running a section simulates what it quotes, updates the JSON and rewrites every
+page that quotes it; ``--check`` compares the pages with the JSON without running anything
+(tests/test_readme.py does that, and its slow test recomputes the paper section from the
+paper run).
 
 Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant,tuned]
 [--check]`` (all but ``tuned``: ≈ 2 min on the idle 2-core machine; ``tuned`` runs
@@ -21,6 +22,7 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
 README = REPO / "README.md"
+DOCS = REPO / "docs"
 NUMBERS = REPO / "docs" / "readme_numbers.json"
 MARKER = re.compile(r"<!--n:([\w.-]+)-->(.*?)<!--/n-->", re.DOTALL)
 BUNDLED = (
@@ -162,18 +164,32 @@ SECTIONS = {
 }
 
 
-def drift(readme: str, numbers: dict[str, str]) -> list[str]:
-    """What differs between the README's marked numbers and ``numbers``."""
-    quoted = dict(MARKER.findall(readme))
+def pages() -> list[Path]:
+    """The files that may quote numbers: the README and every Markdown page of docs/."""
+    return [README, *sorted(DOCS.glob("*.md"))]
+
+
+def quoted(files: list[Path]) -> dict[str, list[tuple[Path, str]]]:
+    """NAME → every (file, text) that quotes it."""
+    found: dict[str, list[tuple[Path, str]]] = {}
+    for path in files:
+        for name, text in MARKER.findall(path.read_text()):
+            found.setdefault(name, []).append((path, text))
+    return found
+
+
+def drift(files: list[Path], numbers: dict[str, str]) -> list[str]:
+    """What differs between the pages' marked numbers and ``numbers``."""
+    quotes = quoted(files)
     problems = [
-        f"{k}: README has {quoted[k]!r}, the runs {v!r}"
-        for k, v in numbers.items()
-        if k in quoted and quoted[k] != v
+        f"{k}: {path.relative_to(REPO)} has {text!r}, the runs {numbers[k]!r}"
+        for k, found in quotes.items()
+        if k in numbers
+        for path, text in found
+        if text != numbers[k]
     ]
-    problems += [f"{k}: not quoted in the README" for k in numbers if k not in quoted]
-    problems += [
-        f"{k}: quoted in the README, not written by this script" for k in quoted if k not in numbers
-    ]
+    problems += [f"{k}: quoted nowhere" for k in numbers if k not in quotes]
+    problems += [f"{k}: quoted, not written by this script" for k in quotes if k not in numbers]
     return problems
 
 
@@ -184,18 +200,19 @@ def main() -> int:
     args = parser.parse_args()
     numbers = json.loads(NUMBERS.read_text()) if NUMBERS.is_file() else {}
     if args.check:
-        problems = drift(README.read_text(), numbers)
-        print("\n".join(problems) or "README quotes every number as the runs wrote it")
+        problems = drift(pages(), numbers)
+        print("\n".join(problems) or "every page quotes every number as the runs wrote it")
         return 1 if problems else 0
     for name in args.sections.split(","):
         numbers = {k: v for k, v in numbers.items() if not k.startswith(f"{name}.")}
         numbers.update(SECTIONS[name]())
     NUMBERS.write_text(json.dumps(numbers, indent=1, ensure_ascii=False, sort_keys=True) + "\n")
-    text = MARKER.sub(
-        lambda m: f"<!--n:{m[1]}-->{numbers.get(m[1], m[2])}<!--/n-->", README.read_text()
-    )
-    README.write_text(text)
-    print("\n".join(drift(text, numbers)) or f"wrote {NUMBERS} and {README}")
+    for path in pages():
+        text = path.read_text()
+        new = MARKER.sub(lambda m: f"<!--n:{m[1]}-->{numbers.get(m[1], m[2])}<!--/n-->", text)
+        if new != text:
+            path.write_text(new)
+    print("\n".join(drift(pages(), numbers)) or f"wrote {NUMBERS} and the pages that quote it")
     return 0
 
 

@@ -194,7 +194,8 @@ def test_run_a_users_file_with_a_piecewise_force(tmp_path):
     [
         (
             ["run", "paper", "--out", "x", "--horizon", "soon"],
-            "argument --horizon: expected a number, got 'soon'",
+            "argument --horizon: expected a duration > 0 s, in seconds or with a unit (e.g. "
+            "1e-3, 1ms, 500us, 2s), got 'soon'",
         ),
         (["run", "paper"], "the following arguments are required: --out"),
         (["list", "paper"], "unrecognized arguments: paper"),
@@ -248,14 +249,20 @@ def test_top_level_help():
 
 
 # the subcommands whose --help is tested
-HELPED = "run list plot compare view export-html sweep campaign advise schema tune".split()
+HELPED = (
+    "run list robot check plot compare view export-html sweep campaign advise schema tune"
+).split()
 
 
 @pytest.mark.parametrize("command", HELPED)
-def test_subcommand_help(command):
-    done = pp_pin(command, "--help")
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith(f"usage: pp-pin {command}")
+def test_subcommand_help(command, capsys):
+    """In-process: argparse prints the help and exits 0 (the console script is tested above)."""
+    from pp_pin.cli import main
+
+    with pytest.raises(SystemExit) as exited:
+        main([command, "--help"])
+    assert exited.value.code == 0
+    assert capsys.readouterr().out.startswith(f"usage: pp-pin {command}")
 
 
 def test_every_subcommand_has_a_help_test():

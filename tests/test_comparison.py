@@ -109,15 +109,15 @@ def test_compare_runs_the_same_initial_state(paper_scenario, tmp_path):
     assert "| impedance | gravity | finished | 0.05 |" in path.read_text()
 
 
-def test_readme_compare_commands_parse():
-    """The commands that made the README's tables are valid `pp-pin compare` lines."""
+def test_the_docs_compare_commands_parse():
+    """The commands that made the baselines page's tables are valid `pp-pin compare` lines."""
     import re
     from pathlib import Path
 
     from pp_pin.cli import parser
 
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    block = re.search(r"<!-- compare-command -->\n```bash\n(.*?)\n```", readme, re.DOTALL)
+    page = (Path(__file__).parents[1] / "docs" / "baselines.md").read_text()
+    block = re.search(r"<!-- compare-command -->\n```bash\n(.*?)\n```", page, re.DOTALL)
     lines = block.group(1).splitlines()
     scales = []
     for line in lines:

@@ -757,13 +757,14 @@ for name, argv, message in [
     (
         "view_duration_infinite",
         ["view", "{tmp}", "--duration", "inf"],
-        "pp-pin view: error: argument --duration: expected a finite number > 0 and <= 1e+07, "
-        "got inf",
+        "pp-pin view: error: argument --duration: expected a duration > 0 s and <= 1e+07 s, "
+        "in seconds or with a unit (e.g. 1e-3, 1ms, 500us, 2s), got 'inf'",
     ),
     (
         "horizon_nan",
         ["run", "paper", "--out", "{tmp}/out", "--horizon", "nan"],
-        "pp-pin run: error: argument --horizon: expected a finite number > 0, got nan",
+        "pp-pin run: error: argument --horizon: expected a duration > 0 s, "
+        "in seconds or with a unit (e.g. 1e-3, 1ms, 500us, 2s), got 'nan'",
     ),
     (
         "rtol_above_one",

@@ -167,7 +167,7 @@ MALFORMED = [
             "start-time": 0.1,
         },
         "task.position.start-time: unknown key "
-        "(valid here: duration, end, origin, start, start_time, type)",
+        "(did you mean 'start_time'? valid here: duration, end, origin, start, start_time, type)",
     ),
     (
         "task.force",

@@ -50,7 +50,8 @@ def test_overrides_reach_the_scenario_and_leave_the_data_alone():
     [
         (
             {"contact.normal_force.stifness": 1.0},
-            "contact.normal_force.stifness: unknown key (valid here: exponent, law, stiffness)",
+            "contact.normal_force.stifness: unknown key (did you mean 'stiffness'? valid here: "
+            "exponent, law, stiffness)",
         ),
         (
             {"contact.normal_force.stiffness": "abc"},

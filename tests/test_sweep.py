@@ -175,7 +175,8 @@ def test_invalid_variations_are_rows_unless_all_are_invalid():
     with pytest.raises(ScenarioError) as info:
         check_variations([Variation(0, "paper", {"contact.normal_force.stifness": 1.0})])
     assert str(info.value) == (
-        "contact.normal_force.stifness: unknown key (valid here: exponent, law, stiffness)"
+        "contact.normal_force.stifness: unknown key (did you mean 'stiffness'? valid here: "
+        "exponent, law, stiffness)"
     )
 
 
@@ -265,7 +266,8 @@ def test_random_sweep_is_seeded_and_keeps_results(tmp_path):
     [
         (
             ["--set", "contact.normal_force.stifness=1,2"],
-            "contact.normal_force.stifness: unknown key (valid here: exponent, law, stiffness)",
+            "contact.normal_force.stifness: unknown key (did you mean 'stiffness'? valid here: "
+            "exponent, law, stiffness)",
         ),
         (
             ["--set", "contact.normal_force.stiffness=-5,abc"],

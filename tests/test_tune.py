@@ -145,3 +145,33 @@ def test_a_joint_that_rang_gets_the_larger_part_of_its_velocity_gain_lowered():
     # D dominated the wrist's gain: only the wrist's D is lowered
     lowered = slower(candidate, rang(0.1), names)
     assert lowered.damping == (100.0, 2.0, 0.5 / SLOWER) and lowered.zeta_r == 0.01
+
+
+def test_tune_json_and_what_bounds_its_time(tmp_path):
+    """--json: the result on stdout; stderr's first line names the physics step and its key."""
+    done = pp_pin(
+        "tune", Z1, "--out", str(tmp_path), "--workers", "1", "--period", "2ms", "--json",
+        "--set", "sensors.force.noise_std=1",
+    )  # fmt: skip
+    assert done.returncode == 1
+    summary = json.loads(done.stdout)
+    assert summary["held"] is False and summary["failure"].startswith("No candidate passed")
+    assert summary["scenario"].endswith("best_tried.toml") and "total" in summary["timings_s"]
+    first = done.stderr.splitlines()[0]
+    assert first.startswith("tune z1_line: each run is 1.5 s at T_s 0.002 s with a physics step")
+    assert "joint friction's slope" in first and "raise robot.friction_velocity" in first
+
+
+def test_tune_reports_progress_while_runs_go_on(monkeypatch):
+    import time
+
+    from pp_pin.tuning import tuner
+
+    monkeypatch.setattr(tuner, "PROGRESS_EVERY", 0.05)
+    monkeypatch.setattr(tuner, "run_trial", time.sleep)  # a "run" of that many seconds
+    seen = []
+    assert tuner._map([0.3, 0.3], 2, seen.append) == [None, None]
+    assert seen and seen[0] == 0
+    seen.clear()
+    assert tuner._map([0.1, 0.1, 0.1], 1, seen.append) == [None] * 3
+    assert seen == [1, 2]  # one process: after each run but the last

@@ -134,6 +134,6 @@ def test_a_joint_that_leaves_its_limits_does_not_exit_0(tmp_path):
     assert "warning: joint_limit_exceeded: joint 'elbow_joint' position" in done.stderr
 
 
-def test_the_readme_names_every_status():
-    readme = (REPO / "README.md").read_text()
-    assert [s for s in STATUSES if f"`{s}`" not in readme] == []
+def test_the_real_arms_page_names_every_status():
+    page = (REPO / "docs" / "real_arms.md").read_text()
+    assert [s for s in STATUSES if f"`{s}`" not in page] == []

@@ -7,25 +7,58 @@ under one parser and runs the chosen one with the errors and signals handled onc
 from __future__ import annotations
 
 import argparse
+import difflib
 import logging
 import os
+import re
 import signal
 import sys
 
 from .._signals import Terminated, exit_code, signal_name, terminate_as_exception
 from ..exceptions import PPPinError
-from . import advise, compare, export_html, listing, plot, run, schema, sweep, tune, view
+from . import (
+    advise,
+    check,
+    compare,
+    export_html,
+    listing,
+    plot,
+    robot,
+    run,
+    schema,
+    sweep,
+    tune,
+    view,
+)
 from ._common import EXIT_INTERNAL, EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, configure_logging, say
 
 __all__ = ["EXIT_INTERNAL", "EXIT_OK", "EXIT_RUN_FAILED", "EXIT_USAGE", "main", "parser"]
 
-COMMANDS = (run, listing, plot, compare, view, export_html, sweep, advise, schema, tune)
+COMMANDS = (
+    run, listing, robot, check, plot, compare, view, export_html, sweep, advise, schema, tune,
+)  # fmt: skip
 """The command modules, in the order ``pp-pin --help`` lists them."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with the nearest valid names after an invalid choice ("did you mean")."""
+
+    def error(self, message: str):
+        found = re.search(r"invalid choice: '([^']*)' \(choose from (.*)\)", message)
+        if found:
+            choices = re.findall(r"'([^']*)'", found[2])
+            close = difflib.get_close_matches(found[1], choices, n=3)
+            if close:
+                message += f"; did you mean {' or '.join(repr(c) for c in close)}?"
+        super().error(message)
 
 
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
-    top = argparse.ArgumentParser(prog="pp-pin", description=__doc__.splitlines()[0])
+    from .. import __version__
+
+    top = _Parser(prog="pp-pin", description=__doc__.splitlines()[0])
+    top.add_argument("--version", action="version", version=f"pp-pin {__version__}")
     commands = top.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.add_parser(commands)

@@ -19,7 +19,7 @@ def number(
     low: float | None = None, high: float | None = None, strict: bool = True
 ) -> Callable[[str], float]:
     """A finite number in (low, high] (``strict``) or [low, high]; None: no bound."""
-    lower = f"> {low:g}" if strict else f">= {low:g}"
+    lower = "" if low is None else f"> {low:g}" if strict else f">= {low:g}"
 
     def parse(text: str) -> float:
         try:
@@ -35,6 +35,24 @@ def number(
         if not math.isfinite(value) or too_low or (high is not None and value > high):
             raise argparse.ArgumentTypeError(
                 f"expected a finite number{' ' + wanted if wanted else ''}, got {text}"
+            )
+        return value
+
+    return parse
+
+
+def duration(low: float = 0.0, high: float | None = None) -> Callable[[str], float]:
+    """A time [s] in (low, high]: seconds, or a number with a unit (``2s``, ``1ms``, ``500us``)."""
+    from .._units import parse_duration
+
+    wanted = f"> {low:g} s" + ("" if high is None else f" and <= {high:g} s")
+
+    def parse(text: str) -> float:
+        value = parse_duration(text)
+        if not (math.isfinite(value) and value > low and (high is None or value <= high)):
+            raise argparse.ArgumentTypeError(
+                f"expected a duration {wanted}, in seconds or with a unit (e.g. 1e-3, 1ms, "
+                f"500us, 2s), got {text!r}"
             )
         return value
 

@@ -87,7 +87,7 @@ def write_file(path: Path, text: str) -> None:
     write_atomically(target, text.encode())
 
 
-HORIZON = arg.number(0)
+HORIZON = arg.duration(0)
 
 
 WORKERS = arg.integer(1, arg.MAX_WORKERS)

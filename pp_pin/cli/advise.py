@@ -8,7 +8,6 @@ import math
 import os
 import sys
 
-from .._progress import Progress
 from . import _arguments as arg
 from ._common import (
     EXIT_OK,
@@ -20,6 +19,7 @@ from ._common import (
 
 
 def _advise(args: argparse.Namespace) -> int:
+    from .._progress import Progress
     from ..advisor import advise_table, check_grid, expected_wall_time, markdown
     from ..scenario import build, load_scenario, sampled_keys, with_overrides
 

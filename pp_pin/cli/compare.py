@@ -6,13 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._progress import Progress
 from . import _arguments as arg
 from ._common import EXIT_OK, HORIZON, add_force_option, simulation_overrides
 
 
 def _compare(args: argparse.Namespace) -> int:
     from .._output_dir import OutputDirectory
+    from .._progress import Progress
     from ..comparison import CONTROLLERS, compare, terminal_table, with_stiffness_scale, write_table
     from ..comparison_plot import plot_comparison
     from ..exceptions import UsageError

@@ -7,13 +7,13 @@ import json
 import sys
 from pathlib import Path
 
-from .._progress import Progress
 from . import _arguments as arg
 from ._common import HORIZON, add_force_option, simulation_overrides
 
 
 def _run(args: argparse.Namespace) -> int:
     from .._output_dir import OutputDirectory
+    from .._progress import Progress
     from ..plotting import FIGURES
     from ..scenario import load_scenario, run_scenario
     from ..simulation import verdict
@@ -71,9 +71,11 @@ def add_parser(commands) -> None:
         help="simulate a scenario and write its result files",
         description="Simulate a scenario; write DIR/result.npz, DIR/metrics.json, "
         "DIR/scenario.toml (the scenario as run) and the figures, then DIR/manifest.json (the "
-        "directory is complete). Exit code 0 when the run finished (every envelope held, "
-        "contact kept, the joints inside their position, velocity and torque limits), 1 "
-        "otherwise (metrics.json says when and why), 2 for bad input, 130/143 when "
+        "directory is complete). Prints the run's headline metrics (status, t_end, "
+        "envelope, limits, contact, steady-state errors, wall time) as JSON on stdout, "
+        "progress and `wrote DIR` on stderr. Exit code 0 when the run finished (every "
+        "envelope held, contact kept, the joints inside their position, velocity and torque "
+        "limits), 1 otherwise (metrics.json says when and why), 2 for bad input, 130/143 when "
         "Ctrl-C/SIGTERM stopped it (nothing is written then).",
     )
     run.add_argument("scenario", help="bundled scenario name (see `pp-pin list`) or TOML file")

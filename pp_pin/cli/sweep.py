@@ -7,7 +7,6 @@ import dataclasses
 import json
 import sys
 
-from .._progress import Progress
 from .._signals import Terminated
 from . import _arguments as arg
 from ._common import (
@@ -39,6 +38,7 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _run_sweep(sweep, args: argparse.Namespace) -> int:
+    from .._progress import Progress
     from ..sweep import run_sweep
     from ..sweep.sweep import SPEC_FILE
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -33,19 +34,45 @@ def _tune(args: argparse.Namespace) -> int:
     with output.transaction(adopt=[n for n in TUNE_FILES if (args.out / n).is_file()]):
         pass  # the files tune wrote in place, listed in the manifest: complete
     t = result.timings
-    print(
+    wall = (
         f"tune wall time {t['total']:.1f} s (screen {t['screen']:.1f} s, search and "
         f"verification {t['search']:.1f} s)"
     )
+    print(wall, file=sys.stderr if args.json else sys.stdout)
     name = "tuned.toml" if result.held else "best_tried.toml"
     print(f"wrote {args.out / name} and {args.out / 'report.md'}", file=sys.stderr)
+    failure = ""
     if not result.held:
         from ..tuning.report import failure_summary
 
-        print(f"pp-pin: tuning did not hold: {failure_summary(result)}", file=sys.stderr)
-        return 1
-    print(result.candidate.describe())
-    return EXIT_OK
+        failure = failure_summary(result)
+        print(f"pp-pin: tuning did not hold: {failure}", file=sys.stderr)
+    if args.json:
+        print(json.dumps(_summary(result, args.out / name, args.out / "report.md", failure)))
+    elif result.held:
+        print(result.candidate.describe())
+    return EXIT_OK if result.held else 1
+
+
+def _summary(result, scenario: Path, report: Path, failure: str) -> dict:
+    """What ``tune --json`` prints: the verdict, the files, the wall times, the values found."""
+    return {
+        "held": result.held,
+        "scenario": str(scenario),
+        "report": str(report),
+        "failure": failure or None,
+        "timings_s": result.timings,
+        "values": (
+            {k: _plain(v) for k, v in result.candidate.overrides(result.scenario.source).items()}
+            if result.candidate is not None
+            else None
+        ),
+    }
+
+
+def _plain(value):
+    """A value of the tuned scenario as JSON: numpy numbers and arrays as numbers and lists."""
+    return value.tolist() if hasattr(value, "tolist") else value
 
 
 TUNE_FILES = ("tuned.toml", "best_tried.toml", "report.md")
@@ -115,8 +142,8 @@ def add_parser(commands) -> None:
     add_force_option(tune)
     tune.add_argument(
         "--period",
-        type=arg.number(0, 1),
-        help="control period T_s [s] (default: the scenario's, or 1e-3)",
+        type=arg.duration(0, 1),
+        help="control period T_s [s] or with a unit, e.g. 1ms (default: the scenario's, or 1ms)",
     )
     tune.add_argument(
         "--mode",
@@ -149,4 +176,10 @@ def add_parser(commands) -> None:
         "(default: nominal when the scenario has a [plant])",
     )
     tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
+    tune.add_argument(
+        "--json",
+        action="store_true",
+        help="print the result as JSON on stdout (held, files, wall times, the values found); "
+        "progress stays on stderr",
+    )
     tune.set_defaults(handler=_tune, argv=None)

@@ -49,7 +49,8 @@ def add_parser(commands) -> None:
     add_replay_arguments(view)
     view.add_argument(
         "--duration",
-        type=arg.number(0, 1e7),
-        help="serve this long [s] and exit (default: until Ctrl-C, SIGTERM or SIGHUP)",
+        type=arg.duration(0, 1e7),
+        help="serve this long [s] (or with a unit: 30s, 500ms) and exit (default: until "
+        "Ctrl-C, SIGTERM or SIGHUP)",
     )
     view.set_defaults(handler=_view)

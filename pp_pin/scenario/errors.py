@@ -194,8 +194,10 @@ def _describe(error: dict, root: type[BaseModel], errors: list[dict], data: Any)
     if kind == "missing":
         return at("missing required key" + _hint(path, errors, root))
     if kind == "extra_forbidden":
-        parent = walk(root, loc[:-1])[1]
-        return at(f"unknown key (valid here: {', '.join(_table_keys(parent))})")
+        valid = _table_keys(walk(root, loc[:-1])[1])
+        close = difflib.get_close_matches(str(path[-1]), valid, n=1, cutoff=0.7) if path else []
+        guess = f"did you mean {close[0]!r}? " if close else ""
+        return at(f"unknown key ({guess}valid here: {', '.join(valid)})")
     if kind in ("union_tag_invalid", "union_tag_not_found"):
         tags = list(_members(node)) if node is not None else []
         field = tags[0].split(TAG)[0] if tags else ""

@@ -6,6 +6,7 @@ import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import tomli_w
@@ -14,6 +15,11 @@ from .._output_dir import OutputDirectory, check_complete
 from .._text import read_toml
 from ..exceptions import ResultDirectoryError
 from .result_files import check_arrays, read_arrays, read_metrics
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import pandas as pd
 
 RESULT_FILE = "result.npz"
 METRICS_FILE = "metrics.json"
@@ -60,6 +66,16 @@ class SimulationResult:
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.arrays[name]
+
+    def to_dataframe(self, joint_names: Sequence[str] | None = None) -> pd.DataFrame:
+        """The output grid as a pandas DataFrame indexed by t [s], one column per signal.
+
+        Columns ``f``, ``e[x]``, ``p[z]``, ``q[JOINT]`` and so on: see
+        `pp_pin.simulation.dataframe` for the naming. pandas is the ``examples`` extra.
+        """
+        from .dataframe import to_dataframe
+
+        return to_dataframe(self, joint_names)
 
     def save(self, directory: str | Path, force: bool = False) -> Path:
         """Write ``result.npz``, ``metrics.json`` and ``scenario.toml`` into ``directory``.

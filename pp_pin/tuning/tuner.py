@@ -22,7 +22,8 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ALL_COMPLETED, ProcessPoolExecutor, wait
+from functools import partial
 from pathlib import Path
 from typing import NamedTuple
 
@@ -80,12 +81,58 @@ def _move(source: str | None, target: str | None) -> None:
     shutil.move(source, target)
 
 
-def _map(jobs: list[tuple], workers: int) -> list[Trial]:
-    """`run_trial` over the jobs, in parallel processes when there is more than one."""
+PROGRESS_EVERY = 3.0
+"""The longest silence [s] of `tune`'s progress lines while its runs go on."""
+
+
+def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> list[Trial]:
+    """`run_trial` over the jobs, in parallel processes when there is more than one.
+
+    ``progress`` is called with the number of runs done at least every `PROGRESS_EVERY`
+    seconds while runs are going on (in one process: after each run that ends later).
+    """
     if workers <= 1 or len(jobs) <= 1:
-        return [run_trial(job) for job in jobs]
+        trials, last = [], time.perf_counter()
+        for job in jobs:
+            trials.append(run_trial(job))
+            if time.perf_counter() - last >= PROGRESS_EVERY and len(trials) < len(jobs):
+                progress(len(trials))
+                last = time.perf_counter()
+        return trials
     with ProcessPoolExecutor(min(workers, len(jobs))) as pool:
-        return list(pool.map(run_trial, jobs))
+        futures = [pool.submit(run_trial, job) for job in jobs]
+        pending = set(futures)
+        while pending:
+            _, pending = wait(pending, timeout=PROGRESS_EVERY, return_when=ALL_COMPLETED)
+            if pending:
+                progress(len(futures) - len(pending))
+        return [future.result() for future in futures]
+
+
+def _runs_done(say: Callable[[str], None], round_: int, total: int, started: float, done: int):
+    """One progress line of a search round."""
+    say(f"round {round_}: {done} of {total} runs done ({time.perf_counter() - started:.1f} s)")
+
+
+def _time_bound(screen: Screen, scenario: Scenario, corners: int, options: TuneOptions) -> str:
+    """What bounds the tune's time: the physics step of every run and what sets it."""
+    from ..inspection import physics_step
+
+    step = physics_step(screen.setup, scenario)
+    period = scenario.sampling.control_period
+    line = (
+        f"tune {scenario.name}: each run is {scenario.simulation.horizon:g} s at T_s "
+        f"{period:g} s with a physics step of {step.step:.3g} s ({step.substeps} RK4 steps "
+        f"per period), on {corners} plant corner(s), up to {options.rounds} rounds of "
+        f"{options.chains} gain sets"
+    )
+    if step.configured is not None:
+        return line + " (simulation.physics_dt)"
+    return (
+        line
+        + f"; the step is set by the {step.limited_by}"
+        + (f"; {step.relax}" if step.relax else "")
+    )
 
 
 def tune(
@@ -118,6 +165,7 @@ def tune(
     base_scenario = parse_scenario(data, scenario.name)
     workers = options.workers or os.cpu_count() or 1
     screen = Screen(base_scenario, options.mode, options.target)
+    say(_time_bound(screen, base_scenario, len(corners_of(scenario, options)), options))
     base = envelope_choices(screen.setup.task)
     starting = start_envelopes(screen, base)
     gains = scenario.gains
@@ -150,7 +198,7 @@ def tune(
                 (data, name, c.current, corner, options.target, keep if corner == "plant" else None)
                 for corner in corners
             ]
-        outcome = _map(jobs, workers)
+        outcome = _map(jobs, workers, partial(_runs_done, say, round_ + 1, len(jobs), started))
         trials += outcome
         for i, chain in enumerate(active):
             runs = tuple(outcome[i * len(corners) : (i + 1) * len(corners)])

@@ -11,8 +11,7 @@ from ._keys import MAX_JACOBIAN_DAMPING, PositiveOrList, Table, domain_check, ke
 
 # ------------------------------------------------------------------ [controller]
 _CONTROLLER = (
-    "the paper's controller, zero torque (`passive`: no gains), or a baseline (README, "
-    '"Baselines")'
+    'the paper\'s controller, zero torque (`passive`: no gains), or a baseline (docs: "Baselines")'
 )
 
 _GAINS = PPCGains(1.0, 1.0, 1.0, 1.0, 1.0)  # the defaults of the optional gains
@@ -52,13 +51,13 @@ class PPCTable(Table):
     force_rate_floor: float = key(
         0.0,
         doc="c of the sampled-data-safe variant: ḟ_r² + c² replaces ḟ_r² in Eq. (18); 0 is "
-        'the paper\'s law (README, "Sampled-data control")',
+        'the paper\'s law (docs: "Sampled-data control")',
         unit="[N/s]",
         ge=0.0,
     )
     saturation_margin: float = key(
         _GAINS.saturation_margin,
-        doc="δ of the sampled loop's `simulation.envelope_policy = \"saturate\"`: ξ is "
+        doc='δ of the sampled loop\'s `simulation.envelope_policy = "saturate"`: ξ is '
         "clipped δ × (domain width) inside the domain",
         gt=0,
         lt=0.5,
