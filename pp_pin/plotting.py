@@ -12,6 +12,7 @@ Example:
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -34,8 +35,19 @@ def _violation(result: SimulationResult) -> dict | None:
     return result.metrics.get("first_violation")
 
 
-def _title(fig: Figure, result: SimulationResult, text: str) -> None:
-    """Set the figure title, saying when and where the envelope was first left."""
+PAPER_SCENARIO = "paper"
+"""The run whose figures carry the paper's figure numbers; others are titled by their name."""
+SUBTITLE_WIDTH = 80  # characters of a panel title's line (longer ones wrap)
+
+
+def _title(fig: Figure, result: SimulationResult, number: int, caption: str) -> None:
+    """Set the figure title, saying when and where the envelope was first left.
+
+    The paper's run is titled by its figure number ("Fig. 4 – ..."), any other run by its
+    scenario's name: its figure is not the paper's.
+    """
+    name = result.metrics.get("scenario")
+    text = f"Fig. {number} – {caption}" if name == PAPER_SCENARIO else f"{name or 'run'}: {caption}"
     v = _violation(result)
     if v is not None:
         text += (
@@ -98,7 +110,7 @@ def figure_tracking(result: SimulationResult) -> Figure:
     for ax in axes:
         ax.legend(loc="best")
     axes[-1].set_xlabel("t [s]")
-    _title(fig, result, "Fig. 4 – position and force tracking")
+    _title(fig, result, 4, "position and force tracking")
     return fig
 
 
@@ -125,7 +137,7 @@ def figure_errors(result: SimulationResult) -> Figure:
         ax = fig.add_subplot()
         ax.set_axis_off()
         ax.text(0.5, 0.5, "no task: no enveloped errors to plot", ha="center", va="center")
-        _title(fig, result, "Fig. 5 – errors and performance envelopes")
+        _title(fig, result, 5, "errors and performance envelopes")
         return fig
     t = a["t"]
     zoom = t >= _zoom_start(t)
@@ -151,7 +163,7 @@ def figure_errors(result: SimulationResult) -> Figure:
         ax.set_xlabel("t [s]")
         if t[rows].size > 1:
             ax.set_xlim(t[rows][0], t[rows][-1])
-    _title(fig, result, "Fig. 5 – errors and performance envelopes")
+    _title(fig, result, 5, "errors and performance envelopes")
     return fig
 
 
@@ -176,7 +188,7 @@ def figure_trace(result: SimulationResult) -> Figure:
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")
-    _title(fig, result, "Fig. 6 – trace on the plane")
+    _title(fig, result, 6, "trace on the plane")
     return fig
 
 
@@ -259,7 +271,10 @@ def figure_torques(result: SimulationResult) -> Figure:
                 bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
             )
     main.set_ylabel("τ [N m]")
-    main.set_title(f"motor torque τ = command + drives' compensation ({where})", fontsize=10)
+    main.set_title(
+        textwrap.fill(f"motor torque τ = command + drives' compensation ({where})", SUBTITLE_WIDTH),
+        fontsize=10,
+    )
     finite = np.isfinite(raw).all(axis=1)
     magnitude = np.abs(raw[finite])
     _mark_violation(result, [main, log])
@@ -293,14 +308,15 @@ def figure_torques(result: SimulationResult) -> Figure:
         if sampled
         else "|u_raw|: raw output of (27)–(28) at the output samples (a diagnostic)"
     )
-    log.set_title(what + (f" ({skipped} NaN samples skipped)" if skipped else ""), fontsize=10)
+    what += f" ({skipped} NaN samples skipped)" if skipped else ""
+    log.set_title(textwrap.fill(what, SUBTITLE_WIDTH), fontsize=10)
     log.set_ylabel(f"|{raw_name}| [N m]")
     log.set_xlabel("t [s]")
     for ax in (main, log):
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", ncols=4)
-    _title(fig, result, "Fig. 7 – input torques")
+    _title(fig, result, 7, "input torques")
     return fig
 
 

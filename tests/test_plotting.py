@@ -116,7 +116,7 @@ def test_nan_raw_torque_rows_are_skipped(tmp_path):
     result.arrays["u_raw"][50:60] = np.nan
     assert_pngs(plot_result(result, tmp_path), tmp_path)
     log = figure_torques(result).axes[1]
-    assert "10 NaN samples skipped" in log.get_title()
+    assert "10 NaN samples skipped" in " ".join(log.get_title().split())
     assert all(np.isfinite(line.get_xdata()).all() for line in log.get_lines())
 
 
@@ -185,3 +185,26 @@ def test_error_units_follow_the_error_names():
     from pp_pin.plotting import _unit
 
     assert [_unit(n) for n in ("x", "t1", "rx", "rz", "f")] == ["m", "m", "rad", "rad", "N"]
+
+
+@pytest.mark.parametrize(
+    ("scenario", "title"),
+    [("paper", "Fig. 4 – position and force tracking"), ("ur5_line", "ur5_line: position and "
+     "force tracking"), (None, "run: position and force tracking")],
+)  # fmt: skip
+def test_only_the_papers_run_carries_the_papers_figure_numbers(scenario, title):
+    result = synthetic()
+    if scenario is not None:
+        result.metrics["scenario"] = scenario
+    assert figure_tracking(result).get_suptitle() == title
+
+
+def test_the_torque_panels_titles_wrap_instead_of_being_cut():
+    from pp_pin.plotting import SUBTITLE_WIDTH
+
+    result = synthetic()
+    del result.arrays["u_raw"]  # a sampled loop: the longest title
+    result.arrays["u_command"] = result.arrays["u"]
+    for ax in figure_torques(result).axes:
+        lines = ax.get_title().splitlines()
+        assert lines and max(len(line) for line in lines) <= SUBTITLE_WIDTH

@@ -150,8 +150,9 @@ def test_using_it_calls_the_venvs_pp_pin():
         assert command.split()[0] == ("pp-pin" if activated else ".venv/bin/pp-pin"), command
 
 
-def test_the_readme_quotes_the_numbers_its_script_wrote():
-    """scripts/readme_numbers.py --check: every marked number is the one the runs wrote."""
+def test_the_pages_quote_the_numbers_their_script_wrote():
+    """scripts/readme_numbers.py --check: every marked number in the README and docs/ is
+    the one the runs wrote."""
     done = subprocess.run(
         [sys.executable, str(REPO / "scripts" / "readme_numbers.py"), "--check"],
         capture_output=True,
@@ -159,3 +160,26 @@ def test_the_readme_quotes_the_numbers_its_script_wrote():
         timeout=120,
     )
     assert done.returncode == 0, done.stdout
+
+
+def test_the_numbers_script_checks_every_page(tmp_path):
+    """A number may sit on any page, more than once; a stale copy is named by its file."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "readme_numbers", REPO / "scripts" / "readme_numbers.py"
+    )
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert README in script.pages() and REPO / "docs" / "paper.md" in script.pages()
+    (tmp_path / "a.md").write_text("e <!--n:paper.e_x-->1<!--/n--> and <!--n:x.y-->2<!--/n-->")
+    (tmp_path / "b.md").write_text("again <!--n:paper.e_x-->0<!--/n-->")
+    script.REPO = tmp_path  # paths are shown relative to it
+    pages = [tmp_path / "a.md", tmp_path / "b.md"]
+    assert script.drift(pages, {"paper.e_x": "1", "x.y": "2"}) == [
+        "paper.e_x: b.md has '0', the runs '1'"
+    ]
+    assert script.drift(pages, {"paper.e_x": "1", "x.y": "2", "z": "3"})[-1] == "z: quoted nowhere"
+    assert script.drift(pages, {"paper.e_x": "1"})[-1] == (
+        "x.y: quoted, not written by this script"
+    )
