@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from .candidate import Candidate, EnvelopeChoice
 from .damping import DATASHEET_LEVELS, TWIN_LEVELS, damping_of, damping_shapes
@@ -34,11 +34,18 @@ def _score(
     return excess, sum(math.log(predicted[k] / base[k].rho_inf) for k in predicted)
 
 
-def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, own: Candidate):
+def generate(
+    screen: Screen,
+    base: dict[str, EnvelopeChoice],
+    floor_c: float,
+    own: Candidate,
+    screened_one: Callable[[int], None] = lambda count: None,
+):
     """Screen the candidates stage by stage; returns (every result, the ranked survivors).
 
     The scenario's own gains (``own``, with c > 0) are screened first and, if they pass,
-    simulated first.
+    simulated first. ``screened_one`` is called with the count screened so far after each
+    candidate (for progress lines).
     """
     results: list[ScreenResult] = []
     survived: list[ScreenResult] = []
@@ -50,7 +57,10 @@ def generate(screen: Screen, base: dict[str, EnvelopeChoice], floor_c: float, ow
         check passed), those, best gain margin first: the loop is a model frozen at points
         of the path, and the simulations decide.
         """
-        out = [screen.screen(c) for c in candidates]
+        out = []
+        for candidate in candidates:
+            out.append(screen.screen(candidate))
+            screened_one(len(results) + len(out))
         results.extend(out)
         passed = [r for r in out if r.passed]
         if not passed and screen.twin:

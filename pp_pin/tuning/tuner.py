@@ -109,6 +109,19 @@ def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> li
         return [future.result() for future in futures]
 
 
+class _Throttled:
+    """A progress line of the screen at most every `PROGRESS_EVERY` seconds."""
+
+    def __init__(self, say: Callable[[str], None], started: float):
+        self.say, self.started, self.last = say, started, time.perf_counter()
+
+    def __call__(self, count: int) -> None:
+        now = time.perf_counter()
+        if now - self.last >= PROGRESS_EVERY:
+            self.say(f"screen: {count} candidates screened ({now - self.started:.1f} s)")
+            self.last = now
+
+
 def _runs_done(say: Callable[[str], None], round_: int, total: int, started: float, done: int):
     """One progress line of a search round."""
     say(f"round {round_}: {done} of {total} runs done ({time.perf_counter() - started:.1f} s)")
@@ -167,11 +180,12 @@ def tune(
     screen = Screen(base_scenario, options.mode, options.target)
     say(_time_bound(screen, base_scenario, len(corners_of(scenario, options)), options))
     base = envelope_choices(screen.setup.task)
+    say("screen: the starting envelopes (noise floor, contact, limits), then gain candidates")
     starting = start_envelopes(screen, base)
     gains = scenario.gains
     floor_c = gains.force_rate_floor if gains.force_rate_floor > 0 else 2.0
     own = own_candidate(base_scenario, screen, starting)
-    screened, ranked = generate(screen, starting, floor_c, own)
+    screened, ranked = generate(screen, starting, floor_c, own, _Throttled(say, started))
     t_screen = time.perf_counter() - started
     say(
         f"screened {len(screened)} candidates in {t_screen:.2f} s "
