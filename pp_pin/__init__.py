@@ -4,10 +4,7 @@ Implements Bechlioulis, Doulgeri & Rovithakis, "Model Free Force/Position Robot 
 with Prescribed Performance" (2010).
 """
 
-from importlib.metadata import version
 from typing import TYPE_CHECKING
-
-__version__ = version("pp-pin")  # pyproject.toml's, as installed
 
 # Each public name and the module that defines it. They load on first use (PEP 562), so
 # that `import pp_pin.cli` (``pp-pin --help``) does not pay for Pinocchio, scipy and the tuner.
@@ -72,9 +69,17 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
 
 
 def __getattr__(name: str):
-    """A public name, imported from its module on first use (or a submodule, ``pp_pin.robot``)."""
+    """A public name, imported from its module on first use (or a submodule, ``pp_pin.robot``).
+
+    ``__version__`` is the installed distribution's version.
+    """
     import importlib
 
+    if name == "__version__":  # pyproject.toml's, as installed (importlib.metadata is slow)
+        from importlib.metadata import version
+
+        globals()[name] = version("pp-pin")
+        return globals()[name]
     if name not in _HOMES:
         try:
             return importlib.import_module(f".{name}", __name__)

@@ -14,12 +14,15 @@ from __future__ import annotations
 
 import textwrap
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
 from .simulation import SimulationResult
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 STEADY_STATE_START = 1.0
 """Start of the steady-state zoom of Fig. 5 [s] (earlier for runs shorter than 4 s)."""
@@ -29,6 +32,13 @@ DPI = 120
 """Resolution of the written PNG files [dots per inch]."""
 
 _VIOLATION_STYLE = {"color": "red", "linestyle": ":", "linewidth": 1.5}
+
+
+def _figure(**options) -> Figure:
+    """A matplotlib `Figure`, matplotlib imported on the first (its import outlasts a run)."""
+    from matplotlib.figure import Figure
+
+    return Figure(**options)
 
 
 def _violation(result: SimulationResult) -> dict | None:
@@ -92,7 +102,7 @@ def figure_tracking(result: SimulationResult) -> Figure:
         The figure (three stacked panels sharing the time axis [s]).
     """
     a = result.arrays
-    fig = Figure(figsize=(7.0, 7.5), layout="constrained")
+    fig = _figure(figsize=(7.0, 7.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     p_d, f_d = a.get("p_d"), a.get("f_d")
     signals = [
@@ -133,7 +143,7 @@ def figure_errors(result: SimulationResult) -> Figure:
     """
     a, names = result.arrays, result.metrics.get("errors") or []
     if not names or "e" not in a:
-        fig = Figure(figsize=(6.0, 2.5), layout="constrained")
+        fig = _figure(figsize=(6.0, 2.5), layout="constrained")
         ax = fig.add_subplot()
         ax.set_axis_off()
         ax.text(0.5, 0.5, "no task: no enveloped errors to plot", ha="center", va="center")
@@ -141,7 +151,7 @@ def figure_errors(result: SimulationResult) -> Figure:
         return fig
     t = a["t"]
     zoom = t >= _zoom_start(t)
-    fig = Figure(figsize=(11.0, 1.0 + 2.4 * len(names)), layout="constrained")
+    fig = _figure(figsize=(11.0, 1.0 + 2.4 * len(names)), layout="constrained")
     axes = fig.subplots(len(names), 2, sharex="col", squeeze=False)
     for i, name in enumerate(names):
         e, lower, upper = a["e"][:, i], a["lower"][:, i], a["upper"][:, i]
@@ -177,7 +187,7 @@ def figure_trace(result: SimulationResult) -> Figure:
         The figure (x [m] against y [m], equal aspect).
     """
     a = result.arrays
-    fig = Figure(figsize=(6.5, 6.0), layout="constrained")
+    fig = _figure(figsize=(6.5, 6.0), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(a["p"][:, 0], a["p"][:, 1], label="actual")
     if "p_d" in a:
@@ -245,7 +255,7 @@ def figure_torques(result: SimulationResult) -> Figure:
         drive = a.get("u_drive")
     if sampled:
         where = "held over each control period, after the drives' limits"
-    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
+    fig = _figure(figsize=(8.0, 8.0), layout="constrained")
     main, log = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
     for j in range(u.shape[1]):
         main.plot(t, u[:, j], color=f"C{j}", label=f"$\\tau_{j + 1}$")

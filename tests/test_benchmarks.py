@@ -2,6 +2,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 BENCH = Path(__file__).resolve().parent.parent / "benchmarks" / "bench.py"
 
 
@@ -30,3 +32,19 @@ def test_bench_prints_costs_next_to_their_floors():
     assert all("real-time factor" in line and "status " in line for line in lines[6:8])
     assert lines[8].startswith("sweep worker (one paper run of 0.2 s, finished): peak resident")
     assert lines[9].startswith("this process: peak resident size")
+
+
+@pytest.mark.slow
+def test_latency_prints_each_command_next_to_its_goal():
+    script = BENCH.parent / "latency.py"
+    out = subprocess.run(
+        [sys.executable, str(script), "--quick"], capture_output=True, text=True, check=True
+    ).stdout.splitlines()
+    assert out[0].startswith("load average ")
+    assert [line.split(":")[0] for line in out[1:]] == [
+        "pp-pin --help",
+        "pp-pin check paper",
+        "pp-pin run paper --no-figures",
+        "pp-pin run paper (with figures)",
+    ]
+    assert all(" s wall (goal < " in line and " s CPU" in line for line in out[1:])

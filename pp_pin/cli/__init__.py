@@ -53,12 +53,23 @@ class _Parser(argparse.ArgumentParser):
         super().error(message)
 
 
+class _Version(argparse.Action):
+    """``--version``: the installed version, looked up only when asked for (it is slow)."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, help="print the version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .. import __version__
+
+        print(f"pp-pin {__version__}")
+        parser.exit()
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``pp-pin``."""
-    from .. import __version__
-
     top = _Parser(prog="pp-pin", description=__doc__.splitlines()[0])
-    top.add_argument("--version", action="version", version=f"pp-pin {__version__}")
+    top.add_argument("--version", action=_Version)
     commands = top.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.add_parser(commands)
