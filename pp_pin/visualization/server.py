@@ -27,7 +27,6 @@ class MeshcatServer:
     Attributes:
         zmq_url: The ZeroMQ address the server takes commands on (``tcp://127.0.0.1:...``).
         web_url: The page to open in a browser (``http://127.0.0.1:.../static/``).
-        pid: The server's process id (None before start and after stop).
     """
 
     def __init__(self, start_timeout: float = 30.0):
@@ -44,7 +43,7 @@ class MeshcatServer:
 
     @property
     def pid(self) -> int | None:
-        """The server's process id while it runs."""
+        """The server's process id while it runs (None before start and after stop)."""
         return None if self._process is None else self._process.pid
 
     def __enter__(self) -> MeshcatServer:
