@@ -1,4 +1,9 @@
-"""The ``pp-pin`` command line, run as a subprocess (short horizons: a few seconds in all)."""
+"""The ``pp-pin`` command line (short horizons: a few seconds in all).
+
+Runs that write files, the console script and what a pipe sees run as a subprocess; usage
+errors, help and listings run in this process (`in_process`): the same `main`, without
+paying a Python start-up each.
+"""
 
 from __future__ import annotations
 
@@ -32,6 +37,19 @@ def pp_pin(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     )
 
 
+def in_process(capsys, *args: str) -> subprocess.CompletedProcess:
+    """``pp-pin ARGS`` through `pp_pin.cli.main` in this process, as a finished process."""
+    from pp_pin.cli import main
+
+    capsys.readouterr()
+    try:
+        code = main(list(args))
+    except SystemExit as exited:  # argparse: usage errors and --help
+        code = exited.code
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(list(args), code, out.out, out.err)
+
+
 def subcommands() -> list[str]:
     actions = [a for a in parser()._actions if isinstance(a, argparse._SubParsersAction)]
     assert len(actions) == 1
@@ -51,8 +69,8 @@ def paper_run(tmp_path_factory):
 # --- list ------------------------------------------------------------------------------------
 
 
-def test_list_prints_the_bundled_scenarios():
-    done = pp_pin("list")
+def test_list_prints_the_bundled_scenarios(capsys):
+    done = in_process(capsys, "list")
     assert done.returncode == 0, done.stderr
     names = [line.split()[0] for line in done.stdout.splitlines()]
     assert "paper" in names
@@ -137,8 +155,8 @@ def test_run_arrays(paper_run):
     assert np.all(np.isfinite(arrays["xi"]))
 
 
-def test_run_unknown_scenario(tmp_path):
-    done = pp_pin("run", "no_such_scenario", "--out", str(tmp_path / "out"))
+def test_run_unknown_scenario(tmp_path, capsys):
+    done = in_process(capsys, "run", "no_such_scenario", "--out", str(tmp_path / "out"))
     assert done.returncode == 2
     assert done.stdout == ""
     assert done.stderr == (
@@ -148,12 +166,12 @@ def test_run_unknown_scenario(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_run_malformed_scenario_names_the_key(tmp_path):
+def test_run_malformed_scenario_names_the_key(tmp_path, capsys):
     text = (scenario_dir() / "paper.toml").read_text()
     assert "\n[controller]\n" in text
     scenario = tmp_path / "typo.toml"
     scenario.write_text(text.replace("\n[controller]\n", "\n[controller]\ngain_typo = 1.0\n"))
-    done = pp_pin("run", str(scenario), "--out", str(tmp_path / "out"), "--no-figures")
+    done = in_process(capsys, "run", str(scenario), "--out", str(tmp_path / "out"), "--no-figures")
     assert done.returncode == 2
     assert done.stdout == ""
     assert done.stderr == (
@@ -203,8 +221,9 @@ def test_run_a_users_file_with_a_piecewise_force(tmp_path):
         (["fly"], "argument command: invalid choice: 'fly'"),
     ],
 )
-def test_usage_errors_go_to_stderr_with_exit_2(args, message, tmp_path):
-    done = pp_pin(*args, cwd=tmp_path)
+def test_usage_errors_go_to_stderr_with_exit_2(args, message, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    done = in_process(capsys, *args)
     assert done.returncode == 2
     assert done.stdout == ""
     assert done.stderr.startswith("usage: pp-pin") and message in done.stderr, done.stderr
@@ -228,8 +247,8 @@ def test_plot_writes_the_figures(paper_run, tmp_path):
         assert path.read_bytes()[:8] == PNG_MAGIC, path
 
 
-def test_plot_empty_directory(tmp_path):
-    done = pp_pin("plot", str(tmp_path))
+def test_plot_empty_directory(tmp_path, capsys):
+    done = in_process(capsys, "plot", str(tmp_path))
     assert done.returncode == 2
     assert done.stdout == ""
     assert done.stderr == (
@@ -240,8 +259,8 @@ def test_plot_empty_directory(tmp_path):
 # --- help ------------------------------------------------------------------------------------
 
 
-def test_top_level_help():
-    done = pp_pin("--help")
+def test_top_level_help(capsys):
+    done = in_process(capsys, "--help")
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("usage: pp-pin")
     for command in subcommands():
@@ -256,21 +275,17 @@ HELPED = (
 
 @pytest.mark.parametrize("command", HELPED)
 def test_subcommand_help(command, capsys):
-    """In-process: argparse prints the help and exits 0 (the console script is tested above)."""
-    from pp_pin.cli import main
-
-    with pytest.raises(SystemExit) as exited:
-        main([command, "--help"])
-    assert exited.value.code == 0
-    assert capsys.readouterr().out.startswith(f"usage: pp-pin {command}")
+    done = in_process(capsys, command, "--help")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"usage: pp-pin {command}")
 
 
 def test_every_subcommand_has_a_help_test():
     assert sorted(subcommands()) == sorted(HELPED)
 
 
-def test_no_command_is_a_usage_error():
-    done = pp_pin()
+def test_no_command_is_a_usage_error(capsys):
+    done = in_process(capsys)
     assert done.returncode == 2
     assert done.stdout == ""
     assert "usage: pp-pin" in done.stderr
