@@ -184,10 +184,12 @@ def inspect_robot(
         for i, name in enumerate(robot.joint_names)
     )
     frames = tuple(
-        FrameInfo(f.name, model.names[f.parentJoint])
-        for f in model.frames
-        if f.parentJoint > 0 and f.type != pin.FrameType.JOINT  # a joint's frame: its name
-    )
+        {
+            f.name: FrameInfo(f.name, model.names[f.parentJoint])
+            for f in model.frames
+            if f.parentJoint > 0 and f.type != pin.FrameType.JOINT  # a joint's frame: its name
+        }.values()
+    )  # a name once (a URDF link and a fixed joint may share one)
     return RobotReport(
         robot.name,
         str(robot.urdf_path),
@@ -465,11 +467,8 @@ def _velocity_gain_rate(setup: Any, scenario: Any, f0: float) -> float | None:
     import scipy.linalg
 
     controller = setup.controller
-    try:
-        controller.reset(scenario.q0, scenario.dq0, f0, scenario.simulation.horizon)
-        controller.torque(0.0, scenario.q0, scenario.dq0, f0)
-    except (ValueError, RuntimeError):  # the build's own checks passed: unreachable in practice
-        return None
+    controller.reset(scenario.q0, scenario.dq0, f0, scenario.simulation.horizon)
+    controller.torque(0.0, scenario.q0, scenario.dq0, f0)
     gain = controller.velocity_gain()
     if gain is None:
         return None
