@@ -186,7 +186,8 @@ def test_scenario_keys_of_the_baselines(paper_scenario):
     assert setup.controller.gravity._model is not setup.dynamics.model
     assert setup.simulator.task is None  # not stopped by the PPC's envelopes
     data["controller"] = {"type": "impedance", "stiffnes": 1.0}
-    with pytest.raises(ScenarioError, match=r"controller.stiffnes: unknown key \(valid here: "):
+    unknown = r"controller.stiffnes: unknown key \(did you mean 'stiffness'\? valid here: "
+    with pytest.raises(ScenarioError, match=unknown):
         parse_scenario(data)
     data["controller"] = {"type": "impedance", "damping": -3.0}
     with pytest.raises(ScenarioError, match=r"^controller.damping: must be > 0, got -3.0$"):
