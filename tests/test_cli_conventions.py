@@ -93,3 +93,8 @@ def test_the_package_face_still_resolves_every_name():
     assert pp_pin.robot.load_robot is pp_pin.load_robot  # submodules by attribute
     with pytest.raises(AttributeError, match="has no attribute 'nothing'"):
         pp_pin.nothing  # noqa: B018
+
+
+def test_an_unknown_scenario_name_gets_the_nearest(capsys):
+    assert main(["check", "paper_sampeld"]) == 2
+    assert capsys.readouterr().err.rstrip().endswith("did you mean 'paper_sampled'?")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import difflib
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -54,9 +55,12 @@ def scenario_path(source: str | Path) -> Path:
         return path
     bundled = scenario_dir() / f"{source}.toml"
     if not bundled.is_file():
+        names = list_scenarios()
+        close = difflib.get_close_matches(str(source), names, n=1, cutoff=0.7)
+        guess = f"; did you mean {close[0]!r}?" if close else ""
         raise ScenarioError(
             f"scenario {str(source)!r} is neither a file nor a bundled "
-            f"scenario ({', '.join(list_scenarios())})"
+            f"scenario ({', '.join(names)}){guess}"
         )
     return bundled
 
