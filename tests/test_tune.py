@@ -65,9 +65,17 @@ def test_model_free_tune_lowers_the_d_of_a_joint_that_rings_and_holds(tmp_path):
 def test_tune_says_which_check_failed_when_nothing_can_hold(tmp_path):
     # a force sensor this noisy leaves no force envelope below rho0 = 2 N
     done = pp_pin(
-        "tune", Z1, "--out", str(tmp_path), "--workers", "1", "--set", "sensors.force.noise_std=1"
-    )
+        "tune", Z1, "--out", str(tmp_path), "--workers", "1", "--period", "2ms", "--json",
+        "--set", "sensors.force.noise_std=1",
+    )  # fmt: skip
     assert done.returncode == 1
+    # --json: the result on stdout; stderr's first line says what bounds the tune's time
+    summary = json.loads(done.stdout)
+    assert summary["held"] is False and summary["failure"].startswith("No candidate passed")
+    assert summary["scenario"].endswith("best_tried.toml") and "total" in summary["timings_s"]
+    first = done.stderr.splitlines()[0]
+    assert first.startswith("tune z1_line: each run is 1.5 s at T_s 0.002 s with a physics step")
+    assert "joint friction's slope" in first and "raise robot.friction_velocity" in first
     message = done.stderr.splitlines()[-1]
     assert message.startswith("pp-pin: tuning did not hold: No candidate passed the screen")
     assert "failed the noise floor check: rho_f inf " in message
@@ -145,21 +153,6 @@ def test_a_joint_that_rang_gets_the_larger_part_of_its_velocity_gain_lowered():
     # D dominated the wrist's gain: only the wrist's D is lowered
     lowered = slower(candidate, rang(0.1), names)
     assert lowered.damping == (100.0, 2.0, 0.5 / SLOWER) and lowered.zeta_r == 0.01
-
-
-def test_tune_json_and_what_bounds_its_time(tmp_path):
-    """--json: the result on stdout; stderr's first line names the physics step and its key."""
-    done = pp_pin(
-        "tune", Z1, "--out", str(tmp_path), "--workers", "1", "--period", "2ms", "--json",
-        "--set", "sensors.force.noise_std=1",
-    )  # fmt: skip
-    assert done.returncode == 1
-    summary = json.loads(done.stdout)
-    assert summary["held"] is False and summary["failure"].startswith("No candidate passed")
-    assert summary["scenario"].endswith("best_tried.toml") and "total" in summary["timings_s"]
-    first = done.stderr.splitlines()[0]
-    assert first.startswith("tune z1_line: each run is 1.5 s at T_s 0.002 s with a physics step")
-    assert "joint friction's slope" in first and "raise robot.friction_velocity" in first
 
 
 def test_tune_reports_progress_while_runs_go_on(monkeypatch):
