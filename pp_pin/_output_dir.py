@@ -20,9 +20,9 @@ Every command that writes a directory (``run``, ``plot``, ``compare``, ``sweep``
    are renamed into place, and the manifest is written last, marked complete, with the
    size and SHA-256 of every file.
 
-Readers (`pp_pin._manifest.check_complete`) accept a directory only when its manifest is of this format's
-version and of the kind they read, is complete, and every file it lists is there,
-unchanged: an interrupted write (only SIGKILL or a power cut can interrupt the commit) or
+Readers (`pp_pin._manifest.check_complete`) accept a directory only when its manifest is
+of this format's version and of the kind they read, is complete, and every file it lists
+is there, unchanged: an interrupted write (only SIGKILL or a power cut can interrupt the commit) or
 a file of another run is refused, not read.
 """
 

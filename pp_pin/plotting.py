@@ -12,13 +12,17 @@ Example:
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
 from .simulation import SimulationResult
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 STEADY_STATE_START = 1.0
 """Start of the steady-state zoom of Fig. 5 [s] (earlier for runs shorter than 4 s)."""
@@ -30,12 +34,30 @@ DPI = 120
 _VIOLATION_STYLE = {"color": "red", "linestyle": ":", "linewidth": 1.5}
 
 
+def _figure(**options) -> Figure:
+    """A matplotlib `Figure`, matplotlib imported on the first (its import outlasts a run)."""
+    from matplotlib.figure import Figure
+
+    return Figure(**options)
+
+
 def _violation(result: SimulationResult) -> dict | None:
     return result.metrics.get("first_violation")
 
 
-def _title(fig: Figure, result: SimulationResult, text: str) -> None:
-    """Set the figure title, saying when and where the envelope was first left."""
+PAPER_SCENARIO = "paper"
+"""The run whose figures carry the paper's figure numbers; others are titled by their name."""
+SUBTITLE_WIDTH = 80  # characters of a panel title's line (longer ones wrap)
+
+
+def _title(fig: Figure, result: SimulationResult, number: int, caption: str) -> None:
+    """Set the figure title, saying when and where the envelope was first left.
+
+    The paper's run is titled by its figure number ("Fig. 4 – ..."), any other run by its
+    scenario's name: its figure is not the paper's.
+    """
+    name = result.metrics.get("scenario")
+    text = f"Fig. {number} – {caption}" if name == PAPER_SCENARIO else f"{name or 'run'}: {caption}"
     v = _violation(result)
     if v is not None:
         text += (
@@ -80,7 +102,7 @@ def figure_tracking(result: SimulationResult) -> Figure:
         The figure (three stacked panels sharing the time axis [s]).
     """
     a = result.arrays
-    fig = Figure(figsize=(7.0, 7.5), layout="constrained")
+    fig = _figure(figsize=(7.0, 7.5), layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
     p_d, f_d = a.get("p_d"), a.get("f_d")
     signals = [
@@ -98,7 +120,7 @@ def figure_tracking(result: SimulationResult) -> Figure:
     for ax in axes:
         ax.legend(loc="best")
     axes[-1].set_xlabel("t [s]")
-    _title(fig, result, "Fig. 4 – position and force tracking")
+    _title(fig, result, 4, "position and force tracking")
     return fig
 
 
@@ -121,15 +143,15 @@ def figure_errors(result: SimulationResult) -> Figure:
     """
     a, names = result.arrays, result.metrics.get("errors") or []
     if not names or "e" not in a:
-        fig = Figure(figsize=(6.0, 2.5), layout="constrained")
+        fig = _figure(figsize=(6.0, 2.5), layout="constrained")
         ax = fig.add_subplot()
         ax.set_axis_off()
         ax.text(0.5, 0.5, "no task: no enveloped errors to plot", ha="center", va="center")
-        _title(fig, result, "Fig. 5 – errors and performance envelopes")
+        _title(fig, result, 5, "errors and performance envelopes")
         return fig
     t = a["t"]
     zoom = t >= _zoom_start(t)
-    fig = Figure(figsize=(11.0, 1.0 + 2.4 * len(names)), layout="constrained")
+    fig = _figure(figsize=(11.0, 1.0 + 2.4 * len(names)), layout="constrained")
     axes = fig.subplots(len(names), 2, sharex="col", squeeze=False)
     for i, name in enumerate(names):
         e, lower, upper = a["e"][:, i], a["lower"][:, i], a["upper"][:, i]
@@ -151,7 +173,7 @@ def figure_errors(result: SimulationResult) -> Figure:
         ax.set_xlabel("t [s]")
         if t[rows].size > 1:
             ax.set_xlim(t[rows][0], t[rows][-1])
-    _title(fig, result, "Fig. 5 – errors and performance envelopes")
+    _title(fig, result, 5, "errors and performance envelopes")
     return fig
 
 
@@ -165,7 +187,7 @@ def figure_trace(result: SimulationResult) -> Figure:
         The figure (x [m] against y [m], equal aspect).
     """
     a = result.arrays
-    fig = Figure(figsize=(6.5, 6.0), layout="constrained")
+    fig = _figure(figsize=(6.5, 6.0), layout="constrained")
     ax = fig.add_subplot()
     ax.plot(a["p"][:, 0], a["p"][:, 1], label="actual")
     if "p_d" in a:
@@ -176,7 +198,7 @@ def figure_trace(result: SimulationResult) -> Figure:
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best")
-    _title(fig, result, "Fig. 6 – trace on the plane")
+    _title(fig, result, 6, "trace on the plane")
     return fig
 
 
@@ -233,7 +255,7 @@ def figure_torques(result: SimulationResult) -> Figure:
         drive = a.get("u_drive")
     if sampled:
         where = "held over each control period, after the drives' limits"
-    fig = Figure(figsize=(8.0, 8.0), layout="constrained")
+    fig = _figure(figsize=(8.0, 8.0), layout="constrained")
     main, log = fig.subplots(2, 1, sharex=True, height_ratios=[3, 2])
     for j in range(u.shape[1]):
         main.plot(t, u[:, j], color=f"C{j}", label=f"$\\tau_{j + 1}$")
@@ -259,7 +281,10 @@ def figure_torques(result: SimulationResult) -> Figure:
                 bbox={"facecolor": "white", "alpha": 0.8, "edgecolor": "0.7"},
             )
     main.set_ylabel("τ [N m]")
-    main.set_title(f"motor torque τ = command + drives' compensation ({where})", fontsize=10)
+    main.set_title(
+        textwrap.fill(f"motor torque τ = command + drives' compensation ({where})", SUBTITLE_WIDTH),
+        fontsize=10,
+    )
     finite = np.isfinite(raw).all(axis=1)
     magnitude = np.abs(raw[finite])
     _mark_violation(result, [main, log])
@@ -293,14 +318,15 @@ def figure_torques(result: SimulationResult) -> Figure:
         if sampled
         else "|u_raw|: raw output of (27)–(28) at the output samples (a diagnostic)"
     )
-    log.set_title(what + (f" ({skipped} NaN samples skipped)" if skipped else ""), fontsize=10)
+    what += f" ({skipped} NaN samples skipped)" if skipped else ""
+    log.set_title(textwrap.fill(what, SUBTITLE_WIDTH), fontsize=10)
     log.set_ylabel(f"|{raw_name}| [N m]")
     log.set_xlabel("t [s]")
     for ax in (main, log):
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", ncols=4)
-    _title(fig, result, "Fig. 7 – input torques")
+    _title(fig, result, 7, "input torques")
     return fig
 
 

@@ -8,8 +8,6 @@ import math
 import os
 import sys
 
-from .._progress import Progress
-from ..exceptions import UsageError
 from . import _arguments as arg
 from ._common import (
     EXIT_OK,
@@ -22,7 +20,9 @@ from ._common import (
 
 
 def _advise(args: argparse.Namespace) -> int:
+    from .._progress import Progress
     from ..advisor import advise_table, check_grid, expected_wall_time, markdown
+    from ..exceptions import UsageError
     from ..scenario import build, load_scenario, sampled_keys, with_overrides
 
     check_grid(len(args.periods), len(args.overshoots), args.iterations)  # before any work

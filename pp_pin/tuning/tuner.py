@@ -20,8 +20,10 @@
 from __future__ import annotations
 
 import os
+import threading
 import time
 from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 from typing import NamedTuple
 
@@ -87,23 +89,88 @@ def _move(source: str | None, target: str | None) -> None:
     shutil.move(source, target)
 
 
-def _map(jobs: list[tuple], workers: int) -> list[Trial]:
+PROGRESS_EVERY = 3.0
+"""The longest silence [s] of `tune`'s progress lines while its runs go on."""
+
+
+def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> list[Trial]:
     """`run_trial` over the jobs, in order; in worker processes when there is more than one.
 
     The workers are `pp_pin._pool`'s: a worker that dies costs only its trial, which
-    fails naming the signal; Ctrl-C or SIGTERM stops them all.
+    fails naming the signal; Ctrl-C or SIGTERM stops them all. ``progress`` is called with
+    the number of runs done at least every `PROGRESS_EVERY` seconds while runs go on (in
+    one process: after each run that ends later).
     """
     if workers <= 1 or len(jobs) <= 1:
-        return [run_trial(job) for job in jobs]
-    trials: dict[int, Trial] = {}
-    for (index, job), outcome in imap_unordered(_numbered_trial, list(enumerate(jobs)), workers):
-        trials[index] = crashed_trial(job, outcome) if isinstance(outcome, Crash) else outcome
-    return [trials[i] for i in range(len(jobs))]
+        trials, last = [], time.perf_counter()
+        for job in jobs:
+            trials.append(run_trial(job))
+            if time.perf_counter() - last >= PROGRESS_EVERY and len(trials) < len(jobs):
+                progress(len(trials))
+                last = time.perf_counter()
+        return trials
+    done: dict[int, Trial] = {}
+    finished = threading.Event()
+
+    def report() -> None:
+        while not finished.wait(PROGRESS_EVERY):
+            progress(len(done))
+
+    reporter = threading.Thread(target=report, daemon=True)
+    reporter.start()
+    try:
+        for (index, job), outcome in imap_unordered(
+            _numbered_trial, list(enumerate(jobs)), workers
+        ):
+            done[index] = crashed_trial(job, outcome) if isinstance(outcome, Crash) else outcome
+    finally:
+        finished.set()
+        reporter.join()
+    return [done[i] for i in range(len(jobs))]
 
 
 def _numbered_trial(numbered: tuple[int, tuple]) -> Trial:
     """`run_trial` of a job that travels with its index (a worker's function)."""
     return run_trial(numbered[1])
+
+
+class _Throttled:
+    """A progress line of the screen at most every `PROGRESS_EVERY` seconds."""
+
+    def __init__(self, say: Callable[[str], None], started: float):
+        self.say, self.started, self.last = say, started, time.perf_counter()
+
+    def __call__(self, count: int) -> None:
+        now = time.perf_counter()
+        if now - self.last >= PROGRESS_EVERY:
+            self.say(f"screen: {count} candidates screened ({now - self.started:.1f} s)")
+            self.last = now
+
+
+def _runs_done(say: Callable[[str], None], round_: int, total: int, started: float, done: int):
+    """One progress line of a search round."""
+    say(f"round {round_}: {done} of {total} runs done ({time.perf_counter() - started:.1f} s)")
+
+
+def _time_bound(screen: Screen, scenario: Scenario, corners: int, options: TuneOptions) -> str:
+    """What bounds the tune's time: the physics step of every run and what sets it."""
+    from ..inspection import physics_step
+
+    step = physics_step(screen.setup, scenario)
+    period = scenario.sampling.control_period
+    line = (
+        f"tune {scenario.name}: each run is {scenario.simulation.horizon:g} s at T_s "
+        f"{period:g} s with a physics step of {step.step:.3g} s ({step.substeps} RK4 steps "
+        f"per period), on {corners} plant corner(s), up to {options.rounds} rounds of "
+        f"{options.chains} gain sets"
+    )
+    if step.configured is not None:
+        return line + " (simulation.physics_dt)"
+    return (
+        line
+        + f"; the step is set by the {step.limited_by}"
+        + (f"; {step.relax}" if step.relax else "")
+    )
 
 
 def tune(
@@ -136,12 +203,14 @@ def tune(
     base_scenario = parse_scenario(data, scenario.name)
     workers = options.workers or os.cpu_count() or 1
     screen = Screen(base_scenario, options.mode, options.target)
+    say(_time_bound(screen, base_scenario, len(corners_of(scenario, options)), options))
     base = envelope_choices(screen.setup.task)
+    say("screen: the starting envelopes (noise floor, contact, limits), then gain candidates")
     starting = start_envelopes(screen, base)
     gains = scenario.gains
     floor_c = gains.force_rate_floor if gains.force_rate_floor > 0 else 2.0
     own = own_candidate(base_scenario, screen, starting)
-    screened, ranked = generate(screen, starting, floor_c, own)
+    screened, ranked = generate(screen, starting, floor_c, own, _Throttled(say, started))
     t_screen = time.perf_counter() - started
     say(
         f"screened {len(screened)} candidates in {t_screen:.2f} s "
@@ -168,7 +237,7 @@ def tune(
                 (data, name, c.current, corner, options.target, keep if corner == "plant" else None)
                 for corner in corners
             ]
-        outcome = _map(jobs, workers)
+        outcome = _map(jobs, workers, partial(_runs_done, say, round_ + 1, len(jobs), started))
         trials += outcome
         for i, chain in enumerate(active):
             runs = tuple(outcome[i * len(corners) : (i + 1) * len(corners)])
