@@ -251,3 +251,27 @@ def test_contact_laws_are_immutable():
     ):
         with pytest.raises(dataclasses.FrozenInstanceError):
             law.tip_radius = 1.0
+
+
+def test_hunt_crossley_damping_is_the_contact_force_rate_per_approach_speed(rng):
+    """df/dχ̇ through the compiled contact geometry: χ̇ = nᵀv, so moving the tip faster into
+    a tilted plane by h along its normal raises the normal force by HuntCrossley.damping
+    times h (central differences), and sliding along the plane does not change it."""
+    law = HuntCrossley(5000.0, 1.5, 0.8)
+    plane = Plane([0.0, 0.0, 0.1], [1.0, 0.0, -1.0])
+    contact = ContactModel(plane, law, None, tip_radius=0.05)
+    n, radius = plane.normal, 0.05
+    for chi, chi_dot in zip(rng.uniform(2e-3, 2e-2, 5), rng.uniform(-0.5, 0.5, 5)):
+        p = plane.point + n * (chi - radius)
+        v = chi_dot * n + plane.basis @ rng.normal(size=2)  # χ̇ plus a slide
+        state = contact.evaluate(p, v, np.zeros(3))
+        assert state.penetration == pytest.approx(chi) and state.penetration_rate == pytest.approx(
+            chi_dot
+        )
+        faster = contact.evaluate(p, v + H * n, np.zeros(3)).normal_force
+        slower = contact.evaluate(p, v - H * n, np.zeros(3)).normal_force
+        rate = (faster - slower) / (2 * H)
+        assert rate == pytest.approx(law.damping(chi, chi_dot), rel=1e-6)
+        assert rate == pytest.approx(law.force(chi) * 0.8, rel=1e-6) and rate > 0
+        sliding = contact.evaluate(p, v + 0.1 * plane.basis[:, 0], np.zeros(3)).normal_force
+        assert sliding == pytest.approx(state.normal_force, rel=1e-12)

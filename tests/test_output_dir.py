@@ -129,3 +129,19 @@ def test_ctrl_c_during_a_deferred_section_arrives_when_it_ends():
             os.kill(os.getpid(), signal.SIGINT)
             reached = True
     assert reached
+
+
+@pytest.mark.parametrize("change", ["one byte", "appended"])
+def test_a_file_changed_after_the_write_fails_the_manifests_checksum(tmp_path, change):
+    """check_complete compares each listed file's size and SHA-256 with the manifest: a file
+    edited in place (same size, so only the hash can tell) or grown is refused, by name."""
+    write(tmp_path, {"x.txt": "one", "y.txt": "two"})
+    (tmp_path / "y.txt").write_text("twO" if change == "one byte" else "two and more")
+    with pytest.raises(ResultDirectoryError) as info:
+        check_complete(tmp_path, ["x.txt"], "hint")
+    assert str(info.value) == (
+        f"{tmp_path / 'y.txt'} is not the file pp-pin wrote there (its size or SHA-256 differs "
+        f"from {MANIFEST}): it was changed, or comes from another run"
+    )
+    (tmp_path / "y.txt").write_text("two")  # as written: complete again
+    assert sorted(check_complete(tmp_path, ["x.txt"], "hint")["files"]) == ["x.txt", "y.txt"]

@@ -498,3 +498,40 @@ def test_sampling_options_are_validated(kwargs, message):
         SamplingOptions(**kwargs)
     assert str(info.value).startswith(message)
     assert SamplingOptions(saturation_margin=0.499).saturation_margin == 0.499
+
+
+def test_the_loops_force_dropouts_are_the_sensors_seeded_draws_and_hold_the_last_reading():
+    """End to end, against the sensor alone: the samples the loop marks missing are those the
+    same seeded sensor drops when read once per control period (never the first, delivered
+    even at a 60 % dropout rate), and a missing sample gives the controller the last
+    delivered force, which for an exact sensor is the true force of that earlier sample."""
+    sensor = ForceSensor(noise_std=0.0, dropout_probability=0.6, dropout_policy="hold", seed=7)
+    sc = dataclasses.replace(
+        scenario(0.04, "report"), sensors=Sensors(sensor, JointEncoders.ideal())
+    )
+    _, result = run(sc)
+    a = result.arrays
+    channel = sensor.channel(1e-3, float(a["f"][0]))
+    expected = [channel.read(float(f)).valid for f in a["f"]]
+    np.testing.assert_array_equal(a["force_valid"] == 1, expected)
+    assert expected[0] and 0.4 < 1 - np.mean(expected) < 0.8
+    last = np.maximum.accumulate(np.where(a["force_valid"] == 1, np.arange(a["t"].size), 0))
+    np.testing.assert_array_equal(a["f_measured"], a["f"][last])
+    assert result.metrics["n_force_dropouts"] == (a["force_valid"] == 0).sum()
+
+
+def test_the_run_reports_its_first_envelope_violation_not_a_later_one():
+    """A sensor biased by +1.5 N under ``saturate``: the true force error leaves its envelope
+    and stays out while the run goes on. first_violation is the first accepted physics step
+    outside (every earlier step inside), though many later steps are outside too."""
+    sensors = Sensors(ForceSensor(noise_std=0.0, bias=1.5), JointEncoders.ideal())
+    sc = dataclasses.replace(scenario(0.02, envelope_policy="saturate"), sensors=sensors)
+    sc = dataclasses.replace(sc, simulation=dataclasses.replace(sc.simulation, limits="report"))
+    _, result = run(sc)
+    a, first = result.arrays, result.metrics["first_violation"]
+    f = result.metrics["errors"].index("f")
+    xi_f = a["step_xi"][:, f]
+    outside = ~((first["lower"] < xi_f) & (xi_f < first["upper"]))
+    k = np.flatnonzero(outside)
+    assert first["signal"] == "f" and k.size > 10 and a["step_t"][k[-1]] > first["t"]
+    assert first["t"] == a["step_t"][k[0]] and first["xi"] == xi_f[k[0]]

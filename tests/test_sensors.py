@@ -185,3 +185,16 @@ def test_the_compiled_encoder_channel_refuses_too_few_noise_draws():
     q_m, dq_m = channel.read(q, dq, np.ones(6))
     np.testing.assert_allclose(q_m, 1e-4, rtol=1e-15)
     np.testing.assert_allclose(dq_m, 1e-3, rtol=1e-15)
+
+
+def test_encoder_quantisation_rounds_half_to_even_and_counts_the_noisy_angle():
+    """q_m = r · round((q + noise)/r), numpy's rounding (half to even, as documented): the
+    halves 0.5, 1.5 and −2.5 counts go to 0, 2 and −2 counts; with noise every reading is a
+    whole number of counts and the noise is quantised, not lost (the true angle is 0)."""
+    exact = JointEncoders(resolution=0.5, seed=0).channel(PERIOD)
+    q_m, _ = exact.read(np.array([0.25, 0.75, -1.25]), np.zeros(3))
+    np.testing.assert_array_equal(q_m, [0.0, 1.0, -1.0])
+    noisy = JointEncoders(resolution=1e-3, noise_std=5e-3, seed=3).channel(PERIOD)
+    counts = np.array([noisy.read(np.zeros(2), np.zeros(2))[0] for _ in range(400)]) / 1e-3
+    np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-9)
+    assert len(np.unique(counts)) > 10 and counts.std() == pytest.approx(5.0, rel=0.15)

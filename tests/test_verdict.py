@@ -137,3 +137,26 @@ def test_a_joint_that_leaves_its_limits_does_not_exit_0(tmp_path):
 def test_the_readme_names_every_status():
     readme = (REPO / "README.md").read_text()
     assert [s for s in STATUSES if f"`{s}`" not in readme] == []
+
+
+def test_a_negative_torque_past_its_limit_is_the_runs_effort_crossing():
+    """End to end: at t = 0 the sampled paper arm asks about −148 N m of its third joint; with
+    a 100 N m limit on it the run reports that negative torque, by its value and time, as its
+    effort crossing (a check of u > limit alone would name a later positive one)."""
+    import dataclasses
+
+    from pp_pin.actuators import Actuators
+    from pp_pin.scenario import build, load_scenario
+
+    sampled = load_scenario("paper_sampled")
+    scenario = dataclasses.replace(
+        sampled,
+        simulation=dataclasses.replace(sampled.simulation, horizon=0.05, limits="report"),
+        actuators=Actuators(effort_limit=(1000.0, 1000.0, 100.0)),
+    )
+    result = build(scenario).simulator.run(scenario.q0, scenario.dq0)
+    crossing = result.metrics["limit_crossings"][0]
+    assert result.metrics["status"] == "effort_exceeded"
+    assert crossing["kind"] == "effort" and crossing["t"] == 0.0 and crossing["limit"] == 100.0
+    assert crossing["value"] == pytest.approx(-148.2, abs=0.1)
+    assert result.arrays["u"][0, 2] == -100.0  # the drive clipped it, symmetrically
