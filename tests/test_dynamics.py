@@ -33,6 +33,26 @@ def test_joint_friction_opposes_the_joint_velocity(paper_robot, rng, speed):
     np.testing.assert_allclose(free.mass_matrix(q) @ change, -loss, atol=1e-10)
 
 
+@pytest.mark.parametrize("term", ["damping", "friction"])
+def test_a_small_joint_damping_or_friction_is_not_dropped(paper_robot, rng, term):
+    """B q̇ and F_c tanh(q̇/v) with coefficients well below 1 (a light wrist's): the plant
+    takes each as given, whatever its size."""
+    coefficients, velocity = np.array([0.3, 0.05, 1e-3]), 0.05
+    kwargs = {"joint_damping": 0.0, "joint_friction": 0.0}
+    kwargs["joint_" + term] = coefficients
+    lossy = GroundTruthDynamics(paper_robot, None, friction_velocity=velocity, **kwargs)
+    free = GroundTruthDynamics(paper_robot, None, 0.0, 0.0, velocity)
+    q, dq, ddq = rng.uniform(-1, 1, 3), np.array([0.2, -0.01, 0.04]), rng.normal(size=3)
+    loss = coefficients * (dq if term == "damping" else np.tanh(dq / velocity))
+    np.testing.assert_allclose(
+        lossy.inverse_dynamics(q, dq, ddq) - free.inverse_dynamics(q, dq, ddq), loss, atol=1e-13
+    )
+    lossy.contact_state(q, dq)
+    free.contact_state(q, dq)
+    change = lossy.acceleration(q, dq, ddq, None) - free.acceleration(q, dq, ddq, None)
+    np.testing.assert_allclose(free.mass_matrix(q) @ change, -loss, atol=1e-12)
+
+
 def test_the_compiled_plant_stores_a_continuous_joint_angle_as_cos_sin(rng):
     """The kinova's joints 1, 4 and 6 are continuous: the compiled plant takes θ (one angle
     per joint) and evaluates Pinocchio at q = (cos θ, sin θ) for them, so its tip and its

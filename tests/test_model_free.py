@@ -22,6 +22,7 @@ from pp_pin import (
     CoulombFriction,
     GroundTruthDynamics,
     KinematicModel,
+    Plane,
     PowerLaw,
     PPCGains,
     PrescribedPerformanceController,
@@ -420,3 +421,34 @@ def test_identical_torques_on_the_panda_with_other_inertias(rng):
         torques = [c.torque(t, q, dq, f) for c in controllers]
         np.testing.assert_array_equal(torques[0], torques[1])
         assert np.abs(torques[0]).max() > 0
+
+
+def test_every_compiled_plant_entry_point_refuses_while_trapped(paper_robot):
+    """The trap that the test above relies on covers each entry point of the compiled plant
+    on its own (forward kinematics of the tip, ABA, RNEA, CRBA, the drives' gravity and the
+    contact laws), so that a controller calling any of them would be caught."""
+    from pp_pin.actuators import Actuators
+
+    contact = ContactModel(Plane([0, 0, 0.1], [0, 0, -1]), PowerLaw(5000.0), None, 0.05)
+    free = GroundTruthDynamics(paper_robot, None)  # contact_state is the tip's kinematics
+    drives = Actuators(gravity_compensation="drive").compensation(paper_robot.model, 0.05)
+    q, zero = np.array([np.pi / 4, 0.7849, np.pi / 2]), np.zeros(3)
+    calls = {
+        "tip kinematics": lambda: free.native.contact_state(q, zero),
+        "ABA": lambda: free.native.acceleration(q, zero, zero, 0.0, zero, zero),
+        "RNEA": lambda: free.inverse_dynamics(q, zero, zero),
+        "CRBA": lambda: free.mass_matrix(q),
+        "the drives' gravity": lambda: drives.torque(q, zero),
+        "the contact law": lambda: contact.native().evaluate(zero, zero, zero),
+    }
+    for name, call in calls.items():
+        call()  # disarmed: it works
+        native.trap_plant(True)
+        try:
+            call()
+        except RuntimeError as exc:
+            assert "trapped" in str(exc), name
+        else:
+            pytest.fail(f"{name} ran while the plant was trapped")
+        finally:
+            native.trap_plant(False)

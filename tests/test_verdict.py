@@ -59,6 +59,22 @@ def test_the_torque_is_checked_after_the_startup_window_only():
     assert watch.metrics()["limit_crossings"] == [crossing._asdict()]
 
 
+def test_a_joint_at_its_limit_is_not_beyond_it():
+    """The limits are closed: a position, speed or torque equal to its limit (either side)
+    crosses nothing; the next representable value beyond it does."""
+    watch = limits()
+    at = watch.check_state(0.1, np.array([-1.0, 0.0, 2.0]), np.array([2.0, 0.0, -3.0]))
+    assert at is None and watch.check_torque(0.1, np.array([-10.0, 20.0, 0.0])) is None
+    assert watch.check_state(0.2, np.array([1.0, 0.0, 0.0]), np.array([-2.0, 0.0, 3.0])) is None
+    assert watch.check_torque(0.2, np.array([10.0, -20.0, 0.0])) is None
+    beyond = watch.check_state(0.3, np.array([np.nextafter(-1.0, -2.0), 0.0, 1.0]), np.zeros(3))
+    assert beyond == LimitCrossing("position", 0.3, "a", np.nextafter(-1.0, -2.0), -1.0)
+    fast = watch.check_state(0.4, np.zeros(3), np.array([0.0, 0.0, np.nextafter(3.0, 4.0)]))
+    assert fast.kind == "velocity" and fast.joint == "c"
+    strong = watch.check_torque(0.5, np.array([0.0, np.nextafter(-20.0, -21.0), 0.0]))
+    assert strong.kind == "effort" and strong.joint == "b"
+
+
 def test_decide_names_every_failure_and_the_first_is_the_status(caplog):
     torque = LimitCrossing("effort", 0.3, "b", 25.0, 20.0)
     violation = Violation(0.5, "f", 1.01, 0.0, 1.0)
