@@ -275,3 +275,14 @@ def test_hunt_crossley_damping_is_the_contact_force_rate_per_approach_speed(rng)
         assert rate == pytest.approx(law.force(chi) * 0.8, rel=1e-6) and rate > 0
         sliding = contact.evaluate(p, v + 0.1 * plane.basis[:, 0], np.zeros(3)).normal_force
         assert sliding == pytest.approx(state.normal_force, rel=1e-12)
+
+
+def test_coulomb_friction_depends_on_the_slip_speed_in_every_direction(rng):
+    """F_t = −μ f tanh(‖s‖/v_s)/‖s‖ s for slips of any direction and size (one of ±1 along an
+    axis leaves ‖s‖ unchanged by a wrong norm; these do not), against numpy's norm."""
+    friction = CoulombFriction(0.5, 1e-3)
+    for slip in (*rng.normal(size=(5, 3)) * [[0.3], [1e-2], [1e-3], [4e-4], [2.0]], [0, 0.3, 0.4]):
+        slip = np.asarray(slip, dtype=float)
+        speed = np.linalg.norm(slip)
+        expected = -0.5 * 3.0 * np.tanh(speed / 1e-3) / speed * slip
+        np.testing.assert_allclose(friction.force(3.0, slip), expected, rtol=1e-12)
