@@ -49,13 +49,20 @@ TESTS = {
     "dynamics*.cpp": [
         "test_dynamics.py",
         "test_contact.py",
+        "test_simulator.py",
         "test_actuators.py",
         "test_model_free.py",
     ],
     "plant*.[ch]pp": ["test_dynamics.py", "test_contact.py", "test_simulator.py"],
     "task*.cpp": ["test_orientation.py", "test_controller.py"],
     "monitor*.cpp": ["test_simulator.py", "test_contact_loss.py", "test_verdict.py"],
-    "recorder*.cpp": ["test_simulator.py", "test_contact_loss.py", "test_sampled.py"],
+    # test_scenario: the only test of the recorded references p_d, f_d
+    "recorder*.cpp": [
+        "test_simulator.py",
+        "test_contact_loss.py",
+        "test_sampled.py",
+        "test_scenario.py",
+    ],
     "radau*.cpp": ["test_radau.py", "test_simulator.py"],
     "simulation*.cpp": ["test_simulator.py", "test_sampled.py", "test_contact_loss.py"],
     "sensors*.cpp": ["test_sensors.py", "test_sampled.py"],

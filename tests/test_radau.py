@@ -46,6 +46,32 @@ def test_the_same_steps_as_scipy(mu):
     assert (ours.nfev, ours.njev, ours.nlu) == (scipys.nfev, scipys.njev, scipys.nlu)
 
 
+def test_accurate_on_a_time_dependent_right_hand_side():
+    """The closed loop's right-hand side depends on t (the references), so the stages must be
+    evaluated at t + c_i h: a forced decay y' = −y + sin(20 t) matches its exact solution at
+    every step (van der Pol and the oscillator do not depend on t)."""
+
+    def exact(t):
+        return (1 + 20 / 401) * np.exp(-t) + (np.sin(20 * t) - 20 * np.cos(20 * t)) / 401
+
+    ours = native.Radau(
+        lambda t, y: np.array([-y[0] + np.sin(20.0 * t)]),
+        lambda t, y: np.array([[-1.0]]),
+        0.0,
+        np.array([1.0]),
+        2.0,
+        1e-8,
+        1e-10,
+        np.inf,
+    )
+    steps = 0
+    while ours.status == "running":
+        assert ours.step() == ""
+        steps += 1
+        assert ours.y[0] == pytest.approx(exact(ours.t), abs=1e-6)
+    assert ours.t == 2.0 and steps > 20
+
+
 def test_accurate_on_an_oscillator():
     ours = native.Radau(
         lambda t, y: np.array([y[1], -y[0]]),
