@@ -2,10 +2,12 @@
 
     .venv/bin/python scripts/mutation_cpp.py                        # 130 mutants, seed 24
     .venv/bin/python scripts/mutation_cpp.py --files 'limits*.cpp' --sample 0   # all of one file
-    .venv/bin/python scripts/mutation_cpp.py --mutant limits.cpp:57:29:compare ...  # named ones
+    .venv/bin/python scripts/mutation_cpp.py --mutant limits.cpp:56:8:sign  # named ones
+    .venv/bin/python scripts/mutation_cpp.py --mutant ID --tests tests/test_verdict.py  # others
 
 A mutant is one edit of a C++ line (an arithmetic or comparison operator swapped, a unary minus
-dropped, a constant changed, a statement dropped, a branch condition negated). It is written
+or std::abs dropped, a constant changed, a statement dropped, a branch condition negated),
+taken round robin over the files after a seeded shuffle of each file's. It is written
 into a copy of src/native (mutation/cpp/src), never into the sources. The translation units
 that include the edited file are compiled with the kept build directory's own commands
 (build/<wheel tag>, left by `pip install -e .`; read, never written) and linked with its other
@@ -206,7 +208,10 @@ class Builder:
     def __call__(self, files: list[str], target: Path) -> tuple[bool, float, str]:
         """Rebuilds the objects that include `files` from the scratch copy; links into `target`."""
         start, objects = time.monotonic(), {}
-        for source in sorted(set().union(*(self.includers.get(f, set()) for f in files))):
+        sources = sorted(set().union(*(self.includers.get(f, set()) for f in files)))
+        if not sources:  # linking the build's own objects would test the unmutated core
+            return False, 0.0, f"no translation unit of the build includes {files}"
+        for source in sources:
             output, command = self.compile[source]
             obj = self.scratch / "obj" / (source + ".o")
             obj.parent.mkdir(exist_ok=True)
