@@ -59,6 +59,22 @@ def test_the_torque_is_checked_after_the_startup_window_only():
     assert watch.metrics()["limit_crossings"] == [crossing._asdict()]
 
 
+def test_a_joint_at_its_limit_is_not_beyond_it():
+    """The limits are closed: a position, speed or torque equal to its limit (either side)
+    crosses nothing; the next representable value beyond it does."""
+    watch = limits()
+    at = watch.check_state(0.1, np.array([-1.0, 0.0, 2.0]), np.array([2.0, 0.0, -3.0]))
+    assert at is None and watch.check_torque(0.1, np.array([-10.0, 20.0, 0.0])) is None
+    assert watch.check_state(0.2, np.array([1.0, 0.0, 0.0]), np.array([-2.0, 0.0, 3.0])) is None
+    assert watch.check_torque(0.2, np.array([10.0, -20.0, 0.0])) is None
+    beyond = watch.check_state(0.3, np.array([np.nextafter(-1.0, -2.0), 0.0, 1.0]), np.zeros(3))
+    assert beyond == LimitCrossing("position", 0.3, "a", np.nextafter(-1.0, -2.0), -1.0)
+    fast = watch.check_state(0.4, np.zeros(3), np.array([0.0, 0.0, np.nextafter(3.0, 4.0)]))
+    assert fast.kind == "velocity" and fast.joint == "c"
+    strong = watch.check_torque(0.5, np.array([0.0, np.nextafter(-20.0, -21.0), 0.0]))
+    assert strong.kind == "effort" and strong.joint == "b"
+
+
 def test_decide_names_every_failure_and_the_first_is_the_status(caplog):
     torque = LimitCrossing("effort", 0.3, "b", 25.0, 20.0)
     violation = Violation(0.5, "f", 1.01, 0.0, 1.0)
@@ -137,3 +153,26 @@ def test_a_joint_that_leaves_its_limits_does_not_exit_0(tmp_path):
 def test_the_real_arms_page_names_every_status():
     page = (REPO / "docs" / "real_arms.md").read_text()
     assert [s for s in STATUSES if f"`{s}`" not in page] == []
+
+
+def test_a_negative_torque_past_its_limit_is_the_runs_effort_crossing():
+    """End to end: at t = 0 the sampled paper arm asks about −148 N m of its third joint; with
+    a 100 N m limit on it the run reports that negative torque, by its value and time, as its
+    effort crossing (a check of u > limit alone would name a later positive one)."""
+    import dataclasses
+
+    from pp_pin.actuators import Actuators
+    from pp_pin.scenario import build, load_scenario
+
+    sampled = load_scenario("paper_sampled")
+    scenario = dataclasses.replace(
+        sampled,
+        simulation=dataclasses.replace(sampled.simulation, horizon=0.05, limits="report"),
+        actuators=Actuators(effort_limit=(1000.0, 1000.0, 100.0)),
+    )
+    result = build(scenario).simulator.run(scenario.q0, scenario.dq0)
+    crossing = result.metrics["limit_crossings"][0]
+    assert result.metrics["status"] == "effort_exceeded"
+    assert crossing["kind"] == "effort" and crossing["t"] == 0.0 and crossing["limit"] == 100.0
+    assert crossing["value"] == pytest.approx(-148.2, abs=0.1)
+    assert result.arrays["u"][0, 2] == -100.0  # the drive clipped it, symmetrically
