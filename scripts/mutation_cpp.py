@@ -66,7 +66,11 @@ TESTS = {
         "test_scenario.py",
     ],
     "radau*.cpp": ["test_radau.py", "test_simulator.py"],
-    "simulation*.cpp": ["test_simulator.py", "test_sampled.py", "test_contact_loss.py"],
+    # the closed loop's right-hand side, the continuous and the sampled loop, their result
+    "closed_loop*.cpp": ["test_simulator.py", "test_sampled.py", "test_contact_loss.py"],
+    "continuous_loop*.cpp": ["test_simulator.py", "test_contact_loss.py", "test_radau.py"],
+    "sampled_loop*.cpp": ["test_sampled.py", "test_contact_loss.py", "test_actuators.py"],
+    "run_result*.cpp": ["test_simulator.py", "test_sampled.py"],
     "sensors*.cpp": ["test_sensors.py", "test_sampled.py"],
     "limits*.cpp": ["test_actuators.py", "test_verdict.py", "test_sampled.py"],
 }
@@ -135,13 +139,13 @@ def generate(path: Path) -> list[Mutant]:
         code = mask(text)
         if code.lstrip().startswith("#"):
             continue
-        found += [Mutant(path.name, number, *edit) for edit in edits(text, code)]
+        found += [Mutant(_relative(path), number, *edit) for edit in edits(text, code)]
         stripped = code.strip()
         # a whole statement on one line, after the end of another (; { } ) or a label)
         if previous in ";{}):" and STATEMENT.fullmatch(stripped):
             col = code.index(stripped)
             found.append(
-                Mutant(path.name, number, col, "statement", text[col:][: len(stripped)], "{}")
+                Mutant(_relative(path), number, col, "statement", text[col:][: len(stripped)], "{}")
             )
         previous = stripped[-1:] or previous
     return found
@@ -155,13 +159,19 @@ def apply(text: str, m: Mutant) -> str:
     return "\n".join(lines)
 
 
+def _relative(path: Path) -> str:
+    """A source's name as the mutants and the build know it: its path below src/native."""
+    return str(path.resolve()).split("/src/native/", 1)[1]
+
+
 def kept_build() -> Path:
     """build/<wheel tag> of the last `pip install -e .`, checked to be newer than src/native."""
     name = "_native" + sysconfig.get_config_var("EXT_SUFFIX")
     builds = sorted(ROOT.glob(f"build/*/{name}"), key=lambda p: p.stat().st_mtime)
     if not builds:
         raise SystemExit(f"no {ROOT / 'build'}/<tag>/{name}: run pip install -e . first")
-    stale = [p.name for p in NATIVE.iterdir() if p.stat().st_mtime > builds[-1].stat().st_mtime]
+    newest = builds[-1].stat().st_mtime
+    stale = [_relative(p) for p in NATIVE.rglob("*") if p.is_file() and p.stat().st_mtime > newest]
     if stale:
         raise SystemExit(f"src/native changed since the last build ({stale}): pip install -e .")
     return builds[-1].parent
@@ -174,9 +184,9 @@ class Builder:
         self.build, self.scratch = build, scratch
         self.so = "_native" + sysconfig.get_config_var("EXT_SUFFIX")
         self.compile = {
-            Path(e["file"]).name: (e["output"], shlex.split(self._here(e["command"])))
+            _relative(Path(e["file"])): (e["output"], shlex.split(self._here(e["command"])))
             for e in json.loads(self._ninja("compdb"))
-            if Path(e["file"]).parent.name == "native"
+            if "/src/native/" in str(Path(self.build, e["file"]).resolve())
         }
         self.link = self._here(self._ninja("commands", self.so).strip().splitlines()[-1])
         self.includers: dict[str, set[str]] = {}  # file -> the sources whose objects include it
@@ -187,7 +197,8 @@ class Builder:
                     (s for s, (o, _) in self.compile.items() if line.startswith(o + ":")), None
                 )
             elif source and "/src/native/" in line:
-                self.includers.setdefault(Path(line.strip()).name, set()).add(source)
+                name = line.strip().split("/src/native/", 1)[1]
+                self.includers.setdefault(name, set()).add(source)
         shutil.rmtree(scratch, ignore_errors=True)
         shutil.copytree(NATIVE, scratch / "src")
 
@@ -214,7 +225,7 @@ class Builder:
         for source in sources:
             output, command = self.compile[source]
             obj = self.scratch / "obj" / (source + ".o")
-            obj.parent.mkdir(exist_ok=True)
+            obj.parent.mkdir(parents=True, exist_ok=True)
             # no ccache (a mutant is compiled once), no depfile (the build's, not ours)
             args = [a for a in command if a not in ("-MD", "/usr/bin/ccache", "ccache")]
             for flag in ("-MT", "-MF"):
@@ -298,7 +309,7 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "mutation" / "cpp")
     args = parser.parse_args()
     files = sorted({p for g in args.files for p in NATIVE.glob(g)})
-    unmapped = [p.name for p in files if not any(fnmatch.fnmatch(p.name, g) for g in TESTS)]
+    unmapped = [_relative(p) for p in files if not any(fnmatch.fnmatch(p.name, g) for g in TESTS)]
     if unmapped and not args.tests:
         raise SystemExit(f"no tests mapped to {unmapped}: add them to TESTS or give --tests")
     rng, pools = random.Random(args.seed), []

@@ -103,13 +103,15 @@ def _build_cpp_mutants(tmp_path_factory) -> dict[str, Path]:
     sources = builder.scratch / "src"
     trees = {}
     for name, (original, mutant, _) in CPP_MUTANTS.items():
-        holders = [p for p in sorted(sources.iterdir()) if original in p.read_text()]
+        holders = [
+            p for p in sorted(sources.rglob("*")) if p.is_file() and original in p.read_text()
+        ]
         assert len(holders) == 1, f"{name}: {original!r} is in {holders}, update CPP_MUTANTS"
         text = _mutate(holders[0], original, mutant, name)
         tree = trees[name] = tmp_path_factory.mktemp("cpp-mutant")
         _copy_tree(tree)
         try:
-            built, _, log = builder([holders[0].name], tree / "pp_pin")
+            built, _, log = builder([str(holders[0].relative_to(sources))], tree / "pp_pin")
         finally:
             holders[0].write_text(text)
         assert built, f"{name}: the mutant does not build:\n{log}"
@@ -159,5 +161,5 @@ def test_the_cpp_mutant_is_rebuilt_and_killed(runs, name):
     output, code = runs[name]
     assert code == 1 and " failed" in output.splitlines()[-1], output[-3000:]
     original = CPP_MUTANTS[name][0]
-    native_sources = [p.read_text() for p in (REPO / "src/native").iterdir()]
+    native_sources = [p.read_text() for p in (REPO / "src/native").rglob("*") if p.is_file()]
     assert sum(original in text for text in native_sources) == 1  # never touched

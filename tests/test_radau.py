@@ -36,7 +36,9 @@ def test_the_same_steps_as_scipy(mu):
         scipys.step()
         assert ours.step() == ""
         steps += 1
-        assert ours.t == pytest.approx(scipys.t, rel=1e-7)
+        # the same steps: the last bits of the LU (numpy's LAPACK, Eigen) move a stiff run's
+        # step sizes by ~1e-7 of themselves, the counts below stay equal
+        assert ours.t == pytest.approx(scipys.t, rel=1e-6)
         scale = np.abs(scipys.y).max()
         np.testing.assert_allclose(ours.y, scipys.y, rtol=0, atol=1e-6 * scale)
         middle = 0.5 * (scipys.t_old + scipys.t)
@@ -54,7 +56,7 @@ def test_accurate_on_a_time_dependent_right_hand_side():
     def exact(t):
         return (1 + 20 / 401) * np.exp(-t) + (np.sin(20 * t) - 20 * np.cos(20 * t)) / 401
 
-    ours = native.Radau(
+    ours = native.testing.Radau(
         lambda t, y: np.array([-y[0] + np.sin(20.0 * t)]),
         lambda t, y: np.array([[-1.0]]),
         0.0,
