@@ -14,13 +14,17 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-CONTINUOUS_JOINTS = ("JointModelRUBX", "JointModelRUBY", "JointModelRUBZ", "JointModelRUBP")
-"""Pinocchio's revolute joints without limits (nq = 2: cos θ, sin θ)."""
+from ._compiled import native
+
+JOINT_TYPES = tuple(native.joint_types())
+"""Pinocchio's joint types that have one coordinate θ (the compiled core builds them)."""
+CONTINUOUS_JOINTS = tuple(native.continuous_joint_types())
+"""Those of them that are revolute joints without limits (nq = 2: cos θ, sin θ)."""
 
 
 def has_one_coordinate(joint: pin.JointModel) -> bool:
-    """A revolute, prismatic (or helical) joint, or a continuous one: θ is one number."""
-    return joint.nv == 1 and (joint.nq == 1 or joint.shortname() in CONTINUOUS_JOINTS)
+    """A revolute or prismatic joint, or a continuous one: θ is one number."""
+    return joint.shortname() in JOINT_TYPES
 
 
 def unsupported_joints(model: pin.Model) -> list[str]:

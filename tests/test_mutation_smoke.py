@@ -29,8 +29,8 @@ MUTANTS = {
     ),
     "the encoders never difference the positions": (
         "pp_pin/sensors/joint_encoders.py",
-        '"difference": self.velocity == "difference",',
-        '"difference": self.velocity != "difference",',
+        'difference=self.velocity == "difference",',
+        'difference=self.velocity != "difference",',
         ["tests/test_sampled.py", "-k", "encoder_readings"],
     ),
     "a default that is not the documented one": (

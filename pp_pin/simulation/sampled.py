@@ -17,15 +17,13 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import SingularJacobianError
 from ..sensors import Sensors
 from ..task import ForcePositionTask
-from .options import SamplingOptions, SimulationOptions, check_physics_steps, check_sizes
+from .options import SamplingOptions, SimulationOptions, check_physics_steps
 from .result import SimulationResult
 from .simulator import (
+    ClosedLoopRun,
     RunRecord,
-    StartChecks,
     compiled_compensation,
     compiled_controller,
-    drive_of,
-    joint_limits,
 )
 from .step_size import StepSizeAdvice, advise_step
 
@@ -37,7 +35,7 @@ LOOP_GAIN_WARNING = 1.0  # warn at half the limit
 LOOP_GAIN_EVERY = 10  # it is evaluated every this many samples
 
 
-class SampledSimulator(StartChecks):
+class SampledSimulator(ClosedLoopRun):
     """The controller every T_s on sensor readings, its torque held through the drives.
 
     Per sample t_k = k T_s: the true state is read through the sensors; the controller's
@@ -73,17 +71,9 @@ class SampledSimulator(StartChecks):
         actuators: Actuators | None = None,
         drive_model: pin.Model | None = None,
     ):
-        self.dynamics, self.controller, self.task = dynamics, controller, task
-        self.options = options or SimulationOptions()
         self.sampling = sampling or SamplingOptions()
         self.sensors = sensors or Sensors.ideal()
-        self.actuators = actuators or Actuators()
-        check_sizes(self.options, self.sampling)
-        self.compensation = drive_of(dynamics, self.actuators, drive_model)
-        self.limits = joint_limits(dynamics, self.actuators, self.options)
-        self.scenario_data: dict | None = None  # written with the result (`pp_pin.scenario`)
-        self.n_rhs = 0
-        self.n_rejected = 0
+        super().__init__(dynamics, controller, task, options, actuators, drive_model, self.sampling)
         self.physics_dt = math.nan
         self.advice: StepSizeAdvice | None = None
 

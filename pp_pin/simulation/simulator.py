@@ -15,7 +15,7 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import InfeasibleSpecificationError
 from ..task import ForcePositionTask
 from .monitor import EnvelopeMonitor, Violation
-from .options import MAX_STEPS, SimulationOptions, check_sizes
+from .options import MAX_STEPS, SamplingOptions, SimulationOptions, check_sizes
 from .result import SimulationResult
 from .verdict import JointLimits, decide
 
@@ -100,18 +100,43 @@ def initial_checks(
     return f0, EnvelopeMonitor(task, task.bind(p0, f0, horizon, rotation0))
 
 
-class StartChecks:
-    """The checks of a run's start (`initial_checks`), made once per run.
+class ClosedLoopRun:
+    """What both simulators hold, and the checks of a run's start, made once per run.
 
-    A caller that needs them before the run (the scenario builder, which names the
-    scenario key of a failure) calls `check_start`; the next `run` from the same state uses
-    what it found instead of checking again.
+    A caller that needs the checks (`initial_checks`) before the run (the scenario builder,
+    which names the scenario key of a failure) calls `check_start`; the next `run` from the
+    same state uses what it found instead of checking again.
+
+    Args:
+        dynamics: The ground-truth plant.
+        controller: Any `Controller`.
+        task: The task to monitor, or None.
+        options: The run's settings (default: `SimulationOptions`).
+        actuators: The drives (default: none, the URDF's effort limits).
+        drive_model: The drives' model of the arm (default: the plant's own).
+        sampling: A sampled loop's settings, or None (continuous time).
     """
 
-    dynamics: GroundTruthDynamics
-    task: ForcePositionTask | None
-    options: SimulationOptions
-    _checked: tuple | None = None
+    def __init__(
+        self,
+        dynamics: GroundTruthDynamics,
+        controller: Controller,
+        task: ForcePositionTask | None,
+        options: SimulationOptions | None,
+        actuators: Actuators | None,
+        drive_model: pin.Model | None,
+        sampling: SamplingOptions | None = None,
+    ):
+        self.dynamics, self.controller, self.task = dynamics, controller, task
+        self.options = options or SimulationOptions()
+        check_sizes(self.options, sampling)
+        self.actuators = actuators or Actuators()
+        self.compensation = drive_of(dynamics, self.actuators, drive_model)
+        self.limits = joint_limits(dynamics, self.actuators, self.options)
+        self.scenario_data: dict | None = None  # written with the result (`pp_pin.scenario`)
+        self.n_rhs = 0
+        self.n_rejected = 0
+        self._checked: tuple | None = None
 
     def check_start(self, q0: np.ndarray, dq0: np.ndarray | None = None) -> float:
         """Check a run from (q0 [rad], q̇0 [rad/s], default rest); f(0) [N].
@@ -148,7 +173,7 @@ def compiled_controller(controller: Controller):
     return law if isinstance(law, native.PrescribedPerformance) else controller
 
 
-class Simulator(StartChecks):
+class Simulator(ClosedLoopRun):
     """Integrates M q̈ + C q̇ + B q̇ + F_c tanh(q̇/v) + g = τ + J_cᵀ F_c from rest or any state.
 
     The motor torque is τ = u(t, q, q̇, f) + c(q, q̇): the controller's command plus the
@@ -182,15 +207,7 @@ class Simulator(StartChecks):
         actuators: Actuators | None = None,
         drive_model: pin.Model | None = None,
     ):
-        self.dynamics, self.controller, self.task = dynamics, controller, task
-        self.options = options or SimulationOptions()
-        check_sizes(self.options, None)
-        self.actuators = actuators or Actuators()
-        self.compensation = drive_of(dynamics, self.actuators, drive_model)
-        self.limits = joint_limits(dynamics, self.actuators, self.options)
-        self.scenario_data: dict | None = None  # written with the result (`pp_pin.scenario`)
-        self.n_rhs = 0
-        self.n_rejected = 0
+        super().__init__(dynamics, controller, task, options, actuators, drive_model)
         self._loop = None
 
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:

@@ -44,4 +44,9 @@ struct ModelDescription {
 // True when the description carries a mass, a rotational inertia, an armature or gravity.
 bool has_dynamic_parameters(const ModelDescription& description);
 
+// The Pinocchio joint types (shortnames) the compiled core builds: one coordinate theta each;
+// the continuous ones store it as (cos theta, sin theta) in Pinocchio's q (model.cpp).
+const std::vector<std::string>& joint_types();
+const std::vector<std::string>& continuous_joint_types();
+
 }  // namespace pp

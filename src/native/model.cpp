@@ -8,28 +8,59 @@ namespace {
 
 namespace pin = pinocchio;
 
+// The joint types the core builds (the one list: pp_pin.joint_coordinates reads it).
+struct JointKind {
+  const char* type;
+  bool continuous;  // q = (cos theta, sin theta)
+  pin::JointModel (*make)(const Vec3& axis);
+};
+
+const JointKind kJointKinds[] = {
+    {"JointModelRX", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelRX(); }},
+    {"JointModelRY", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelRY(); }},
+    {"JointModelRZ", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelRZ(); }},
+    {"JointModelPX", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelPX(); }},
+    {"JointModelPY", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelPY(); }},
+    {"JointModelPZ", false, [](const Vec3&) -> pin::JointModel { return pin::JointModelPZ(); }},
+    {"JointModelRUBX", true, [](const Vec3&) -> pin::JointModel { return pin::JointModelRUBX(); }},
+    {"JointModelRUBY", true, [](const Vec3&) -> pin::JointModel { return pin::JointModelRUBY(); }},
+    {"JointModelRUBZ", true, [](const Vec3&) -> pin::JointModel { return pin::JointModelRUBZ(); }},
+    {"JointModelRevoluteUnaligned", false,
+     [](const Vec3& axis) -> pin::JointModel { return pin::JointModelRevoluteUnaligned(axis); }},
+    {"JointModelPrismaticUnaligned", false,
+     [](const Vec3& axis) -> pin::JointModel { return pin::JointModelPrismaticUnaligned(axis); }},
+    {"JointModelRevoluteUnboundedUnaligned", true,
+     [](const Vec3& axis) -> pin::JointModel {
+       return pin::JointModelRevoluteUnboundedUnaligned(axis);
+     }},
+};
+
 pin::JointModel joint_model(const JointDescription& joint) {
-  const std::string& type = joint.type;
-  if (type == "JointModelRX") return pin::JointModelRX();
-  if (type == "JointModelRY") return pin::JointModelRY();
-  if (type == "JointModelRZ") return pin::JointModelRZ();
-  if (type == "JointModelPX") return pin::JointModelPX();
-  if (type == "JointModelPY") return pin::JointModelPY();
-  if (type == "JointModelPZ") return pin::JointModelPZ();
-  if (type == "JointModelRUBX") return pin::JointModelRUBX();
-  if (type == "JointModelRUBY") return pin::JointModelRUBY();
-  if (type == "JointModelRUBZ") return pin::JointModelRUBZ();
-  if (type == "JointModelRevoluteUnaligned") return pin::JointModelRevoluteUnaligned(joint.axis);
-  if (type == "JointModelPrismaticUnaligned")
-    return pin::JointModelPrismaticUnaligned(joint.axis);
-  if (type == "JointModelRevoluteUnboundedUnaligned")
-    return pin::JointModelRevoluteUnboundedUnaligned(joint.axis);
-  throw std::invalid_argument("joint '" + joint.name + "' has type " + type +
+  for (const JointKind& kind : kJointKinds)
+    if (joint.type == kind.type) return kind.make(joint.axis);
+  throw std::invalid_argument("joint '" + joint.name + "' has type " + joint.type +
                               ": pp_pin's compiled core takes revolute, continuous and "
                               "prismatic joints only");
 }
 
+std::vector<std::string> kinds(bool continuous_only) {
+  std::vector<std::string> types;
+  for (const JointKind& kind : kJointKinds)
+    if (kind.continuous || !continuous_only) types.push_back(kind.type);
+  return types;
+}
+
 }  // namespace
+
+const std::vector<std::string>& joint_types() {
+  static const std::vector<std::string> types = kinds(false);
+  return types;
+}
+
+const std::vector<std::string>& continuous_joint_types() {
+  static const std::vector<std::string> types = kinds(true);
+  return types;
+}
 
 bool has_dynamic_parameters(const ModelDescription& description) {
   for (const JointDescription& joint : description.joints) {

@@ -40,6 +40,10 @@ void expose_model(nb::module_& m) {
       .def("has_dynamic_parameters",
            [](const ModelDescription& d) { return has_dynamic_parameters(d); });
 
+  m.def("joint_types", &joint_types, "The Pinocchio joint types the compiled core builds.");
+  m.def("continuous_joint_types", &continuous_joint_types,
+        "Those of them whose q is (cos theta, sin theta).");
+
   nb::class_<Kinematics>(m, "Kinematics")
       .def(nb::init<const ModelDescription&>())
       .def_prop_ro("nq", &Kinematics::nq)
