@@ -489,12 +489,9 @@ def test_step_advice_includes_the_slope_of_the_joints_friction():
         ({"control_period": 0.0}, "sampling control_period must be finite and > 0 s, got 0.0"),
         ({"physics_dt": 2e-3}, "sampling physics_dt = 0.002 s exceeds control_period = 0.001 s"),
         ({"envelope_policy": "clip"}, "sampling envelope_policy must be one of stop, saturate"),
-        ({"saturation_margin": 0.0}, "sampling saturation_margin must be in (0, 0.5), got 0.0"),
-        ({"saturation_margin": 0.5}, "sampling saturation_margin must be in (0, 0.5), got 0.5"),
     ],
 )
 def test_sampling_options_are_validated(kwargs, message):
     with pytest.raises(InfeasibleSpecificationError) as info:
         SamplingOptions(**kwargs)
     assert str(info.value).startswith(message)
-    assert SamplingOptions(saturation_margin=0.499).saturation_margin == 0.499

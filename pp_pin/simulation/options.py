@@ -123,15 +123,14 @@ class SamplingOptions:
             to T_s / n; None: the step-size advice at t = 0 (`advise_step`), at most T_s.
         envelope_policy: ``"stop"`` (default): a measured or true ξ outside the domain ends
             the run with a violation event. ``"saturate"``: the controller evaluates T at ξ
-            clipped ``saturation_margin`` inside the domain; every such sample is counted,
-            true violations are reported, and the run goes on.
-        saturation_margin: δ of the ``saturate`` policy, a fraction of the domain's width.
+            clipped its ``saturation_margin`` inside the domain (a controller parameter,
+            `PrescribedPerformanceController`); every such sample is counted, true
+            violations are reported, and the run goes on.
     """
 
     control_period: float = 1e-3
     physics_dt: float | None = None
     envelope_policy: str = "stop"
-    saturation_margin: float = 1e-3
 
     def __post_init__(self) -> None:
         for name in ("control_period", "physics_dt"):
@@ -152,10 +151,6 @@ class SamplingOptions:
             raise InfeasibleSpecificationError(
                 f"sampling envelope_policy must be one of {', '.join(ENVELOPE_POLICIES)}, "
                 f"got {self.envelope_policy!r}"
-            )
-        if not 0 < self.saturation_margin < 0.5:
-            raise InfeasibleSpecificationError(
-                f"sampling saturation_margin must be in (0, 0.5), got {self.saturation_margin!r}"
             )
 
 
