@@ -267,3 +267,11 @@ def test_p_m_and_p_f_derivatives_match_finite_differences(relaxed, paper_setup, 
         later = ctrl.signals(t + h, q, dq, f).reference_velocity
         earlier = ctrl.signals(t - h, q, dq, f).reference_velocity
         assert combined[2] == pytest.approx((later - earlier)[2] / (2 * h), rel=1e-6)
+
+
+@pytest.mark.parametrize("margin", [0.0, 0.5, -0.1])
+def test_the_saturation_margin_is_a_gain_in_zero_one_half(margin):
+    with pytest.raises(InfeasibleSpecificationError) as info:
+        PPCGains(5.0, 5.0, 0.5, 1.0, 5.0, saturation_margin=margin)
+    assert str(info.value) == f"saturation_margin must be in (0, 0.5), got {margin!r}"
+    assert PPCGains(5.0, 5.0, 0.5, 1.0, 5.0, saturation_margin=0.499).saturation_margin == 0.499

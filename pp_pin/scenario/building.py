@@ -29,7 +29,6 @@ from ..orientation import OrientationTarget
 from ..plane import Plane
 from ..robot import Robot
 from ..simulation import SampledSimulator, SimulationResult, Simulator
-from ..simulation.simulator import initial_checks
 from ..task import ForcePositionTask
 from ..trajectories import Shifted
 from .reading import check_robot
@@ -147,16 +146,19 @@ def build(scenario: Scenario) -> Setup:
         raise ScenarioError(f"actuators.effort_limit: {exc}") from None
     simulator.scenario_data = scenario.source
     if monitored is not None:
-        _check_start(scenario, dynamics, monitored)
+        _check_start(scenario, simulator, monitored)
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
 
 
 def _check_start(
-    scenario: Scenario, dynamics: GroundTruthDynamics, task: ForcePositionTask
+    scenario: Scenario, simulator: Simulator | SampledSimulator, task: ForcePositionTask
 ) -> None:
-    """The checks of a run's start (`initial_checks`); an error names the scenario key."""
+    """The checks of a run's start, made once: the run from q0 reuses them.
+
+    An error names the scenario key.
+    """
     try:
-        initial_checks(dynamics, task, scenario.q0, scenario.dq0, scenario.simulation.horizon)
+        simulator.check_start(scenario.q0, scenario.dq0)
     except (EnvelopeError, ContactGuaranteeError) as exc:
         key = _envelope_key(task, getattr(exc, "signal", "f"))
         raise ScenarioInfeasibleError(f"{key}: {exc}") from exc
