@@ -9,6 +9,7 @@ directory is removed.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import threading
 from collections.abc import Iterator
@@ -78,3 +79,27 @@ def deferred() -> Iterator[None]:
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
         if pending:
             signal.raise_signal(pending[0])  # to the handler in force again
+
+
+def _exit_now(signum: int, _frame) -> None:
+    os.write(2, f"pp-pin: stopped by {signal.Signals(signum).name}\n".encode())
+    os._exit(128 + signum)
+
+
+@contextlib.contextmanager
+def exit_at_once() -> Iterator[None]:
+    """Within the block, SIGINT, SIGTERM and SIGHUP end the process at once: one line, 128 + n.
+
+    For a command's start, while its modules load and before it has anything to clean up.
+    An exception a signal raises there can be lost: Python only reports one raised in a
+    callback of its import machinery (a module lock's), and goes on.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {s: signal.signal(s, _exit_now) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)

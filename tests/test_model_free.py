@@ -440,11 +440,11 @@ def test_every_compiled_plant_entry_point_refuses_while_trapped(paper_robot):
         "RNEA": lambda: free.inverse_dynamics(q, zero, zero),
         "CRBA": lambda: free.mass_matrix(q),
         "the drives' gravity": lambda: drives.torque(q, zero),
-        "the contact law": lambda: contact.native().evaluate(zero, zero, zero),
+        "the contact law": lambda: contact.native.evaluate(zero, zero, zero),
     }
     for name, call in calls.items():
         call()  # disarmed: it works
-        native.trap_plant(True)
+        native.testing.trap_plant(True)
         try:
             call()
         except RuntimeError as exc:
@@ -452,4 +452,4 @@ def test_every_compiled_plant_entry_point_refuses_while_trapped(paper_robot):
         else:
             pytest.fail(f"{name} ran while the plant was trapped")
         finally:
-            native.trap_plant(False)
+            native.testing.trap_plant(False)

@@ -23,7 +23,6 @@ import pytest
 from pp_pin._compiled import native
 
 REPO = Path(__file__).resolve().parents[1]
-COPIED = ("pp_pin", "tests", "docs", "urdf", "README.md", "pyproject.toml")
 # (module, the source it changes, the mutant, the tests that must fail)
 MUTANTS = {
     "contact loss never reported": (
@@ -61,32 +60,27 @@ CPP_MUTANTS = {
         ["tests/test_controller.py"],
     ),
     "Hunt-Crossley's damping pulls where it should push": (
-        "* (1.0 + d_ * chi_dot);",
-        "* (1.0 - d_ * chi_dot);",
+        "return PowerLaw::force(chi, 0.0) * (1.0 + d_ * chi_dot);",
+        "return PowerLaw::force(chi, 0.0) * (1.0 - d_ * chi_dot);",
         ["tests/test_contact.py"],
     ),
     "a negative torque never crosses the effort limit": (
-        "if (std::abs(u[j]) > effort_[j]) return cross(",
-        "if (u[j] > effort_[j]) return cross(",
+        "bool above_effort(double u, int j) const { return std::abs(u) > effort_[j]; }",
+        "bool above_effort(double u, int j) const { return u > effort_[j]; }",
         ["tests/test_verdict.py", "-k", "torque_is_checked"],
     ),
 }
 
 
 def _mutation_cpp():
+    """scripts/mutation_cpp.py as a module: the smoke test builds and copies as it does."""
     spec = importlib.util.spec_from_file_location("mutation_cpp", REPO / "scripts/mutation_cpp.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
 
 
-def _copy_tree(tree: Path) -> None:
-    for entry in COPIED:
-        source, target = REPO / entry, tree / entry
-        if source.is_dir():
-            shutil.copytree(source, target, ignore=shutil.ignore_patterns("*.pyc", "*.so"))
-        else:
-            shutil.copy2(source, target)
+TOOL = _mutation_cpp()
 
 
 def _mutate(path: Path, original: str, mutant: str, name: str) -> str:
@@ -98,8 +92,7 @@ def _mutate(path: Path, original: str, mutant: str, name: str) -> str:
 
 def _build_cpp_mutants(tmp_path_factory) -> dict[str, Path]:
     """A tree per C++ mutant, its core rebuilt from a mutated copy of src/native."""
-    tool = _mutation_cpp()
-    builder = tool.Builder(tool.kept_build(), tmp_path_factory.mktemp("scratch"))
+    builder = TOOL.Builder(TOOL.kept_build(), tmp_path_factory.mktemp("scratch"))
     sources = builder.scratch / "src"
     trees = {}
     for name, (original, mutant, _) in CPP_MUTANTS.items():
@@ -109,7 +102,7 @@ def _build_cpp_mutants(tmp_path_factory) -> dict[str, Path]:
         assert len(holders) == 1, f"{name}: {original!r} is in {holders}, update CPP_MUTANTS"
         text = _mutate(holders[0], original, mutant, name)
         tree = trees[name] = tmp_path_factory.mktemp("cpp-mutant")
-        _copy_tree(tree)
+        TOOL.copy_tree(tree)
         try:
             built, _, log = builder([str(holders[0].relative_to(sources))], tree / "pp_pin")
         finally:
@@ -125,7 +118,7 @@ def runs(tmp_path_factory):
     cases = {name: tests for name, (_, _, tests) in CPP_MUTANTS.items()}
     for name, (module, original, mutant, tests) in MUTANTS.items():
         tree = trees[name] = tmp_path_factory.mktemp("mutant")
-        _copy_tree(tree)
+        TOOL.copy_tree(tree)
         shutil.copy2(native.__file__, tree / "pp_pin")  # the installed compiled core
         _mutate(tree / module, original, mutant, name)
         cases[name] = tests

@@ -187,7 +187,7 @@ def test_a_tuning_trial_whose_worker_dies_fails_alone_naming_the_signal(monkeypa
     monkeypatch.setenv("PYTHONPATH", str(HOOK))
     monkeypatch.setenv("PP_PIN_TEST_CRASH_CORNER", "nominal")
     jobs = [(data, "paper", candidate, corner, 0.8, None) for corner in ("plant", "nominal")]
-    plant, nominal = _map(jobs, workers=2)
+    plant, nominal = _map(jobs, 2, lambda done: None)
     assert plant.status != "crashed"
     assert (nominal.status, nominal.accepted) == ("crashed", False)
     assert nominal.failure == "crashed: the worker process was killed by SIGSEGV (signal 11)"

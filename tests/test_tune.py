@@ -161,10 +161,9 @@ def test_tune_reports_progress_while_runs_go_on(monkeypatch):
     from pp_pin.tuning import tuner
 
     monkeypatch.setattr(tuner, "PROGRESS_EVERY", 0.05)
-    monkeypatch.setattr(tuner, "run_trial", time.sleep)  # a "run" of that many seconds
-    seen = []
-    assert tuner._map([0.3, 0.3], 2, seen.append) == [None, None]
+    seen = []  # time.sleep: a "run" of that many seconds, in worker processes too
+    assert tuner._map([1.0, 1.0], 2, seen.append, time.sleep) == [None, None]
     assert seen and seen[0] == 0
     seen.clear()
-    assert tuner._map([0.1, 0.1, 0.1], 1, seen.append) == [None] * 3
+    assert tuner._map([0.1, 0.1, 0.1], 1, seen.append, time.sleep) == [None] * 3
     assert seen == [1, 2]  # one process: after each run but the last

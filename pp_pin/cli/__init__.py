@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import argparse
 import difflib
+import importlib
 import logging
 import os
 import re
 import signal
 import sys
 
-from .._signals import Terminated, exit_code, signal_name, terminate_as_exception
+from .._signals import Terminated, exit_at_once, exit_code, signal_name, terminate_as_exception
 from ..exceptions import PPPinError
 from . import (
     advise,
@@ -73,6 +74,7 @@ def parser() -> argparse.ArgumentParser:
     commands = top.add_subparsers(dest="command", required=True)
     for command in COMMANDS:
         command.add_parser(commands)
+    top.set_defaults(imports=lambda args: ())
     return top
 
 
@@ -90,8 +92,11 @@ def main(argv: list[str] | None = None) -> int:
         if stream is sys.__stdout__ or stream is sys.__stderr__:  # not a caller's own stream
             stream.reconfigure(errors="surrogateescape")
     with terminate_as_exception():
-        try:  # from the start: a Ctrl-C while the commands' modules load is one line too
-            args = parser().parse_args(argv)
+        try:
+            with exit_at_once():  # nothing to clean up until the command's modules are loaded
+                args = parser().parse_args(argv)
+                for module in args.imports(args):
+                    importlib.import_module(module)
             if getattr(args, "argv", 0) is None:
                 args.argv = list(sys.argv[2:] if argv is None else argv[1:])
             code = args.handler(args)

@@ -145,4 +145,4 @@ def add_parser(commands) -> None:
         "--set", action="append", metavar="KEY=VALUE", help="override a scenario key"
     )
     advise.add_argument("--out", type=arg.path, help="also write the table (Markdown) and a JSON")
-    advise.set_defaults(handler=_advise)
+    advise.set_defaults(handler=_advise, imports=lambda args: ("pp_pin.advisor", "pp_pin.scenario"))

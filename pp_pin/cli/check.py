@@ -45,4 +45,6 @@ def add_parser(commands) -> None:
         metavar="KEY=VALUE",
         help="set a scenario key, e.g. simulation.control_period=2e-3 (repeatable)",
     )
-    check.set_defaults(handler=_check)
+    check.set_defaults(
+        handler=_check, imports=lambda args: ("pp_pin.inspection", "pp_pin.scenario")
+    )

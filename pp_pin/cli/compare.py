@@ -108,4 +108,7 @@ def add_parser(commands) -> None:
         help="formats of the full table in DIR, comma-separated: markdown (comparison.md), "
         "csv, json (default: markdown,csv); the terminal shows its main columns",
     )
-    comparison.set_defaults(handler=_compare)
+    comparison.set_defaults(
+        handler=_compare,
+        imports=lambda args: ("pp_pin.comparison", "pp_pin.comparison_plot", "pp_pin.scenario"),
+    )

@@ -31,4 +31,6 @@ def add_parser(commands) -> None:
     )
     add_replay_arguments(export)
     export.add_argument("-o", "--out", required=True, type=arg.path, help="the HTML file to write")
-    export.set_defaults(handler=_export_html)
+    export.set_defaults(
+        handler=_export_html, imports=lambda args: ("pp_pin.visualization", "pinocchio.visualize")
+    )

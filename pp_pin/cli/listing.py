@@ -20,4 +20,4 @@ def add_parser(commands) -> None:
     listing = commands.add_parser(
         "list", help="list the bundled scenarios", description="List the bundled scenarios."
     )
-    listing.set_defaults(handler=_list)
+    listing.set_defaults(handler=_list, imports=lambda args: ("pp_pin.scenario",))

@@ -38,4 +38,7 @@ def add_parser(commands) -> None:
     plot.add_argument("result", help="directory holding result.npz and metrics.json")
     plot.add_argument("--out", type=arg.path, help="where to write the PNGs (default: RESULT)")
     add_force_option(plot)
-    plot.set_defaults(handler=_plot)
+    plot.set_defaults(
+        handler=_plot,
+        imports=lambda args: ("pp_pin.plotting", "matplotlib.figure", "pp_pin.simulation"),
+    )

@@ -79,4 +79,4 @@ def add_parser(commands) -> None:
         "--seed", type=arg.integer(0, 2**32 - 1), default=0, help="seed of the search (0)"
     )
     robot.add_argument("--json", action="store_true", help="print the report as JSON")
-    robot.set_defaults(handler=_robot)
+    robot.set_defaults(handler=_robot, imports=lambda args: ("pp_pin.inspection",))

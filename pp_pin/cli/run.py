@@ -64,6 +64,10 @@ def _scenario_file(source: str) -> Path:
     return (path if path.is_file() else scenario_dir() / f"{source}.toml").resolve()
 
 
+RUN_IMPORTS = ("pp_pin.scenario", "pp_pin.simulation", "pp_pin._output_dir", "matplotlib.figure")
+"""What ``run`` loads before it starts (``matplotlib`` only for its figures)."""
+
+
 def add_parser(commands) -> None:
     """Add the command to ``commands`` (the subparsers of ``pp-pin``)."""
     run = commands.add_parser(
@@ -95,4 +99,6 @@ def add_parser(commands) -> None:
         metavar="KEY=VALUE",
         help="set a scenario key, e.g. contact.normal_force.stiffness=5000 (repeatable)",
     )
-    run.set_defaults(handler=_run)
+    run.set_defaults(
+        handler=_run, imports=lambda args: RUN_IMPORTS[: 3 if args.no_figures else None]
+    )

@@ -38,4 +38,4 @@ def add_parser(commands) -> None:
     schema.add_argument(
         "--markdown", action="store_true", help="print docs/scenarios.md (Markdown) instead"
     )
-    schema.set_defaults(handler=_schema)
+    schema.set_defaults(handler=_schema, imports=lambda args: ("pp_pin.scenario.docs",))

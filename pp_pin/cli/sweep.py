@@ -129,7 +129,10 @@ def _add_run_options(command: argparse.ArgumentParser) -> None:
         "--table", default="runs.csv", help="table name in OUT: .csv, or .parquet (pyarrow)"
     )
     add_force_option(command)
-    command.set_defaults(handler=_sweep)
+    command.set_defaults(
+        handler=_sweep,
+        imports=lambda args: ("pp_pin.sweep", "pp_pin.scenario", "matplotlib.figure"),
+    )
 
 
 def add_parser(commands) -> None:

@@ -166,4 +166,8 @@ def add_parser(commands) -> None:
         help="print the result as JSON on stdout (held, files, wall times, the values found); "
         "progress stays on stderr",
     )
-    tune.set_defaults(handler=_tune, argv=None)
+    tune.set_defaults(
+        handler=_tune,
+        imports=lambda args: ("pp_pin.tuning", "pp_pin.scenario", "matplotlib.figure"),
+        argv=None,
+    )

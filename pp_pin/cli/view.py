@@ -49,4 +49,6 @@ def add_parser(commands) -> None:
         help="serve this long [s] (or with a unit: 30s, 500ms) and exit (default: until "
         "Ctrl-C, SIGTERM or SIGHUP)",
     )
-    view.set_defaults(handler=_view)
+    view.set_defaults(
+        handler=_view, imports=lambda args: ("pp_pin.visualization", "pinocchio.visualize")
+    )

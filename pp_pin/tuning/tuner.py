@@ -93,8 +93,13 @@ PROGRESS_EVERY = 3.0
 """The longest silence [s] of `tune`'s progress lines while its runs go on."""
 
 
-def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> list[Trial]:
-    """`run_trial` over the jobs, in order; in worker processes when there is more than one.
+def _map(
+    jobs: list[tuple],
+    workers: int,
+    progress: Callable[[int], None],
+    trial: Callable[[tuple], Trial] = run_trial,
+) -> list[Trial]:
+    """``trial`` over the jobs, in order; in worker processes when there is more than one.
 
     The workers are `pp_pin._pool`'s: a worker that dies costs only its trial, which
     fails naming the signal; Ctrl-C or SIGTERM stops them all. ``progress`` is called with
@@ -104,7 +109,7 @@ def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> li
     if workers <= 1 or len(jobs) <= 1:
         trials, last = [], time.perf_counter()
         for job in jobs:
-            trials.append(run_trial(job))
+            trials.append(trial(job))
             if time.perf_counter() - last >= PROGRESS_EVERY and len(trials) < len(jobs):
                 progress(len(trials))
                 last = time.perf_counter()
@@ -119,9 +124,8 @@ def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> li
     reporter = threading.Thread(target=report, daemon=True)
     reporter.start()
     try:
-        for (index, job), outcome in imap_unordered(
-            _numbered_trial, list(enumerate(jobs)), workers
-        ):
+        numbered = list(enumerate(jobs))
+        for (index, job), outcome in imap_unordered(partial(_numbered, trial), numbered, workers):
             done[index] = crashed_trial(job, outcome) if isinstance(outcome, Crash) else outcome
     finally:
         finished.set()
@@ -129,9 +133,9 @@ def _map(jobs: list[tuple], workers: int, progress: Callable[[int], None]) -> li
     return [done[i] for i in range(len(jobs))]
 
 
-def _numbered_trial(numbered: tuple[int, tuple]) -> Trial:
-    """`run_trial` of a job that travels with its index (a worker's function)."""
-    return run_trial(numbered[1])
+def _numbered(trial: Callable[[tuple], Trial], numbered: tuple[int, tuple]) -> Trial:
+    """``trial`` of a job that travels with its index (a worker's function)."""
+    return trial(numbered[1])
 
 
 class _Throttled:

@@ -25,9 +25,9 @@ if os.environ.get("PP_PIN_TEST_CRASH_MU"):
     runner.run_variation = run_variation
 
 if os.environ.get("PP_PIN_TEST_CRASH_CORNER"):
-    from pp_pin.tuning import tuner
+    from pp_pin.tuning import trial_run  # where a worker finds the tuner's run_trial by name
 
-    _run_trial = tuner.run_trial
+    _run_trial = trial_run.run_trial
 
     @functools.wraps(_run_trial)
     def run_trial(job):
@@ -35,4 +35,4 @@ if os.environ.get("PP_PIN_TEST_CRASH_CORNER"):
             os.kill(os.getpid(), signal.SIGSEGV)
         return _run_trial(job)
 
-    tuner.run_trial = run_trial
+    trial_run.run_trial = run_trial
