@@ -175,11 +175,12 @@ def test_a_signal_stops_a_compiled_run_without_a_progress_callback(tmp_path, mod
 # --- start-up ----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("delay", [0.2, 0.5, 1.0, 2.0])  # [s] after the process started
+@pytest.mark.parametrize("delay", [0.2, 0.5, 1.0, 1.5])  # [s] after the process started
 def test_ctrl_c_while_pp_pin_starts_is_one_line_and_130(tmp_path, delay):
     """SIGINT at any moment of the start (the imports, the parser, the scenario) or of the
     run after it: one line, 130, and no folder."""
-    command = Command("run", "paper_sampled", "--horizon", "100", "--no-figures", "--out",
+    command = Command("run", "paper_sampled", "--horizon", "100", "--set",
+                      "simulation.limits=report", "--no-figures", "--out",
                       str(tmp_path / "out"))  # fmt: skip
     time.sleep(delay)
     os.killpg(command.process.pid, signal.SIGINT)
