@@ -87,8 +87,7 @@ def parse_manifest(directory: Path) -> tuple[dict | None, str]:
         return None, f'no "format": "{FORMAT}"'
     if data.get("version") != VERSION:
         return None, (
-            f"format version {str(data.get('version'))[:20]!r}; this pp-pin reads version "
-            f"{VERSION}"
+            f"format version {str(data.get('version'))[:20]!r}; this pp-pin reads version {VERSION}"
         )
     if data.get("kind") not in KINDS:
         return None, f"kind {str(data.get('kind'))[:40]!r} is none of {', '.join(KINDS)}"

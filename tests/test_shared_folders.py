@@ -348,7 +348,7 @@ def test_a_corner_given_twice_is_refused(capsys):
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        (lambda m, a: m.update(status="banana"), '"status" is \'banana\', none of the statuses'),
+        (lambda m, a: m.update(status="banana"), "\"status\" is 'banana', none of the statuses"),
         (lambda m, a: m.update(t_end=float("nan")), '"t_end" is nan, expected a time >= 0 [s]'),
         (lambda m, a: a.update(f=a["f"] > 0), "array 'f' has dtype bool; expected floats"),
     ],
