@@ -142,7 +142,7 @@ def inspect_robot(
     """
     import pinocchio as pin
 
-    from .robot import arm_model, load_robot, resolve_urdf
+    from ..robot import arm_model, load_robot, resolve_urdf
 
     if tool_axis not in TOOL_AXES:
         raise UsageError(f"tool axis must be one of {', '.join(TOOL_AXES)}, got {tool_axis!r}")
@@ -200,7 +200,7 @@ def _tip_pose(robot: Any, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The tip frame's position [m] and rotation at joint coordinates θ (Pinocchio only)."""
     import pinocchio as pin
 
-    from .joint_coordinates import JointCoordinates
+    from ..joint_coordinates import JointCoordinates
 
     model, data = robot.model, robot.model.createData()
     pin.framesForwardKinematics(model, data, JointCoordinates(model).configuration(theta))
@@ -277,7 +277,7 @@ def _position_conditioning(robot: Any, theta: np.ndarray) -> float:
     """σ_min of the tip's world-aligned position Jacobian at θ [m/rad]."""
     import pinocchio as pin
 
-    from .joint_coordinates import JointCoordinates
+    from ..joint_coordinates import JointCoordinates
 
     model, data = robot.model, robot.model.createData()
     q = JointCoordinates(model).configuration(theta)

@@ -74,8 +74,8 @@ class ScenarioCheck(NamedTuple):
 
 def resolved_data(scenario: Any) -> dict:
     """A scenario's TOML data with every default filled in (the schema's defaults)."""
-    from .scenario.reading import validate
-    from .scenario.schema import ScenarioFile
+    from ..scenario.reading import validate
+    from ..scenario.schema import ScenarioFile
 
     tables = validate(ScenarioFile, scenario.source)
     # warnings=False: a union picked by the value's shape (a table or a list of tables) has
@@ -108,8 +108,8 @@ def check_scenario(scenario: Any, probe_periods: int = 200) -> ScenarioCheck:
     """
     import dataclasses
 
-    from ._logs import quiet
-    from .scenario import build
+    from .._logs import quiet
+    from ..scenario import build
 
     started = time.perf_counter()
     setup = build(scenario)
