@@ -7,12 +7,13 @@ joints, the added tip frame, the stripped kinematic copy or the perturbed plant 
 exactly, and no URDF is parsed twice.
 
 Every Python object that owns a compiled object does it one way (`CompiledObject`): a
-read-only ``native`` property, built once on first use and rebuilt, not pickled, in another
+``native`` attribute, built once on first use and rebuilt, not pickled, in another
 process.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib.metadata
 
 import numpy as np
@@ -56,17 +57,14 @@ class CompiledObject:
         """Build the compiled object (called once)."""
         raise NotImplementedError
 
-    @property
+    @functools.cached_property
     def native(self):
-        """The compiled object (built once)."""
-        compiled = self.__dict__.get("_native")
-        if compiled is None:
-            compiled = self.__dict__["_native"] = self._compile()
-        return compiled
+        """The compiled object (built once; then an attribute: the controller's step reads it)."""
+        return self._compile()
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        state.pop("_native", None)  # rebuilt, not pickled
+        state.pop("native", None)  # rebuilt, not pickled
         return state
 
     def __setstate__(self, state: dict) -> None:
