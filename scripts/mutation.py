@@ -103,7 +103,13 @@ GROUPS = {
         120,
     ),
     "scenario defaults": (
-        ["pp_pin/scenario/schema.py", "pp_pin/simulation/options.py"],
+        [
+            *(
+                str(p.relative_to(ROOT))
+                for p in sorted((ROOT / "pp_pin/scenario/schema").glob("*.py"))
+            ),
+            "pp_pin/simulation/options.py",
+        ],
         [
             "tests/test_scenario_docs.py",
             "tests/test_scenario.py",
