@@ -65,8 +65,8 @@ CPP_MUTANTS = {
         ["tests/test_contact.py"],
     ),
     "a negative torque never crosses the effort limit": (
-        "bool above_effort(double u, int j) const { return std::abs(u) > effort_[j]; }",
-        "bool above_effort(double u, int j) const { return u > effort_[j]; }",
+        "if (above_effort(u[j], j)) return cross(",
+        "if (u[j] > effort_[j]) return cross(",
         ["tests/test_verdict.py", "-k", "torque_is_checked"],
     ),
 }
