@@ -107,11 +107,6 @@ class OutputDirectory:
         if not os.access(writable, os.W_OK | os.X_OK):
             raise ResultDirectoryError(f"cannot write in {writable}: permission denied")
 
-    def owned(self) -> set[str]:
-        """The names of the files pp_pin wrote in the directory (its manifest among them)."""
-        manifest, _ = parse_manifest(self.path)
-        return set() if manifest is None else {*manifest["files"], MANIFEST}
-
     def check(self, names: Iterable[str], owned: set[str] | None = None) -> None:
         """Refuse, before any work, to write where pp_pin must not (unless ``force``).
 

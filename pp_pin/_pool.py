@@ -54,18 +54,28 @@ class Crash(NamedTuple):
         return f"the worker process exited with code {self.exitcode}"
 
 
-def _exit_with_parent(parent: int) -> None:
-    """End this worker as soon as its parent is gone (it is then adopted by another)."""
-    while os.getppid() == parent:
-        time.sleep(ORPHAN_POLL)
-    os._exit(1)
+def exit_with_parent(parent: int | None = None, code: int = 1) -> None:
+    """End this process within `ORPHAN_POLL` seconds of its parent's death (even by SIGKILL).
+
+    A thread watches the parent's pid (``parent``: the pid the parent gave, which holds even
+    if it died while this process was starting; None: the current parent): an orphan is
+    adopted by another process.
+    """
+    parent = os.getppid() if parent is None else parent
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(ORPHAN_POLL)
+        os._exit(code)
+
+    threading.Thread(target=watch, daemon=True).start()
 
 
 def _serve(connection, function: Callable, initializer: Callable | None, parent: int) -> None:
     """A worker's loop: receive a task, send back its result, until None or end of pipe."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # blocked by `_Worker`
-    threading.Thread(target=_exit_with_parent, args=(parent,), daemon=True).start()
+    exit_with_parent(parent)
     if initializer is not None:
         initializer()
     while True:

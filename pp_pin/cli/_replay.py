@@ -9,11 +9,7 @@ from . import _arguments as arg
 
 def record(args: argparse.Namespace):
     """The result's scene recorded for meshcat (`pp_pin.visualization.record_scene`)."""
-    from .._signals import deferred
-
-    with deferred():  # trimesh (imported by pinocchio.visualize) swallows any exception,
-        # KeyboardInterrupt included, raised while it imports: a signal waits for its end
-        from ..visualization import load_replay, record_scene
+    from ..visualization import load_replay, record_scene
 
     return record_scene(load_replay(args.result, args.geometry), args.fps)
 

@@ -49,6 +49,8 @@ def add_parser(commands) -> None:
         help="serve this long [s] (or with a unit: 30s, 500ms) and exit (default: until "
         "Ctrl-C, SIGTERM or SIGHUP)",
     )
+    # loaded while a signal ends pp-pin at once: trimesh (through pinocchio.visualize)
+    # swallows a KeyboardInterrupt raised while it imports
     view.set_defaults(
         handler=_view, imports=lambda args: ("pp_pin.visualization", "pinocchio.visualize")
     )

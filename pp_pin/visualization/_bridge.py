@@ -10,11 +10,9 @@ site that points its name at 127.0.0.1 (DNS rebinding) sends its own name there.
 from __future__ import annotations
 
 import functools
-import os
-import threading
-import time
 from urllib.parse import urlsplit
 
+from .._pool import exit_with_parent
 from ._meshcat import import_meshcat
 
 HOST = "127.0.0.1"
@@ -69,21 +67,9 @@ def _bridge_class():
     return LocalBridge
 
 
-def _exit_with_parent(period: float = 0.5) -> None:
-    """Exit when the process that started this one is gone (even killed by SIGKILL)."""
-    parent = os.getppid()
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(period)
-        os._exit(0)
-
-    threading.Thread(target=watch, daemon=True).start()
-
-
 def main() -> None:
     """Start the bridge, print its two URLs (meshcat's format), serve until terminated."""
-    _exit_with_parent()
+    exit_with_parent(code=0)
     bridge = _bridge_class()(host=HOST)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
