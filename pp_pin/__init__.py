@@ -41,6 +41,8 @@ _HOMES = {
     "TuneOptions": "tuning",
     "TuneResult": "tuning",
     "tune": "tuning",
+    "VerdictCheck": "verdict_check",
+    "check_verdict": "verdict_check",
 }
 
 if TYPE_CHECKING:  # what the names are, for type checkers and editors
@@ -66,6 +68,7 @@ if TYPE_CHECKING:  # what the names are, for type checkers and editors
     from .simulation import SimulationOptions, SimulationResult, Simulator
     from .task import ForcePositionTask
     from .tuning import TuneOptions, TuneResult, tune
+    from .verdict_check import VerdictCheck, check_verdict
 
 
 def __getattr__(name: str):
@@ -126,7 +129,9 @@ __all__ = [
     "SingularJacobianError",
     "TuneOptions",
     "TuneResult",
+    "VerdictCheck",
     "ViscousFriction",
+    "check_verdict",
     "load_robot",
     "tune",
 ]

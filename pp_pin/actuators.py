@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._compiled import CompiledObject, describe, native
+from .drive_profiles import RATE_ACTIONS, DriveProfile, resolve
 from .exceptions import InfeasibleSpecificationError
 
 GRAVITY_COMPENSATIONS = ("none", "drive")
@@ -37,33 +38,73 @@ class ActuatorOutput(NamedTuple):
     rate_limited: bool
 
 
+class DriveLimits(NamedTuple):
+    """What the drives of one arm enforce, per joint: the profile's, the scenario's first.
+
+    Attributes:
+        profile: The drive profile they come from.
+        effort: Torque limits of the motor torque [N m] (inf: none).
+        torque_rate: Rate limits of the command [N m/s] (inf: none).
+        rate_action: ``"clip"`` (the interface limits the rate) or ``"stop"`` (a reflex).
+        velocity: Speed limits [rad/s] (inf: none).
+        acceleration: [rad/s^2] (inf: none).
+        jerk: [rad/s^3] (inf: none).
+    """
+
+    profile: DriveProfile
+    effort: np.ndarray
+    torque_rate: np.ndarray
+    rate_action: str
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+
+
 @dataclass(frozen=True)
 class Actuators:
     """The drives: compensation from their own model, then |τ| ≤ effort, |τ_k − τ_{k−1}| ≤ rate T_s.
 
     The motor torque is τ = limits(u + c(θ, θ̇)) for the controller's command u and the
-    drives' compensation c (`Compensation`). In a sampled loop the rate limit is applied
-    first, relative to the torque of the previous period (not at the first sample), then
-    the torque limit; in continuous time nothing is clipped and the effort limit is what
-    the verdict checks the motor torque against.
+    drives' compensation c (`Compensation`). In a sampled loop the rate limit acts on the
+    command, relative to the command delivered the previous period (not at the first
+    sample), as a torque interface such as libfranka's limits the torque it is sent, then
+    the torque limit on the motor torque; in continuous time nothing is clipped and the
+    effort limit is what the verdict checks the motor torque against.
+
+    The arm's drive profile (`pp_pin.drive_profiles`) gives the defaults of the rate,
+    speed, acceleration and jerk limits; a value set here overrides it.
 
     Attributes:
         effort_limit: Per-joint torque limits [N m], a scalar, or None for the URDF's
             ``<limit effort>``; inf means unlimited.
-        rate_limit: Per-joint torque-rate limits [N m/s] or a scalar (inf: none).
+        rate_limit: Per-joint torque-rate limits of the command [N m/s] or a scalar (inf:
+            none), or None for the profile's.
         gravity_compensation: ``"none"`` (the motors deliver the command) or ``"drive"``
             (the drives add g_d(θ) of their model).
         friction_compensation: The drives also add their model's joint friction
             F_c tanh(θ̇/v).
+        profile: The drive profile's name, or ``"auto"`` (from the URDF's robot name).
+        rate_action: ``"clip"`` or ``"stop"``, or None for the profile's.
+        acceleration_limit: [rad/s^2], a scalar or per joint, or None for the profile's.
+        jerk_limit: [rad/s^3], a scalar or per joint, or None for the profile's.
     """
 
     effort_limit: float | tuple[float, ...] | None = None
-    rate_limit: float | tuple[float, ...] = math.inf
+    rate_limit: float | tuple[float, ...] | None = None
     gravity_compensation: str = "none"
     friction_compensation: bool = False
+    profile: str = "auto"
+    rate_action: str | None = None
+    acceleration_limit: float | tuple[float, ...] | None = None
+    jerk_limit: float | tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
-        for name in ("effort_limit", "rate_limit"):
+        if self.rate_action not in (None, *RATE_ACTIONS):
+            raise InfeasibleSpecificationError(
+                f"actuator rate_action must be one of {', '.join(RATE_ACTIONS)}, got "
+                f"{self.rate_action!r}"
+            )
+        for name in ("effort_limit", "rate_limit", "acceleration_limit", "jerk_limit"):
             value = getattr(self, name)
             if value is None:
                 continue
@@ -111,10 +152,41 @@ class Actuators:
             )
         return limits
 
-    def drive(self, urdf_effort: np.ndarray, period: float) -> Drive:
-        """The limits of an arm with these URDF limits [N m], commanded every ``period`` [s]."""
-        rate = self._per_joint("rate_limit", self.rate_limit, urdf_effort)
-        return Drive(self.effort(urdf_effort), rate * period)
+    def limits(
+        self, robot_name: str, urdf_effort: np.ndarray, urdf_velocity: np.ndarray
+    ) -> DriveLimits:
+        """What the drives of this arm enforce: its profile's limits, these values first.
+
+        Args:
+            robot_name: The URDF's robot name (``profile = "auto"`` matches it).
+            urdf_effort: The URDF's effort limits [N m], one per joint.
+            urdf_velocity: The URDF's velocity limits [rad/s] (<= 0 or inf: none).
+        """
+        nv = urdf_effort.size
+        profile = resolve(self.profile, robot_name, nv)
+
+        def chosen(name: str, own, stated) -> np.ndarray:
+            value = own if own is not None else (math.inf if stated is None else stated)
+            return self._per_joint(name, value, urdf_effort)
+
+        velocity = np.asarray(urdf_velocity, float)
+        velocity = np.where(velocity > 0, velocity, math.inf)
+        if profile.velocity is not None:
+            velocity = np.asarray(profile.velocity, float)
+        return DriveLimits(
+            profile,
+            self.effort(urdf_effort),
+            chosen("rate_limit", self.rate_limit, profile.torque_rate),
+            self.rate_action or profile.rate_action,
+            velocity,
+            chosen("acceleration_limit", self.acceleration_limit, profile.acceleration),
+            chosen("jerk_limit", self.jerk_limit, profile.jerk),
+        )
+
+    def drive(self, limits: DriveLimits, period: float) -> Drive:
+        """The drives' limits commanded every ``period`` [s] (the rate clipped or not)."""
+        clipped = limits.torque_rate if limits.rate_action == "clip" else math.inf
+        return Drive(limits.effort, np.broadcast_to(clipped, limits.effort.shape) * period)
 
 
 class Compensation(CompiledObject):
@@ -164,9 +236,14 @@ class Drive(CompiledObject):
         """The compiled limits (they hold the last applied torque)."""
         return native.Drive(self.effort, self.step)
 
-    def apply(self, command: np.ndarray) -> ActuatorOutput:
-        """The motor torque [N m] for a requested torque [N m] (command + compensation)."""
+    def apply(self, command: np.ndarray, compensation: np.ndarray | None = None) -> ActuatorOutput:
+        """The motor torque [N m] for the controller's command and the drives' compensation [N m].
+
+        The rate limit acts on the command (relative to the command delivered last), the
+        torque limit on the motor torque: command + compensation.
+        """
         command = np.asarray(command, dtype=float)
         if not np.all(np.isfinite(command)):
             raise ValueError(f"actuator command must be finite, got {command.tolist()}")
-        return ActuatorOutput(*self.native.apply(command))
+        held = np.zeros_like(command) if compensation is None else np.asarray(compensation, float)
+        return ActuatorOutput(*self.native.apply(command, held))

@@ -39,6 +39,8 @@ COLUMNS = (
     ("contact_lost", "contact lost"),
     ("peak_torque", "peak motor |τ| [N m]"),
     ("peak_torque_late", "peak motor |τ| after 0.05 s [N m]"),
+    ("max_reversal_share", "max reversal share (rings > 10 %)"),
+    ("peak_command_rate", "peak command rate [N m/s]"),
     ("wall_time_s", "wall [s]"),
 )
 """(key, Markdown header) of each column of the comparison table, in order."""
@@ -130,6 +132,16 @@ def _settling(t: np.ndarray, e: np.ndarray) -> float | None:
     return analysis.settling_time(t, e, SETTLING_FRACTION * size) if size > 0 else float(t[0])
 
 
+def _smoothness(figures: dict | None) -> dict:
+    """The worst joint's reversal share and command rate [N m/s] (sampled runs; else None)."""
+    if not figures or not figures.get("checked"):
+        return {"max_reversal_share": None, "peak_command_rate": None}
+    return {
+        "max_reversal_share": max(figures["max_reversal_share"]),
+        "peak_command_rate": max(figures["peak_rate"]),
+    }
+
+
 def summarise(
     kind: str,
     model_information: tuple[str, ...] | None,
@@ -161,6 +173,7 @@ def summarise(
         "peak_torque": max(motor["all"]) if motor["all"] else None,
         "peak_torque_late": max(late) if late else None,
         "wall_time_s": m["wall_time_s"],
+        **_smoothness(m.get("smoothness")),
     }
     if t.size < 2:
         return row

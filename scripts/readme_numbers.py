@@ -7,9 +7,11 @@ page that quotes it; ``--check`` compares the pages with the JSON without runnin
 (tests/test_readme.py does that, and its slow test recomputes the paper section from the
 paper run).
 
-Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant,tuned]
-[--check]`` (all but ``tuned``: ≈ 2 min on the idle 2-core machine; ``tuned`` runs
-scripts/tuned_comparison.py, ≈ 1 min).
+Usage: ``python scripts/readme_numbers.py [--sections paper,bundled,compare,variant,
+robustness,tuned] [--check]`` (``--sections`` runs only those and keeps every other number;
+``variant`` and ``robustness`` rerun each quoted run `CHECK_RUNS` times perturbed, as
+``pp-pin run --check-verdict`` does, and run the paper's two loops past their horizon;
+``tuned`` runs scripts/tuned_comparison.py, ≈ 1 min).
 """
 
 import argparse
@@ -137,12 +139,68 @@ def compare() -> dict[str, str]:
     return numbers
 
 
+CHECK_RUNS = 7
+"""Perturbed reruns of each quoted run (`pp_pin.verdict_check`)."""
+LONG_HORIZON = {"paper": 10.0, "paper_sampled": 12.0}
+"""[s] How far `robustness` runs the paper's two loops to see how long they hold."""
+SPLIT = 10.0
+"""Peak torques that spread by more than this factor over a check's runs are two outcomes."""
+
+
+def _late_torques(check: dict) -> list[float]:
+    """The peak motor torque after 50 ms [N m] of a check's nominal and perturbed runs."""
+    runs = [check["nominal"], *check["perturbed"]]
+    return [r["peak_torque_late"] for r in runs if r.get("peak_torque_late") is not None]
+
+
 def variant() -> dict[str, str]:
     import subprocess
+    import tempfile
 
     script = REPO / "scripts" / "sampled_variant.py"
-    table = subprocess.run([sys.executable, str(script)], capture_output=True, text=True)
-    return {"variant.table": "\n" + table.stdout}
+    with tempfile.TemporaryDirectory() as folder:
+        numbers = Path(folder) / "checks.json"
+        command = [sys.executable, str(script), "--check", str(CHECK_RUNS), "--numbers", numbers]
+        table = subprocess.run(command, capture_output=True, text=True)
+        if table.returncode != 0:
+            raise RuntimeError(f"{script} failed: {table.stderr}")
+        checks = json.loads(numbers.read_text())
+    torques = _late_torques(checks["paper c=2 zeta_r=1"])
+    low, high = min(torques), max(torques)
+    caught = sum(v > (low * high) ** 0.5 for v in torques) if high > SPLIT * low else 0
+    return {
+        "variant.table": "\n" + table.stdout,
+        "variant.c2.runs": str(len(torques)),
+        "variant.c2.caught": str(caught),
+        "variant.c2.low": g(low),
+        "variant.c2.high": g(high),
+    }
+
+
+def _held(name: str, horizon: float) -> tuple[str, dict]:
+    """How long the bundled ``name`` holds when run to ``horizon`` [s], and its metrics."""
+    from pp_pin.scenario import load_scenario, run_scenario
+    from pp_pin.simulation.verdict import holds
+
+    m = run_scenario(load_scenario(name, {"simulation.horizon": horizon})).metrics
+    if holds(m):
+        return f"holds to {horizon:g} s", m
+    return f"ends `{m['status']}` at t = {g(m['t_end'])} s", m
+
+
+def robustness() -> dict[str, str]:
+    """The paper's two loops: their verdict checks and how long they hold."""
+    from pp_pin.verdict_check import check_verdict
+
+    numbers = {}
+    for name, horizon in LONG_HORIZON.items():
+        check = check_verdict(name, CHECK_RUNS)
+        numbers[f"robustness.{name}.check"] = f"{check.agreeing} of {CHECK_RUNS}"
+        numbers[f"robustness.{name}.long"], m = _held(name, horizon)
+        numbers[f"robustness.{name}.horizon"] = f"{horizon:g}"
+        if "max_loop_gain_ratio" in m:
+            numbers[f"robustness.{name}.loop_gain"] = g(m["max_loop_gain_ratio"])
+    return numbers
 
 
 def tuned() -> dict[str, str]:
@@ -160,6 +218,7 @@ SECTIONS = {
     "bundled": bundled,
     "compare": compare,
     "variant": variant,
+    "robustness": robustness,
     "tuned": tuned,
 }
 
@@ -203,6 +262,9 @@ def main() -> int:
         problems = drift(pages(), numbers)
         print("\n".join(problems) or "every page quotes every number as the runs wrote it")
         return 1 if problems else 0
+    for name in args.sections.split(","):
+        if name not in SECTIONS:
+            parser.error(f"--sections: unknown section {name!r} (valid: {', '.join(SECTIONS)})")
     for name in args.sections.split(","):
         numbers = {k: v for k, v in numbers.items() if not k.startswith(f"{name}.")}
         numbers.update(SECTIONS[name]())

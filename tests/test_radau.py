@@ -117,3 +117,65 @@ def test_max_step_is_respected():
         ours.step()
         assert ours.t - last <= 0.01 + 1e-15
         last = ours.t
+
+
+def _transient_fault(evaluations: int, after: float = 0.5):
+    """y' = −y whose first ``evaluations`` evaluations past t = ``after`` are NaN.
+
+    The solver halves its step on every NaN trial until the step underflows at the last
+    step accepted before ``after``; the loop itself is integrable there.
+    """
+    failed = [0]
+
+    def fun(t, y):
+        if t > after and failed[0] < evaluations:
+            failed[0] += 1
+            return np.array([np.nan])
+        return -y
+
+    return fun, lambda t, y: -np.eye(1)
+
+
+def _run(solver) -> str:
+    message = ""
+    while solver.status == "running":
+        message = solver.step()
+    return message
+
+
+def test_an_underflow_restarts_from_the_last_accepted_state():
+    """Without retries the transient fault ends the run in an underflow; with them the
+    solver restarts once from where it stood (recorded in ``retries``) and reaches the
+    bound, the solution as accurate as without the fault."""
+    fun, jac = _transient_fault(300)
+    plain = native.testing.Radau(fun, jac, 0.0, np.array([1.0]), 2.0, 1e-8, 1e-10, np.inf)
+    assert "step size" in _run(plain) and plain.status == "failed"
+    assert plain.t <= 0.5 and plain.retries == []
+    fun, jac = _transient_fault(300)
+    ours = native.testing.Radau(
+        fun, jac, 0.0, np.array([1.0]), 2.0, 1e-8, 1e-10, np.inf, max_retries=3
+    )
+    assert _run(ours) == "" and ours.status == "finished" and ours.t == 2.0
+    assert ours.retries == [plain.t]  # the same last accepted state, restarted once
+    assert ours.y[0] == pytest.approx(np.exp(-2.0), rel=1e-6)
+
+
+def test_retries_are_bounded_and_each_repeats_no_earlier_one():
+    """A right-hand side that is never finite past y = 0.5 cannot be integrated there: the
+    solver restarts max_retries times from the same state (each with a 10x shorter initial
+    step) and then fails, every retry recorded."""
+
+    def wall(t, y):
+        return np.array([np.nan]) if y[0] > 0.5 else np.array([1.0])
+
+    jac = lambda t, y: np.zeros((1, 1))  # noqa: E731
+    plain = native.testing.Radau(wall, jac, 0.0, np.array([0.0]), 2.0, 1e-3, 1e-6, np.inf)
+    _run(plain)
+    ours = native.testing.Radau(
+        wall, jac, 0.0, np.array([0.0]), 2.0, 1e-3, 1e-6, np.inf, max_retries=3
+    )
+    message = _run(ours)
+    assert ours.status == "failed" and "step size" in message
+    assert ours.retries == [ours.t] * 3 and ours.t == plain.t
+    # each restart computed a fresh Jacobian
+    assert ours.njev >= plain.njev + 3

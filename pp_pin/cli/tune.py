@@ -26,7 +26,9 @@ def _tune(args: argparse.Namespace) -> int:
     output = OutputDirectory(args.out, args.force, kind="tune")
     with output.claimed(TUNE_FILES):
         scenario = load_scenario(args.scenario, overrides(args.set))
-        corners = None if args.corners is None else tuple(args.corners)
+        corners = None
+        if args.corners is not None or args.payloads is not None:
+            corners = tuple(args.corners or ()) + tuple(args.payloads or ())
         options = TuneOptions(
             args.period, args.mode, args.target, args.workers, args.horizon, args.rounds,
             args.chains, corners,
@@ -106,6 +108,22 @@ def _corners(text: str) -> list[str]:
     return values
 
 
+def _payloads(text: str) -> list[str]:
+    """``LO:HI`` [kg] → the payload corners at both ends of the range (LO alone: one)."""
+    parts = text.split(":")
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        values = []
+    if len(parts) > 2 or not values or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise argparse.ArgumentTypeError(
+            f"expected a payload range LO:HI in kg (each >= 0), e.g. 0:1.5, got {text!r}"
+        )
+    if len(values) == 2 and values[0] > values[1]:
+        raise argparse.ArgumentTypeError(f"the range's LO exceeds its HI in {text!r}")
+    return [f"payload {v:g} kg" for v in dict.fromkeys(values)]
+
+
 def add_parser(commands) -> None:
     """Add the command to ``commands`` (the subparsers of ``pp-pin``)."""
     tune = commands.add_parser(
@@ -158,6 +176,13 @@ def add_parser(commands) -> None:
         help="plant corners to verify on besides the scenario's plant: 'nominal' (without "
         "the [plant] perturbation) and/or contact stiffness factors, e.g. nominal,0.5,2 "
         "(default: nominal when the scenario has a [plant])",
+    )
+    tune.add_argument(
+        "--payloads",
+        type=_payloads,
+        metavar="LO:HI",
+        help="a payload range [kg] the tuned gains must hold over: both ends become plant "
+        "corners (plant.payload, at plant.payload_offset), e.g. 0:1.5",
     )
     tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")
     tune.add_argument(

@@ -8,6 +8,9 @@ from dataclasses import dataclass
 
 from ..exceptions import InfeasibleSpecificationError
 
+SCALE = 0.1
+"""The paper's scale c of the transformation T(ξ) = c ln(…), the default."""
+
 
 def _is_real(value) -> bool:
     return isinstance(value, numbers.Real) and not isinstance(value, bool)
@@ -28,14 +31,14 @@ class Envelope:
         rho_inf: ρ∞, the steady-state bound [unit of the error].
         decay: l, the exponential rate [1/s].
         overshoot: M ∈ [0, 1], the admitted overshoot as a fraction of ρ(t).
-        scale: c > 0, the scale of T.
+        scale: c > 0, the scale of T (`SCALE`, the paper's, by default).
     """
 
     rho0: float
     rho_inf: float
     decay: float
     overshoot: float = 0.0
-    scale: float = 1.0
+    scale: float = SCALE
 
     def __post_init__(self) -> None:
         for name in ("rho0", "rho_inf", "decay", "overshoot", "scale"):

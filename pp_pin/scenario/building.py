@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
+
 from .. import preflight
 from ..baselines import (
     GravityModel,
@@ -103,6 +105,7 @@ def build(scenario: Scenario) -> Setup:
         task = ForcePositionTask(
             plane, position, t.force, t.position_envelopes, t.force_envelope, target
         )
+        _check_penetration(scenario, task)
     sampling = scenario.sampling
     if scenario.controller == "ppc":
         margin = 0.0
@@ -143,11 +146,39 @@ def build(scenario: Scenario) -> Setup:
                 robot.model,
             )
     except InfeasibleSpecificationError as exc:  # e.g. a URDF without effort limits
-        raise ScenarioError(f"actuators.effort_limit: {exc}") from None
+        message = str(exc)
+        named = message.startswith("actuators.")
+        raise ScenarioError(message if named else f"actuators.effort_limit: {message}") from None
     simulator.scenario_data = scenario.source
     if monitored is not None:
         _check_start(scenario, simulator, monitored)
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
+
+
+PENETRATION_SAMPLES = 2001
+"""Times of the horizon at which the peak desired force is looked for."""
+
+
+def _check_penetration(scenario: Scenario, task: ForcePositionTask) -> None:
+    """Refuse a task whose desired force presses the tip through the surface.
+
+    At rest the contact carries the desired force f_d, so the static penetration
+    χ = law⁻¹(max f_d) must stay below the tip radius; a run would end ``diverged``.
+    """
+    contact = scenario.contact
+    radius = contact.tip_radius
+    if radius <= 0:
+        return
+    times = np.linspace(0.0, scenario.simulation.horizon, PENETRATION_SAMPLES)
+    peak = float(task.force.sample(times)[:, 0].max())
+    chi = float(contact.normal_law.penetration(max(peak, 0.0)))
+    if chi >= radius:
+        raise ScenarioInfeasibleError(
+            f"task.force and contact.tip_radius: the peak desired force {peak:.4g} N presses "
+            f"the tip {chi:.4g} m into the surface at rest (contact.normal_force), at least "
+            f"its radius {radius:g} m: raise contact.tip_radius or the stiffness, or lower "
+            "the desired force"
+        )
 
 
 def _check_start(

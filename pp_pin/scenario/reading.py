@@ -222,7 +222,7 @@ def check_robot(scenario: Scenario, robot: Robot | None = None) -> Robot:
     if scenario.controller == "ppc" and isinstance(damping, tuple):
         sized("controller.damping", damping, "one per joint")
     if scenario.actuators is not None:
-        for name in ("effort_limit", "rate_limit"):
+        for name in ("effort_limit", "rate_limit", "acceleration_limit", "jerk_limit"):
             value = getattr(scenario.actuators, name)
             if isinstance(value, tuple):
                 sized(f"actuators.{name}", value, "one per joint")

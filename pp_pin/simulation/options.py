@@ -43,6 +43,13 @@ class SimulationOptions:
         max_speed: A joint speed above this [rad/s] ends the run as diverged.
         max_rollbacks: How often in a row an accepted step that leaves the envelope may be
             undone and retried with a quarter of the step before it counts as a violation.
+        max_retries: How often in a run a step-size underflow restarts Radau from the last
+            accepted state (a fresh Jacobian, LU and step history, the initial step chosen
+            as at t = 0; 10x shorter for each earlier restart from the same state) before
+            the run ends as ``step_size_underflow`` (0: never). Each restart is a warning
+            in the result: an underflow that a fresh start gets past came from the step
+            history, not from the closed loop, but a run that needs more than a few is one
+            whose verdict the solver decides.
         condition_warning: A task-Jacobian condition number σ_max/σ_min above this is a
             warning event in the result.
         limits: ``"stop"``: the run ends at the first crossing of a joint position,
@@ -59,6 +66,7 @@ class SimulationOptions:
     max_step: float = math.inf
     max_speed: float = 1e3
     max_rollbacks: int = 20
+    max_retries: int = 3
     condition_warning: float = 1e3
     limits: str = "stop"
     startup_window: float = 0.0
@@ -83,6 +91,14 @@ class SimulationOptions:
                 finite = "" if name == "max_step" else "finite and "
                 raise InfeasibleSpecificationError(
                     f"simulation {name} must be {finite}> 0, got {value!r}"
+                )
+        for name in ("max_rollbacks", "max_retries"):
+            value = getattr(self, name)
+            if not (isinstance(value, numbers.Integral) and not isinstance(value, bool)) or (
+                value < 0
+            ):
+                raise InfeasibleSpecificationError(
+                    f"simulation {name} must be a whole number >= 0, got {value!r}"
                 )
         if self.limits not in LIMIT_POLICIES:
             raise InfeasibleSpecificationError(

@@ -17,14 +17,11 @@ from ..dynamics import GroundTruthDynamics
 from ..exceptions import SingularJacobianError
 from ..sensors import Sensors
 from ..task import ForcePositionTask
+from . import smoothness
 from .options import SamplingOptions, SimulationOptions, check_physics_steps
 from .result import SimulationResult
-from .simulator import (
-    ClosedLoopRun,
-    RunRecord,
-    compiled_compensation,
-    compiled_controller,
-)
+from .run_record import RunRecord
+from .simulator import ClosedLoopRun, compiled_compensation, compiled_controller
 from .step_size import StepSizeAdvice, advise_step
 
 logger = logging.getLogger(__name__)
@@ -151,7 +148,7 @@ class SampledSimulator(ClosedLoopRun):
         settings.max_speed, settings.condition_warning = opts.max_speed, opts.condition_warning
         settings.stop_at_envelope = sampling.envelope_policy == "stop"
         settings.stop_at_limits = opts.limits == "stop"
-        drive = self.actuators.drive(dyn.robot.effort_limit, ts)
+        drive = self.actuators.drive(self.drives, ts)
         settings.effort, settings.rate_step = drive.effort, drive.step
         settings.loop_gain_warning, settings.loop_gain_limit = LOOP_GAIN_WARNING, LOOP_GAIN_LIMIT
         settings.loop_gain_every = LOOP_GAIN_EVERY
@@ -241,6 +238,20 @@ class _SampledRecord(RunRecord):
             "consistent_u": arrays["u"],
             "consistent_drive": arrays["u_drive"],
         }
+
+    def smoothness(self, arrays: dict) -> tuple[dict, list]:
+        """The command's and the joints' smoothness against the drives (`smoothness`)."""
+        drives = self.sim.drives
+        limits = smoothness.Limits(
+            drives.effort,
+            drives.torque_rate,
+            drives.rate_action,
+            drives.acceleration,
+            drives.jerk,
+            self.sim.options.startup_window,
+        )
+        names = self.sim.dynamics.robot.joint_names
+        return smoothness.assess(arrays["t"], arrays["u_command"], arrays["dq"], names, limits)
 
     def requested_torque(self, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
         """The command plus the compensation, before the drives' limits."""

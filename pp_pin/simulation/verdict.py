@@ -2,9 +2,11 @@
 
 A run is ``finished`` only when it reached its horizon, every envelope held, contact was
 kept, the joints stayed inside their position and velocity limits and the drives could
-deliver the torque (outside the scenario's start-up window): what a real arm would have
-run without a reflex stopping it. Both simulators, the CLI (exit code), sweeps (``holds``),
-``pp-pin compare`` and the envelope advisor take the verdict from here.
+deliver the torque (outside the scenario's start-up window), and, in a sampled run, the
+command was smooth and inside the drive profile's rate, acceleration and jerk limits
+(`smoothness`): what a real arm would have run without a reflex stopping it. Both
+simulators, the CLI (exit code), sweeps (``holds``), ``pp-pin compare`` and the envelope
+advisor take the verdict from here.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .._compiled import CompiledObject, native
+from . import smoothness
 
 logger = logging.getLogger(__name__)
 
@@ -32,6 +35,7 @@ STATUSES = {
     "solver_failed": "the continuous-time integrator failed",
     "sensor_dropout": "a force sample was missing under dropout_policy = stop",
     "singular_jacobian": "the sampled controller met a singular task Jacobian",
+    **smoothness.STATUSES,
 }
 """Every status a run can end with, and what it means."""
 
@@ -168,6 +172,7 @@ def decide(
     violation,
     contact_lost_at: float | None,
     crossings: Sequence[LimitCrossing],
+    rough: Sequence[smoothness.SmoothnessFailure] = (),
 ) -> tuple[str, str]:
     """The status and message of a run, and one ``warning`` log line when it did not hold.
 
@@ -176,12 +181,13 @@ def decide(
         violation: The first envelope violation (`pp_pin.simulation.Violation`), or None.
         contact_lost_at: When the normal force first reached 0 [s], or None.
         crossings: The first crossing of each joint limit.
+        rough: The first failure of each smoothness check.
 
     Returns:
         The status (a key of `STATUSES`) and a message that says when and why; the message
         is empty for a finished run.
     """
-    failures = [(c.t, c.status, c.describe()) for c in crossings]
+    failures = [(c.t, c.status, c.describe()) for c in (*crossings, *rough)]
     if violation is not None:
         failures.append((violation.t, "envelope_violated", violation.describe()))
     if contact_lost_at is not None:

@@ -125,7 +125,7 @@ def _warm_worker() -> None:
 
 
 @contextlib.contextmanager
-def _one_blas_thread() -> Iterator[None]:
+def one_blas_thread() -> Iterator[None]:
     """One BLAS/OpenMP thread in the workers spawned meanwhile (as dask does).
 
     Each run's linear algebra is tiny; with a multi-threaded BLAS per worker, two workers
@@ -147,7 +147,7 @@ def run_local(variations: list[Variation], workers: int) -> Iterator[dict]:
     A worker that dies costs only its run: a row with status ``"crashed"`` naming the
     signal (see `pp_pin._pool`).
     """
-    with _one_blas_thread():
+    with one_blas_thread():
         outcomes = imap_unordered(run_variation, variations, workers, _warm_worker)
         with contextlib.closing(outcomes):
             for variation, outcome in outcomes:

@@ -232,12 +232,20 @@ def loop_check(
             f"T_s lambda_max(M^-1 K) up to {loop_gain:.3g} at t = {worst:.3g} s)",
             **numbers,
         )
-    if radius > tolerance or margin < REQUIRED_GAIN_MARGIN:
-        stability = "unstable" if radius > tolerance else "stable"
+    if radius > tolerance:
         return ScreenResult(
             candidate,
             "loop gain",
-            f"linearised sampled loop {stability} (max |z| {radius:.6g}), gain margin "
+            f"linearised sampled loop unstable: max |z| {radius:.6g} > {tolerance:.6g} (a "
+            f"mode growing faster than {GROWTH_RATE:g} 1/s); T_s lambda_max(M^-1 K) = "
+            f"{loop_gain:.3g}",
+            **numbers,
+        )
+    if margin < REQUIRED_GAIN_MARGIN:
+        return ScreenResult(
+            candidate,
+            "loop gain",
+            f"linearised sampled loop stable (max |z| {radius:.6g}) with a gain margin of "
             f"{margin:.3g} < {REQUIRED_GAIN_MARGIN:g}; T_s lambda_max(M^-1 K) = "
             f"{loop_gain:.3g}",
             **numbers,

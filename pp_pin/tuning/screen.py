@@ -130,8 +130,8 @@ class Screen:
         )
         limits = setup.simulator.limits
         self.effort = limits.effort
-        rate = setup.simulator.actuators.rate_limit
-        self.rate_step = np.broadcast_to(np.asarray(rate, float), self.effort.shape) * self.period
+        # the drive profile's rate limit [N m/s] (inf: none), per joint
+        self.rate_step = setup.simulator.drives.torque_rate * self.period
         self.k = gaussian_quantile(self.samples)
         encoders = self.sensors.encoders
         position_std = math.hypot(encoders.noise_std, encoders.resolution / math.sqrt(12.0))

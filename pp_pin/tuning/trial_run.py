@@ -31,7 +31,8 @@ class Trial(NamedTuple):
     Attributes:
         candidate: What ran.
         corner: Which plant ("plant": the scenario's; "nominal": without its perturbation;
-            "stiffness xK": the contact stiffness times K).
+            "stiffness xK": the contact stiffness times K; "payload M kg": the scenario's
+            plant with a payload of M kg).
         status: The verdict's status (or "error" when the run could not start).
         failure: Why it was not accepted ("" when it was).
         accepted: Finished, every |ξ| within the margin target, no torque or rate limit
@@ -75,6 +76,9 @@ def corner_overrides(corner: str, data: dict) -> dict:
         factor = float(corner.removeprefix("stiffness x"))
         stiffness = data["contact"]["normal_force"]["stiffness"]
         return {"contact.normal_force.stiffness": stiffness * factor}
+    if corner.startswith("payload ") and corner.endswith(" kg"):
+        mass = float(corner.removeprefix("payload ").removesuffix(" kg"))
+        return {"plant.payload": mass}
     raise PPPinError(f"unknown plant corner {corner!r}")
 
 

@@ -5,6 +5,16 @@
 #include "radau.hpp"
 
 namespace pp {
+namespace {
+
+// "1.5, 2.25": times [s] for a message.
+std::string join(const std::vector<double>& times) {
+  std::string text;
+  for (const double t : times) text += (text.empty() ? "" : ", ") + format("%.6g", t);
+  return text;
+}
+
+}  // namespace
 
 RunSummary simulate_continuous(Plant& plant, Controller& controller,
                                DriveCompensation* compensation, EnvelopeMonitor* monitor,
@@ -26,7 +36,7 @@ RunSummary simulate_continuous(Plant& plant, Controller& controller,
   try {  // the Jacobian at t = 0
     started.emplace([&](double t, const Vec& x, Vec& out) { loop.rhs(t, x, out); },
                     [&](double t, const Vec& x) { return loop.jacobian(t, x); }, 0.0, x0,
-                    o.horizon, o.rtol, o.atol, o.max_step);
+                    o.horizon, o.rtol, o.atol, o.max_step, o.max_retries);
   } catch (const FloatingPointError& exc) {  // the closed loop is not finite at t = 0
     status = "solver_failed";
     message = exc.what();
@@ -63,9 +73,14 @@ RunSummary simulate_continuous(Plant& plant, Controller& controller,
       break;
     }
     if (solver.s.status == Radau::kFailed) {
-      status = failure.find("step size") != std::string::npos ? "step_size_underflow"
-                                                              : "solver_failed";
-      message = format("Radau stopped at t = %.6g s: %s", solver.s.t, failure.c_str());
+      const bool underflow = failure.find("step size") != std::string::npos;
+      status = underflow ? "step_size_underflow" : "solver_failed";
+      message = underflow && !solver.retries.empty()
+                    ? format("step size underflow at t = %.6g s after %zu retries from t = %s "
+                             "s: %s",
+                             solver.s.t, solver.retries.size(),
+                             join(solver.retries).c_str(), failure.c_str())
+                    : format("Radau stopped at t = %.6g s: %s", solver.s.t, failure.c_str());
       break;
     }
     const double t = solver.s.t;
@@ -116,6 +131,7 @@ RunSummary simulate_continuous(Plant& plant, Controller& controller,
   summary.t_end = status != "diverged" ? solver.s.t : recorder.last_step_time;
   summary.n_rhs = loop.n_rhs;
   summary.n_rejected = loop.n_rejected;
+  summary.retries = solver.retries;
   return summary;
 }
 

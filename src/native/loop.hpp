@@ -7,6 +7,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "description.hpp"
 
@@ -37,6 +38,7 @@ struct RunSummary {
   std::optional<std::string> stopped_at;  // the kind of the limit crossing that ended the run
   double t_end = 0, wall_time = 0;        // [s]
   long n_rhs = 0, n_rejected = 0;
+  std::vector<double> retries;  // [s] continuous time: the restarts after an underflow
   // sampled loops: what ended the run, the counts and the largest T_s lambda_max(M^-1 K)
   std::optional<LoopEvent> event;
   SampleCounts counts;

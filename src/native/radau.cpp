@@ -66,13 +66,14 @@ double initial_step(const Radau::Function& fun, long& nfev, double t0, const Vec
 }  // namespace
 
 Radau::Radau(Function fun, Jacobian jac, double t0, const Vec& y0, double t_bound, double rtol,
-             double atol, double max_step)
+             double atol, double max_step, int max_retries)
     : fun_(std::move(fun)),
       jac_(std::move(jac)),
       t_bound_(t_bound),
       rtol_(std::max(rtol, 100 * EPS)),
       atol_(atol),
-      max_step_(max_step) {
+      max_step_(max_step),
+      max_retries_(max_retries) {
   s.t = t0;
   s.y = y0;
   s.f.resize(y0.size());
@@ -81,6 +82,18 @@ Radau::Radau(Function fun, Jacobian jac, double t0, const Vec& y0, double t_boun
   newton_tol_ = std::max(10 * EPS / rtol_, std::min(0.03, std::sqrt(rtol_)));
   s.J = jac_(t0, y0);
   njev = 1;
+}
+
+void Radau::restart(double shrink) {
+  s.status = kRunning;
+  s.J = jac_(s.t, s.y);
+  ++njev;
+  s.current_jac = true;
+  forget_factorisations();
+  s.h_abs_old.reset();
+  s.error_norm_old.reset();
+  s.has_dense = false;
+  s.h_abs = initial_step(fun_, nfev, s.t, s.y, t_bound_, max_step_, s.f, rtol_, atol_) / shrink;
 }
 
 void Radau::evaluate(double t, const Vec& y, Vec& out) {
@@ -182,6 +195,14 @@ std::string Radau::step() {
   Vec y_new, error, ZE(n), scale(n), stage(n);
   while (!accepted) {
     if (h_abs < min_step) {
+      if (static_cast<int>(retries.size()) < max_retries_) {
+        // a restart from the state of the last failed one would repeat it: its initial
+        // step is 10x shorter for each restart already made from this state
+        const auto same = std::count(retries.begin(), retries.end(), t);
+        retries.push_back(t);
+        restart(std::pow(10.0, static_cast<double>(same)));
+        return step();
+      }
       s.status = kFailed;
       return "Required step size is less than spacing between numbers.";
     }

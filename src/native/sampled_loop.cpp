@@ -179,7 +179,7 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
     // the drives: their compensation at the encoders' reading, held with the command
     const Vec& compensated = compensation ? compensation->torque(q_m, dq_m) : no_drive;
     requested = command + compensated;
-    applied = drive.apply(requested);
+    applied = drive.apply(command, compensated);
     applied_once = true;
     const LimitCrossing* crossing = limits.check_torque(t, requested);
     counts.effort_limited += drive.effort_limited;

@@ -56,7 +56,7 @@ void EncoderChannel::read(CRef q, CRef dq, CRef noise, Vec& q_m, Vec& dq_m) {
   previous_ = q_m;
 }
 
-const Vec& Drive::apply(CRef command) {
+const Vec& Drive::apply(CRef command, CRef compensation) {
   u_ = command;
   rate_limited = false;
   if (previous_.size() && step_.array().isFinite().any()) {
@@ -67,10 +67,11 @@ const Vec& Drive::apply(CRef command) {
       u_[i] = previous_[i] + clipped;
     }
   }
+  u_ += compensation;
   effort_limited = (u_.array().abs() > effort_.array()).any();
   if (effort_limited)
     for (long i = 0; i < u_.size(); ++i) u_[i] = std::min(std::max(u_[i], -effort_[i]), effort_[i]);
-  previous_ = u_;
+  previous_ = u_ - compensation;  // the command as delivered
   return u_;
 }
 

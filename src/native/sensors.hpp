@@ -78,12 +78,15 @@ class EncoderChannel {
   Vec previous_;
 };
 
-// |u| <= effort, |u_k - u_k-1| <= step: the rate limit first, relative to the last applied
-// torque (not at the first command), then the torque limit.
+// The drives' limits on the controller's command c and their compensation g:
+// |c_k - c_k-1| <= step on the command the interface delivers (as libfranka's limitRate
+// on the torque without gravity; not at the first command), relative to the command
+// delivered last, then |c + g| <= effort on the motor torque.
 class Drive {
  public:
   Drive(const Vec& effort, const Vec& step) : effort_(effort), step_(step) {}
-  const Vec& apply(CRef command);
+  // The motor torque [N m] for a command and the compensation [N m] held with it.
+  const Vec& apply(CRef command, CRef compensation);
   bool effort_limited = false, rate_limited = false;
 
  private:

@@ -8,6 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from ...actuators import Actuators
+from ...drive_profiles import PROFILES, RATE_ACTIONS
 from ._keys import Positive, PositiveOrList, Table, domain_check, key, kind_of, one_of
 
 
@@ -33,13 +34,42 @@ class ActuatorsTable(Table):
         valid='`"urdf"`, `"none"`, > 0, or one per joint',
         type_name="string, number or list",
     )
+    profile: Literal[("auto", *PROFILES)] = key(
+        "auto",
+        doc="the drive profile (`pp_pin.drive_profiles`): the rate, speed, acceleration and "
+        "jerk limits a vendor states for its arm; `auto` picks it from the URDF's robot "
+        "name, `generic` adds nothing to the URDF's limits",
+    )
     rate_limit: PositiveOrList | None = key(
         None,
-        doc="from the second sample on, the change of τ per sample is at most rate × T_s "
-        "(flagged per sample)",
+        doc="the command's change per sample is at most rate × T_s from the second sample "
+        "on (flagged per sample)",
         unit="[N m/s]",
         valid="> 0, or one per joint; sampled mode only",
-        absent="no limit",
+        absent="the profile's",
+        type_name="number or list",
+    )
+    rate_action: Literal[RATE_ACTIONS] | None = key(
+        None,
+        doc="`clip`: the interface limits the command's rate (libfranka's limitRate); "
+        "`stop`: nothing clips it and a faster command ends the run (a reflex)",
+        absent="the profile's",
+    )
+    acceleration_limit: PositiveOrList | None = key(
+        None,
+        doc="joint accelerations at the samples above it end the run's verdict (sampled)",
+        unit="[rad/s^2]",
+        valid="> 0, or one per joint",
+        absent="the profile's",
+        type_name="number or list",
+    )
+    jerk_limit: PositiveOrList | None = key(
+        None,
+        doc="the change of the joint accelerations per sample, over T_s, above it fails "
+        "the verdict (sampled)",
+        unit="[rad/s^3]",
+        valid="> 0, or one per joint",
+        absent="the profile's",
         type_name="number or list",
     )
 
@@ -48,12 +78,19 @@ class ActuatorsTable(Table):
         effort = self.effort_limit
         if isinstance(effort, str):
             effort = {"urdf": None, "none": math.inf}[effort]
-        rate = math.inf if self.rate_limit is None else self.rate_limit
+
+        def values(value):
+            return tuple(value) if isinstance(value, list) else value
+
         return Actuators(
-            tuple(effort) if isinstance(effort, list) else effort,
-            tuple(rate) if isinstance(rate, list) else rate,
+            values(effort),
+            values(self.rate_limit),
             self.gravity_compensation,
             self.friction_compensation,
+            self.profile,
+            self.rate_action,
+            values(self.acceleration_limit),
+            values(self.jerk_limit),
         )
 
     @domain_check

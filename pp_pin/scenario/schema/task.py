@@ -8,6 +8,7 @@ from pydantic import Field
 
 from ...orientation import OrientationTarget
 from ...performance import Envelope
+from ...performance.envelope import SCALE
 from ._keys import Table, Vector3, domain_check, key, kind_of, one_of, tagged_by
 from .trajectory import ForceTable, PositionTable
 
@@ -24,7 +25,9 @@ class EnvelopeTable(Table):
     overshoot: float = key(
         0.0, doc="M: how far past zero the error may go, as a fraction of ρ", ge=0, le=1
     )
-    scale: float = key(1.0, doc="c of the transformation T(ξ) = c ln(…)", gt=0)
+    scale: float = key(
+        SCALE, doc="c of the transformation T(ξ) = c ln(…) (the paper's 0.1 by default)", gt=0
+    )
 
     def make(self) -> Envelope:
         """The envelope."""

@@ -38,6 +38,7 @@ void expose_options(nb::module_& m) {
       .def_rw("max_speed", &ContinuousOptions::max_speed)
       .def_rw("condition_warning", &ContinuousOptions::condition_warning)
       .def_rw("max_rollbacks", &ContinuousOptions::max_rollbacks)
+      .def_rw("max_retries", &ContinuousOptions::max_retries)
       .def_rw("max_steps", &ContinuousOptions::max_steps)
       .def_rw("stop_at_limits", &ContinuousOptions::stop_at_limits)
       .def_rw("torque_spacing", &ContinuousOptions::torque_spacing);
@@ -83,6 +84,7 @@ void expose_result(nb::module_& m) {
       .def_ro("wall_time", &RunSummary::wall_time)
       .def_ro("n_rhs", &RunSummary::n_rhs)
       .def_ro("n_rejected", &RunSummary::n_rejected)
+      .def_ro("retries", &RunSummary::retries)
       .def_ro("event", &RunSummary::event)
       .def_ro("counts", &RunSummary::counts)
       .def_ro("max_loop_gain_ratio", &RunSummary::max_loop_gain)

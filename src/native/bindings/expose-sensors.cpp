@@ -92,8 +92,8 @@ void expose_sensors(nb::module_& m) {
   nb::class_<Drive>(m, "Drive")
       .def(nb::init<const Vec&, const Vec&>(), "effort"_a, "step"_a)
       // (u [N m], effort limited, rate limited)
-      .def("apply", [](Drive& d, Ref command) {
-        const Vec u = d.apply(command);
+      .def("apply", [](Drive& d, Ref command, Ref compensation) {
+        const Vec u = d.apply(command, compensation);
         return nb::make_tuple(u, d.effort_limited, d.rate_limited);
       });
 }

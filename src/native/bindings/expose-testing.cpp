@@ -30,12 +30,14 @@ void expose_testing(nb::module_& m) {
   nb::class_<Radau>(m, "Radau")
       .def("__init__",
            [](Radau* self, nb::object fun, nb::object jac, double t0, const Vec& y0,
-              double t_bound, double rtol, double atol, double max_step) {
+              double t_bound, double rtol, double atol, double max_step, int max_retries) {
              new (self) Radau(
                  [fun](double t, const Vec& y, Vec& out) { out = nb::cast<Vec>(fun(t, y)); },
                  [jac](double t, const Vec& y) { return nb::cast<Mat>(jac(t, y)); }, t0, y0,
-                 t_bound, rtol, atol, max_step);
-           })
+                 t_bound, rtol, atol, max_step, max_retries);
+           },
+           "fun"_a, "jac"_a, "t0"_a, "y0"_a, "t_bound"_a, "rtol"_a, "atol"_a, "max_step"_a,
+           "max_retries"_a = 0)
       .def("step", &Radau::step)
       .def("dense", &Radau::dense)
       .def_prop_ro("t", [](const Radau& r) { return r.s.t; })
@@ -48,7 +50,8 @@ void expose_testing(nb::module_& m) {
                    })
       .def_ro("nfev", &Radau::nfev)
       .def_ro("njev", &Radau::njev)
-      .def_ro("nlu", &Radau::nlu);
+      .def_ro("nlu", &Radau::nlu)
+      .def_ro("retries", &Radau::retries);
 
   nb::class_<StepTorque>(m, "StepTorque")
       .def(nb::init<const Plant&, DriveCompensation*, double>(), "plant"_a,
