@@ -22,6 +22,7 @@ from ._pool import Crash, imap_unordered
 from ._units import parse_duration
 from .exceptions import InfeasibleSpecificationError, PPPinError, ScenarioError, UsageError
 from .scenario import Scenario, build, run_scenario, sampled
+from .simulation import smoothness
 from .simulation.verdict import holds
 from .sweep.spec import MAX_RUNS
 
@@ -131,6 +132,8 @@ def describe_failure(metrics: dict) -> str:
         return f"{violation['signal']} {side} bound at {violation['t']:.3g} s"
     if metrics.get("contact_lost"):
         return f"contact lost at {metrics['contact_lost_at']:.3g} s"
+    if metrics["status"] in smoothness.STATUSES:  # the joint, the figure, its limit, when
+        return metrics["message"]
     event = metrics.get("event") or {}
     if event.get("kind") == "measured_envelope":
         return f"measured {event['signal']} left the domain at {event['t']:.3g} s"

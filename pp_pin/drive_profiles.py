@@ -16,7 +16,10 @@ How each limit acts in a sampled run (`pp_pin.actuators`, `pp_pin.simulation.smo
   changes faster (status ``torque_rate_exceeded``).
 - ``velocity``: replaces the URDF's ``<limit velocity>`` in the verdict.
 - ``acceleration``, ``jerk``: the joints' motion at the control samples is checked against
-  them (statuses ``acceleration_limit_exceeded``, ``jerk_limit_exceeded``).
+  them (statuses ``acceleration_limit_exceeded``, ``jerk_limit_exceeded``). No bundled
+  profile states them for torque control (Franka's bound its motion generators, which a
+  torque command bypasses); a scenario sets them with ``actuators.acceleration_limit`` and
+  ``actuators.jerk_limit``.
 """
 
 from __future__ import annotations
@@ -79,7 +82,9 @@ def _degrees(*per_joint: float) -> tuple[float, ...]:
 
 _FRANKA_SOURCE = (
     "Franka Control Interface specifications and libfranka's rate_limiting.h: "
-    "kMaxTorqueRate = 1000 N m/s per joint, limitRate on the command"
+    "kMaxTorqueRate = 1000 N m/s per joint, limitRate on the command; the joint "
+    "acceleration and jerk limits stated there bound the motion generators' commands, "
+    "not a torque command, and are not applied"
 )
 _UR_SOURCE = (
     "Universal Robots technical specifications of the {} (joint speeds); no torque rate stated"
@@ -101,8 +106,6 @@ PROFILES = {
             _FRANKA_SOURCE,
             torque_rate=(1000.0,) * 7,
             velocity=(2.175,) * 4 + (2.61,) * 3,
-            acceleration=(15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0),
-            jerk=(7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0),
         ),
         DriveProfile(
             "franka_fr3",
@@ -110,8 +113,6 @@ PROFILES = {
             _FRANKA_SOURCE,
             torque_rate=(1000.0,) * 7,
             velocity=(2.62,) * 4 + (5.26, 4.18, 5.26),
-            acceleration=(10.0,) * 7,
-            jerk=(5000.0,) * 7,
         ),
         DriveProfile(
             "ur3",

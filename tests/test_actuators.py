@@ -9,8 +9,14 @@ from pp_pin.actuators import Actuators
 from pp_pin.exceptions import InfeasibleSpecificationError
 
 
+def drives_of(actuators: Actuators, urdf_effort: np.ndarray, period: float = 1e-3):
+    """The drives of an arm no profile describes (the generic one), with these URDF limits."""
+    speeds = np.full(urdf_effort.size, math.inf)
+    return actuators.drive(actuators.limits("test arm", urdf_effort, speeds), period)
+
+
 def test_effort_limit_clips_and_flags():
-    drive = Actuators(effort_limit=(10.0, 5.0)).drive(np.array([100.0, 100.0]), 1e-3)
+    drive = drives_of(Actuators(effort_limit=(10.0, 5.0)), np.array([100.0, 100.0]))
     out = drive.apply(np.array([12.0, -3.0]))
     np.testing.assert_array_equal(out.torque, [10.0, -3.0])
     assert out.effort_limited and not out.rate_limited
@@ -19,13 +25,13 @@ def test_effort_limit_clips_and_flags():
 
 
 def test_default_is_the_urdf_limit():
-    drive = Actuators().drive(np.array([2.0, 3.0]), 1e-3)
+    drive = drives_of(Actuators(), np.array([2.0, 3.0]))
     out = drive.apply(np.array([-5.0, 5.0]))
     np.testing.assert_array_equal(out.torque, [-2.0, 3.0])
 
 
 def test_rate_limit_bounds_the_change_per_period_but_not_the_first_sample():
-    drive = Actuators(effort_limit=math.inf, rate_limit=1000.0).drive(np.zeros(1), 1e-3)
+    drive = drives_of(Actuators(effort_limit=math.inf, rate_limit=1000.0), np.zeros(1))
     first = drive.apply(np.array([50.0]))
     assert first.torque[0] == 50.0 and not first.rate_limited
     steps = [drive.apply(np.array([60.0])) for _ in range(12)]
@@ -37,12 +43,12 @@ def test_zero_urdf_limit_needs_an_explicit_limit():
     with pytest.raises(
         InfeasibleSpecificationError, match="include a zero: set actuator effort_limit"
     ):
-        Actuators().drive(np.array([1.0, 0.0]), 1e-3)
+        drives_of(Actuators(), np.array([1.0, 0.0]))
 
 
 def test_wrong_size_is_named():
     with pytest.raises(InfeasibleSpecificationError) as info:
-        Actuators(effort_limit=(1.0, 2.0)).drive(np.ones(3), 1e-3)
+        drives_of(Actuators(effort_limit=(1.0, 2.0)), np.ones(3))
     assert str(info.value) == "actuator effort_limit: expected a scalar or 3 values, got (1.0, 2.0)"
 
 
@@ -164,7 +170,7 @@ def test_actuators_in_continuous_time_have_no_rate_limit():
 
 
 def test_effort_limit_is_symmetric_and_per_joint():
-    drive = Actuators(effort_limit=(10.0, 5.0, 2.0)).drive(np.full(3, 100.0), 1e-3)
+    drive = drives_of(Actuators(effort_limit=(10.0, 5.0, 2.0)), np.full(3, 100.0))
     cases = [  # command, applied, limited
         ([-12.0, 3.0, 0.0], [-10.0, 3.0, 0.0], True),
         ([9.0, -6.0, 1.0], [9.0, -5.0, 1.0], True),
@@ -180,7 +186,7 @@ def test_effort_limit_is_symmetric_and_per_joint():
 
 def test_rate_limit_is_symmetric_per_joint_and_relative_to_the_applied_torque():
     # 2000 N m/s at 1 ms: 2 N m per period on joint 1, unlimited on joint 2
-    drive = Actuators(effort_limit=10.0, rate_limit=(2000.0, math.inf)).drive(np.ones(2), 1e-3)
+    drive = drives_of(Actuators(effort_limit=10.0, rate_limit=(2000.0, math.inf)), np.ones(2))
     out = drive.apply(np.array([50.0, -50.0]))  # first sample: only the torque limit
     np.testing.assert_array_equal(out.torque, [10.0, -10.0])
     assert out.effort_limited and not out.rate_limited
@@ -196,7 +202,7 @@ def test_rate_limit_is_symmetric_per_joint_and_relative_to_the_applied_torque():
 
 
 def test_a_non_finite_command_is_refused():
-    drive = Actuators().drive(np.array([2.0, 3.0]), 1e-3)
+    drive = drives_of(Actuators(), np.array([2.0, 3.0]))
     with pytest.raises(ValueError, match="must be finite"):
         drive.apply(np.array([np.nan, 0.0]))
 

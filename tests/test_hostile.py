@@ -1227,8 +1227,9 @@ def test_a_closed_stdout_ends_quietly_as_sigpipe_would(tmp_path):
 @pytest.mark.parametrize(
     ("scenario", "setting", "message"),
     [
-        ("paper", "controller.damping=1e200", "step_size_underflow: Radau stopped at t = 0 s: "
-         "Required step size is less than spacing between numbers."),
+        ("paper", "controller.damping=1e200", "step_size_underflow: step size underflow at "
+         "t = 0 s after 3 retries from t = 0, 0, 0 s: Required step size is less than spacing "
+         "between numbers."),
         ("paper", "controller.alpha=1e300",
          "solver_failed: closed loop undefined at its start, t = 0 s"),
         ("paper_sampled", "controller.alpha=1e300",

@@ -15,14 +15,25 @@ from pp_pin.sensors import ForceSensor, JointEncoders, Sensors
 from pp_pin.simulation import SampledSimulator, SamplingOptions, advise_step
 
 SAMPLED = load_scenario("paper_sampled")
+RINGING_START = 0.15
+"""[s] paper_sampled's command rings until about 0.12 s (T_s λ_max(M⁻¹K) up to 2.7 at its
+start, `test_paper_sampled_rings_at_its_start_and_is_smooth_after_it`)."""
 
 
-def scenario(horizon: float, limits: str = "stop", **sampling):
-    """The bundled 1 kHz scenario over a shorter horizon, with sampling settings changed."""
+def scenario(horizon: float, limits: str = "stop", past_ringing: bool = False, **sampling):
+    """The bundled 1 kHz scenario over a shorter horizon, with sampling settings changed.
+
+    ``past_ringing``: its start-up window covers the ringing start (`RINGING_START`, at
+    most the horizon), for a run that tests another part of the loop and its verdict.
+    """
+    simulation = dataclasses.replace(
+        SAMPLED.simulation,
+        horizon=horizon,
+        limits=limits,
+        startup_window=min(RINGING_START, horizon) if past_ringing else 0.0,
+    )
     return dataclasses.replace(
-        SAMPLED,
-        simulation=dataclasses.replace(SAMPLED.simulation, horizon=horizon, limits=limits),
-        sampling=dataclasses.replace(SAMPLED.sampling, **sampling),
+        SAMPLED, simulation=simulation, sampling=dataclasses.replace(SAMPLED.sampling, **sampling)
     )
 
 
@@ -236,7 +247,7 @@ def test_the_loop_gain_is_checked_at_the_first_sample(period):
 def test_a_point_tip_pressing_on_the_plane_is_not_through_it():
     """tip_radius = 0: any penetration is contact, not the tip having gone through."""
     point_tip = dataclasses.replace(SAMPLED.contact, tip_radius=0.0)
-    sc = dataclasses.replace(scenario(0.02), contact=point_tip)
+    sc = dataclasses.replace(scenario(0.02, past_ringing=True), contact=point_tip)
     _, result = run(sc)
     m = result.metrics
     assert m["status"] == "finished" and m["contact_lost"] is False
@@ -365,13 +376,14 @@ def test_the_envelope_is_judged_on_the_true_force_not_the_measured_one(policy):
         assert m["status"] == "effort_exceeded" and m["event"] is None
         assert m["t_end"] == pytest.approx(0.1)
         assert m["message"].startswith("reached the horizon, but joint 'turret_joint' torque")
-        assert m["message"].endswith(where)
+        assert f"; {where}; " in m["message"]  # then the start's ringing, listed after it
+        assert m["message"].endswith("(threshold 10%)")
 
 
 @pytest.mark.parametrize("policy", ["hold", "skip", "stop"])
 def test_dropout_policies(policy):
     sensors = Sensors(ForceSensor(dropout_probability=0.1, dropout_policy=policy, seed=2))
-    sc = dataclasses.replace(scenario(0.05, "report"), sensors=sensors)
+    sc = dataclasses.replace(scenario(0.05, "report", past_ringing=True), sensors=sensors)
     _, result = run(sc)
     m, a = result.metrics, result.arrays
     assert m["n_force_dropouts"] > 0
@@ -532,3 +544,20 @@ def test_the_run_reports_its_first_envelope_violation_not_a_later_one():
     k = np.flatnonzero(outside)
     assert first["signal"] == "f" and k.size > 10 and a["step_t"][k[-1]] > first["t"]
     assert first["t"] == a["step_t"][k[0]] and first["xi"] == xi_f[k[0]]
+
+
+def test_paper_sampled_rings_at_its_start_and_is_smooth_after_it():
+    """Its sampled velocity loop starts at T_s λ_max(M⁻¹K) ≈ 2.7 > 1: a pole of the loop
+    beyond −1 at first, then between −1 and 0, so the command alternates from sample to
+    sample (±20–60 N m, 1 % of the limit is 10 N m) until the gain falls, about 0.12 s in.
+    The ringing measure says so; after the start-up it is smooth."""
+    short = dataclasses.replace(SAMPLED.simulation, horizon=0.5)
+    m = run(dataclasses.replace(SAMPLED, simulation=short))[1].metrics
+    assert m["status"] == "ringing" and "command rings" in m["message"]
+    assert m["max_loop_gain_ratio"] > 2.0
+    figures = m["smoothness"]
+    assert max(figures["max_reversal_share"]) > 0.9 and max(figures["max_reversal_share_t"]) < 0.2
+    after = dataclasses.replace(short, startup_window=RINGING_START)
+    m = run(dataclasses.replace(SAMPLED, simulation=after))[1].metrics
+    assert m["status"] == "finished"
+    assert max(m["smoothness"]["max_reversal_share"]) < 0.05

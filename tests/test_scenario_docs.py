@@ -185,6 +185,10 @@ RULE_DEFAULTS = {
     "contact.plane.initial_force": "exactly one of point, initial_force: scenarios_malformed/",
     "contact.plane.tangent": "the plane's default basis: tests/test_contact.py",
     "simulation.physics_dt": "the step-size advice, T_s / n: tests/test_sampled.py",
+    "actuators.rate_limit": "the drive profile's: tests/test_drive_profiles.py",
+    "actuators.rate_action": "the drive profile's: tests/test_drive_profiles.py",
+    "actuators.acceleration_limit": "the drive profile's: tests/test_drive_profiles.py",
+    "actuators.jerk_limit": "the drive profile's: tests/test_drive_profiles.py",
 }
 INFINITE = ("no limit", "no filter")
 

@@ -167,8 +167,8 @@ def assess(
 
     Returns:
         The figures for ``metrics.json`` (per joint: the worst reversal share and when, the
-        share over the whole checked run, the peak rate [N m/s], acceleration [rad/s^2]
-        and jerk [rad/s^3]), and the failures.
+        share over the whole checked run, the peak rate [N m/s] and the drive's limit,
+        acceleration [rad/s^2] and jerk [rad/s^3]), and the failures.
     """
     finite = np.isfinite(command).all(axis=1) & np.isfinite(dq).all(axis=1)
     n = int(np.argmin(finite)) if not finite.all() else len(times)
@@ -178,6 +178,8 @@ def assess(
         return {"checked": False}, []
     period = float(times[1] - times[0])
     start = max(CHECKS_FROM, int(np.searchsorted(times, limits.checked_from)))
+    if start >= n:  # the start-up window covers the run
+        return {"checked": False}, []
     checked = times[start:]
     peak = np.abs(command[start:]).max(axis=0)
     scale = np.where(np.isfinite(limits.effort), limits.effort, peak)
@@ -192,6 +194,7 @@ def assess(
     worst = share.argmax(axis=0)
     figures = {
         "checked": True,
+        "joints": list(names),
         "checked_from": float(checked[0]),
         "reversal_step": floor.tolist(),
         "ringing_window": RINGING_WINDOW,
@@ -200,6 +203,7 @@ def assess(
         "max_reversal_share_t": checked[worst].tolist(),
         "reversal_share": flags.mean(axis=0).tolist(),
         "peak_rate": rate.max(axis=0).tolist(),
+        "torque_rate_limit": limits.torque_rate.tolist(),
         "peak_rate_t": checked[rate.argmax(axis=0)].tolist(),
         "peak_acceleration": acceleration.max(axis=0).tolist(),
         "peak_jerk": jerk.max(axis=0).tolist(),

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..control import PrescribedPerformanceController
 from ..exceptions import InadmissibleStateError, InfeasibleSpecificationError
+from ..simulation import smoothness
 from .candidate import Candidate
 from .linear_loop import (
     FeedbackJacobians,
@@ -185,7 +186,41 @@ def rate_limit_check(
     )
 
 
-TORQUE_CHECKS = (("torque limit", torque_limit_check), ("rate limit", rate_limit_check))
+CHATTER_SIGMAS = 2.0
+"""The noise's step from one sample to the next, in standard deviations, that must stay
+under the reversal step of the ringing measure (`pp_pin.simulation.smoothness`): white
+noise then reverses on at most about 6 % of the samples, under the 10 % that rings."""
+
+
+def chatter_check(
+    screen: Screen, candidate: Candidate, jacobians: FeedbackJacobians, settled: bool
+) -> str:
+    """The torque noise's step from sample to sample under the ringing measure's step.
+
+    The sensors' noise through the controller's gains moves the command by √2 σ_u per
+    sample (white noise); where `CHATTER_SIGMAS` of it exceed `smoothness.REVERSAL_STEP` of
+    the effort limit, the command chatters (status ``ringing``) whatever the envelopes.
+    """
+    step = CHATTER_SIGMAS * math.sqrt(2.0) * torque_noise(screen, jacobians)
+    floor = smoothness.REVERSAL_STEP * screen.effort
+    over = np.flatnonzero(step > floor)
+    if not over.size:
+        return ""
+    j = over[0]
+    when = "as the envelopes end" if settled else "at the start"
+    return (
+        f"joint {screen.setup.robot.joint_names[j]!r} {when}: the sensors' noise moves the "
+        f"command {step[j]:.3g} N m per sample ({CHATTER_SIGMAS:g} sigma) > "
+        f"{smoothness.REVERSAL_STEP:.0%} of its limit {screen.effort[j]:.3g} N m: it would "
+        "chatter"
+    )
+
+
+TORQUE_CHECKS = (
+    ("torque limit", torque_limit_check),
+    ("rate limit", rate_limit_check),
+    ("chatter", chatter_check),
+)
 """The checks of each linearised controller: (the failure's kind, the check)."""
 
 

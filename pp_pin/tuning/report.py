@@ -67,7 +67,8 @@ def report_text(result, figures: bool = False) -> str:
         lines.append(
             f"**Held** on every plant corner ({', '.join(t.corner for t in result.verification)}) "
             f"over {s.simulation.horizon:g} s: finished, every |ξ| ≤ {o.target:g} of its "
-            "bound at every physics step, no torque or rate limit active. `tuned.toml` is "
+            "bound at every physics step, smooth (no `ringing`), no torque limit active and the rate limit "
+            "on at most 0.5 % of the samples. `tuned.toml` is "
             "that scenario."
         )
     else:
@@ -91,6 +92,7 @@ def report_text(result, figures: bool = False) -> str:
         lines += _chosen(result)
     lines += _floor(result)
     lines += _bound(result)
+    lines += _tradeoff_table(result)
     lines += _screen_table(result)
     lines += _trial_table(result)
     if figures:
@@ -126,7 +128,16 @@ def failure_summary(result) -> str:
     return f"No candidate passed the screen ({reasons}).{detail}"
 
 
-ORDER = ("range", "kinematics", "noise floor", "start", "torque limit", "rate limit", "loop gain")
+ORDER = (
+    "range",
+    "kinematics",
+    "noise floor",
+    "start",
+    "torque limit",
+    "rate limit",
+    "chatter",
+    "loop gain",
+)
 
 
 def best_rejected(screened):
@@ -244,6 +255,40 @@ def _screen_table(result) -> list[str]:
             f"| {r.candidate.label} | {_gains(r.candidate)} | {r.kind or 'passed'} | "
             f"{_value(r.loop_gain)} | {_value(r.gain_margin)} | {predicted} | "
             f"{(r.reason or '—').replace('|', '/')} |"
+        )
+    return [*lines, ""]
+
+
+def _tradeoff_table(result) -> list[str]:
+    """Each simulated gain set and envelope: how tight against which plant corners it held."""
+    tried: dict[tuple[str, str], list] = {}
+    for t in result.trials:
+        tried.setdefault((_gains(t.candidate), _envelopes(t.candidate)), []).append(t)
+    corners = list(dict.fromkeys(t.corner for t in result.trials))
+    lines = [
+        "## Trade-off: tightness against robustness",
+        "",
+        "Each gain set and envelope simulated, tightest first: the plant corners it held on "
+        f"(of {', '.join(corners)}) and its worst max |ξ| / bound there (its margin is "
+        "1 − that). A set that holds on fewer corners with tighter envelopes trades "
+        "robustness (payload, contact stiffness, the unperturbed arm) for tightness; "
+        "`tuned.toml` is the tightest that held on all of them.",
+        "",
+        "| gains | ρ∞ | held on | failed on | worst max ξ / bound (held) |",
+        "|---|---|---|---|---|",
+    ]
+
+    def tightness_of(key) -> float:
+        return sum(e.rho_inf for _, e in tried[key][0].candidate.envelopes)
+
+    for key in sorted(tried, key=tightness_of):
+        trials = tried[key]
+        held = [t for t in trials if t.accepted]
+        failed = [f"{t.corner} ({t.status})" for t in trials if not t.accepted]
+        worst = max((max(t.usage.values()) for t in held if t.usage), default=math.nan)
+        lines.append(
+            f"| {key[0]} | {key[1]} | {', '.join(t.corner for t in held) or '—'} | "
+            f"{', '.join(failed) or '—'} | {_value(worst)} |"
         )
     return [*lines, ""]
 

@@ -9,9 +9,10 @@ Checks in order, each cheaper than the next (the first failure is the reason):
 2. **noise floor**: every ρ∞ above what the sensors permit (`noise_floor`);
 3. **start**: e(0) strictly inside the envelopes (not on a bound) and the contact
    guarantee (cases A/B);
-4. **torque limit** / **rate limit**: the torque at the start, what holds the arm still
-   (twin), and the torque noise the sensors make through the controller's gains, inside
-   the drives' limits;
+4. **torque limit** / **rate limit** / **chatter**: the torque at the start, what holds
+   the arm still (twin), and the torque noise the sensors make through the controller's
+   gains, inside the drives' limits, and its step from sample to sample under the ringing
+   measure's (`pp_pin.simulation.smoothness`);
 5. **loop gain** (twin only): the sampled velocity loop (the plant with its own damping
    and friction, θ̇ fed back through the controller's velocity gain) linearised at points
    of that path, and the whole loop linearised at the start, with the candidate's
@@ -56,8 +57,11 @@ from .rollout import task_path
 from .sampling_bound import SamplingBound
 
 MODES = ("twin", "model-free")
-REQUIRED_GAIN_MARGIN = 1.25  # the linearised loop must stay stable with 25 % more feedback
-# (an arm 20 % lighter than the twin), the simulations judge the rest
+# the linearised loop must stay stable with twice its feedback: a sampled velocity loop of
+# gain g = T_s λ(M⁻¹K) has its pole at 1 − g, stable up to g = 2 but alternating in sign
+# from sample to sample (ringing, noise amplified near the Nyquist rate) beyond g = 1; a
+# margin of 2 keeps g <= 1. The simulations judge the rest
+REQUIRED_GAIN_MARGIN = 2.0
 PATH_PLANTS = 4  # points of the path where the twin linearises the plant (per plant corner)
 GROWTH_RATE = 0.1  # [1/s] a mode growing slower than this counts as stable (null space)
 EFFORT_SHARE = {"twin": 0.9, "model-free": 0.5}  # the share of the effort limit a candidate
@@ -70,7 +74,7 @@ class ScreenResult(NamedTuple):
     Attributes:
         candidate: The candidate.
         kind: "" (passed) or the check that failed: "range", "kinematics", "noise floor",
-            "start", "torque limit", "rate limit", "loop gain".
+            "start", "torque limit", "rate limit", "chatter", "loop gain".
         reason: What failed, with its numbers.
         loop_gain: T_s λ_max(M⁻¹K) at the settled envelopes (NaN: model-free, or not
             reached).

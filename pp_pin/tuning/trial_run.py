@@ -47,6 +47,8 @@ class Trial(NamedTuple):
         wall: Its wall time (build and simulation) [s].
         too_fast: The joints that crossed their velocity limit (a loop that rings: a
             velocity gain too large for the joint's inertia at T_s, which no envelope cures).
+            A command that rang without (status ``ringing``) fails like an envelope: the
+            sensors' noise through gains that grow as the envelopes tighten.
         robust_gain: The largest robustifying gain ζ_r [·] of (28) in the run [N m s/rad]
             (with D_j, the joint's velocity gain).
     """
@@ -160,13 +162,20 @@ def combined(trials: Sequence[Trial]) -> Trial:
     )
 
 
+RATE_LIMITED_SHARE = 0.005
+"""The share of samples a drive's rate limit may clip in a trial that holds."""
+
+
 def judge(candidate: Candidate, corner: str, scenario, result, target: float, wall: float) -> Trial:
     """The trial of a finished simulation."""
     m, a = result.metrics, result.arrays
     names = tuple(m["errors"])
     usage = dict(zip(names, usage_of(a).tolist()))
     over = [n for n in names if usage[n] > target]
-    limited = m.get("n_effort_limited", 0) or m.get("n_rate_limited", 0)
+    # a drive that clips the command's rate (a Franka's) may act on a few samples of a
+    # smooth run: the robot would have run it so; more is a loop that leans on it
+    clipped = m.get("n_rate_limited", 0) > RATE_LIMITED_SHARE * max(len(a["t"]), 1)
+    limited = m.get("n_effort_limited", 0) or clipped
     families = tuple(k for k, _ in candidate.envelopes)
     if m["status"] != "finished":
         failure = f"{m['status']}: {describe_failure(m)}"
