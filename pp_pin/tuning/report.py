@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..scenario.writing import scenario_toml
 from ..simulation import SimulationResult
+from .trial_run import RATE_LIMITED_SHARE
 
 ASSUMPTIONS = {
     "twin": (
@@ -67,9 +68,9 @@ def report_text(result, figures: bool = False) -> str:
         lines.append(
             f"**Held** on every plant corner ({', '.join(t.corner for t in result.verification)}) "
             f"over {s.simulation.horizon:g} s: finished, every |ξ| ≤ {o.target:g} of its "
-            "bound at every physics step, smooth (no `ringing`), no torque limit active and the rate limit "
-            "on at most 0.5 % of the samples. `tuned.toml` is "
-            "that scenario."
+            "bound at every physics step, smooth (no `ringing`), no torque limit active and "
+            f"the rate limit on at most {RATE_LIMITED_SHARE:.1%} of the samples. `tuned.toml` "
+            "is that scenario."
         )
     else:
         lines.append(f"**Not held.** {failure_summary(result)}")
