@@ -63,7 +63,7 @@ nanobind_add_module(
   src/native/contact.cpp src/native/plant.cpp src/native/monitor.cpp src/native/recorder.cpp
   src/native/radau.cpp src/native/sensors.cpp src/native/closed_loop.cpp
   src/native/continuous_loop.cpp src/native/sampled_loop.cpp src/native/run_result.cpp
-  src/native/limits.cpp src/native/step_torque.cpp
+  src/native/limits.cpp src/native/step_torque.cpp src/native/physics.cpp
   $<TARGET_OBJECTS:pp_pin_rigid_body>)
 target_include_directories(_native SYSTEM PRIVATE "${EIGEN_INCLUDE}")
 target_compile_definitions(_native PRIVATE PP_PIN_PINOCCHIO_VERSION="${PINOCCHIO_VERSION}")

@@ -7,7 +7,8 @@ at the least: the kinematics floor (computeJointJacobiansTimeVariation, updateFr
 getFrameJacobian, getFrameJacobianTimeVariation times q̇, i.e. FK, J and J̇q̇) and, for the
 closed loop's right-hand side, that floor plus ``pin.aba``. Then the wall time of the paper
 run 0–4 s, the real-time factors of the 1 kHz sampled loops, a sweep worker's resident size
-and the result files' size per simulated second.
+and the result files' size per simulated second, and panda_1khz on pp_pin's plant and on
+MuJoCo's side by side.
 
 Usage: ``python benchmarks/bench.py [--quick]`` (``--quick``: fewer repetitions, 0.2 s runs).
 """
@@ -153,6 +154,30 @@ def bench_sampled(quick: bool) -> None:
         )
 
 
+def bench_engines(quick: bool) -> None:
+    """panda_1khz on both plants, in this one run: pp_pin's RK4 and MuJoCo's."""
+    horizon = 0.2 if quick else None
+    factors = {}
+    for engine in ("pinocchio", "mujoco"):
+        overrides = {"plant.engine": engine}
+        if horizon is not None:
+            overrides["simulation.horizon"] = horizon
+        scenario = load_scenario("panda_1khz", overrides)
+        setup = build(scenario)
+        m = setup.simulator.run(scenario.q0, scenario.dq0).metrics
+        factors[engine] = m["t_end"] / m["wall_time_s"]
+        steps = round(m["t_end"] / setup.simulator.physics_dt)
+        goal = " (goal >= 20x: " + ("met)" if factors[engine] >= 20 else "NOT met)")
+        print(
+            f"panda_1khz on {engine:9s} 0-{m['t_end']:g} s: {m['wall_time_s']:.3f} s wall, "
+            f"real-time factor {factors[engine]:.1f}x{goal if engine == 'mujoco' else ''}, "
+            f"status {m['status']}, {m['wall_time_s'] / max(steps, 1) * 1e6:.1f} us per "
+            f"physics step of {setup.simulator.physics_dt * 1e3:.3g} ms (loop included), "
+            f"{m['n_rhs']} model evaluations"
+        )
+    print(f"MuJoCo / Pinocchio speed: {factors['mujoco'] / factors['pinocchio']:.2f}")
+
+
 WORKER = """
 import resource, sys
 from pp_pin.sweep.runner import Variation, run_variation
@@ -182,6 +207,7 @@ def main() -> None:
     bench_arm("panda_tilted_circle", "Panda 6-D task", number)
     bench_paper_run(args.quick)
     bench_sampled(args.quick)
+    bench_engines(args.quick)
     bench_worker_memory(args.quick)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"this process: peak resident size {peak:.0f} MB")

@@ -30,8 +30,11 @@ def test_bench_prints_costs_next_to_their_floors():
     assert lines[6].startswith("paper arm sampled at 1000 Hz (paper_sampled) 0-0.2 s:")
     assert lines[7].startswith("Panda sampled at 1000 Hz (panda_1khz) 0-0.2 s:")
     assert all("real-time factor" in line and "status " in line for line in lines[6:8])
-    assert lines[8].startswith("sweep worker (one paper run of 0.2 s, finished): peak resident")
-    assert lines[9].startswith("this process: peak resident size")
+    assert lines[8].startswith("panda_1khz on pinocchio 0-0.2 s:")
+    assert lines[9].startswith("panda_1khz on mujoco    0-0.2 s:") and "goal >= 20x" in lines[9]
+    assert lines[10].startswith("MuJoCo / Pinocchio speed:")
+    assert lines[11].startswith("sweep worker (one paper run of 0.2 s, finished): peak resident")
+    assert lines[12].startswith("this process: peak resident size")
 
 
 @pytest.mark.slow

@@ -49,6 +49,7 @@ FORBIDDEN_MODULES = (
     "pp_pin.scenario",
     "pp_pin.cli",
     "pp_pin.baselines",
+    "pp_pin.mujoco_plant",
 )
 DYNAMICS_FUNCTIONS = (
     "aba",
@@ -76,6 +77,10 @@ COMPILED_PLANT = {
     "simulate_sampled",
     "inverse_dynamics",
     "mass_matrix",
+    "Physics",
+    "RungeKuttaPhysics",
+    "MujocoPhysics",
+    "MujocoAddresses",
 }
 FORBIDDEN_NAMES = (
     set(DYNAMICS_FUNCTIONS)

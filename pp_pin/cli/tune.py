@@ -88,7 +88,7 @@ def _corners(text: str) -> list[str]:
         raise argparse.ArgumentTypeError(f"{len(items)} values; at most {arg.MAX_VALUES} are taken")
     values = []
     for item in items:
-        if item == "nominal":
+        if item in ("nominal", "mujoco", "pinocchio"):
             values.append(item)
             continue
         try:
@@ -97,7 +97,8 @@ def _corners(text: str) -> list[str]:
             factor = math.nan
         if not (math.isfinite(factor) and factor > 0):
             raise argparse.ArgumentTypeError(
-                f"expected 'nominal' or contact stiffness factors > 0, got {item!r}"
+                f"expected 'nominal', 'mujoco', 'pinocchio' or contact stiffness factors > 0, "
+                f"got {item!r}"
             )
         values.append(f"stiffness x{factor:g}")
     twice = sorted({v for v in values if values.count(v) > 1})
@@ -156,7 +157,8 @@ def add_parser(commands) -> None:
         "--corners",
         type=_corners,
         help="plant corners to verify on besides the scenario's plant: 'nominal' (without "
-        "the [plant] perturbation) and/or contact stiffness factors, e.g. nominal,0.5,2 "
+        "the [plant] perturbation), 'mujoco' or 'pinocchio' (the scenario's plant on that "
+        "engine) and/or contact stiffness factors, e.g. nominal,mujoco,0.5,2 "
         "(default: nominal when the scenario has a [plant])",
     )
     tune.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a scenario key")

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
+
 from .. import preflight
 from ..baselines import (
     GravityModel,
@@ -25,6 +27,7 @@ from ..exceptions import (
     ScenarioInfeasibleError,
 )
 from ..kinematics import KinematicModel
+from ..mujoco_plant import MujocoPlant
 from ..orientation import OrientationTarget
 from ..plane import Plane
 from ..robot import Robot
@@ -144,10 +147,43 @@ def build(scenario: Scenario) -> Setup:
             )
     except InfeasibleSpecificationError as exc:  # e.g. a URDF without effort limits
         raise ScenarioError(f"actuators.effort_limit: {exc}") from None
+    if scenario.mujoco is not None:
+        simulator.engine = _mujoco_plant(scenario, robot, dynamics, task)
     simulator.scenario_data = scenario.source
     if monitored is not None:
         _check_start(scenario, simulator, monitored)
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
+
+
+def _mujoco_plant(
+    scenario: Scenario,
+    robot: Robot,
+    dynamics: GroundTruthDynamics,
+    task: ForcePositionTask | None,
+) -> MujocoPlant:
+    """MuJoCo's plant of a sampled scenario (``[plant] engine = "mujoco"``).
+
+    The contact mapping's operating force is f(0) at q0 when the tip starts in contact,
+    else the mean desired force over the horizon (1 N without a task).
+
+    Raises:
+        ScenarioError: A continuous run, or what MuJoCo cannot take, naming the key.
+    """
+    if scenario.sampling is None:
+        raise ScenarioError(
+            'simulation.mode: plant.engine = "mujoco" runs the sampled loop only (mode = '
+            '"sampled"); the continuous (Radau) loop integrates pp_pin\'s own plant'
+        )
+    force = 0.0
+    contact = dynamics.contact
+    if contact is not None:
+        kinematics = KinematicModel(robot.model, robot.tip_frame)
+        chi = contact.penetration(kinematics.tip_position(scenario.q0))
+        force = contact.normal_law.force(chi) if chi > 0 else 0.0
+        if not force > 0 and task is not None:
+            times = np.linspace(0.0, scenario.simulation.horizon, 201)
+            force = float(np.mean(task.force.sample(times)[:, 0]))
+    return MujocoPlant(robot, dynamics, scenario.plant, force if force > 0 else 1.0, scenario.mujoco)
 
 
 def _check_start(

@@ -156,6 +156,7 @@ def _scenario(file: ScenarioFile, name: str, folder: Path | None) -> Scenario:
         actuators,
         None if file.plant is None else file.plant.make(),
         robot_t.friction_velocity,
+        None if file.plant is None else file.plant.settings(),
     )
 
 

@@ -13,6 +13,7 @@ from ..contact.friction_law import FrictionLaw
 from ..contact.normal_force_law import NormalForceLaw
 from ..control import PPCGains
 from ..dynamics import FRICTION_VELOCITY
+from ..mujoco_plant.settings import MujocoSettings
 from ..performance import Envelope
 from ..perturbation import PlantPerturbation
 from ..sensors import Sensors
@@ -113,6 +114,8 @@ class Scenario:
             limits).
         plant: How the ground-truth arm differs from its URDF (``[plant]``), or None.
         friction_velocity: v of the joint friction F_c tanh(q̇/v) [rad/s].
+        mujoco: MuJoCo's settings when the plant's engine is MuJoCo (``[plant] engine``),
+            None for pp_pin's own plant.
         source: The TOML data this scenario was parsed from (overrides applied, a relative
             robot path resolved), written with a result as the scenario as run; None for a
             scenario made in Python. `dataclasses.replace` drops it (the data would no
@@ -139,6 +142,7 @@ class Scenario:
     actuators: Actuators | None = None
     plant: PlantPerturbation | None = None
     friction_velocity: float = FRICTION_VELOCITY
+    mujoco: MujocoSettings | None = None
     source: dict | None = dataclasses.field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

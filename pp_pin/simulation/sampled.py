@@ -1,4 +1,4 @@
-"""The sampled-data closed loop: sensors, a zero-order hold, the drives, an RK4 plant."""
+"""The sampled-data closed loop: sensors, a zero-order hold, the drives, the plant's physics."""
 
 from __future__ import annotations
 
@@ -76,12 +76,27 @@ class SampledSimulator(ClosedLoopRun):
         super().__init__(dynamics, controller, task, options, actuators, drive_model, self.sampling)
         self.physics_dt = math.nan
         self.advice: StepSizeAdvice | None = None
+        # the plant's physics engine: None for pp_pin's (RK4 of `dynamics`), or an engine
+        # with `physics(dt)` and `describe()` (`pp_pin.mujoco_plant.MujocoPlant`)
+        self.engine = None
+
+    @property
+    def engine_name(self) -> str:
+        """``"pinocchio"`` or the engine's name (``"mujoco"``)."""
+        return "pinocchio" if self.engine is None else self.engine.engine
 
     def solver_description(self) -> dict:
         """The loop's settings, for the metrics."""
         s = self.sampling
+        if self.engine is None:
+            method = "sampled (zero-order hold, RK4 plant)"
+            engine = {"engine": "pinocchio", "integrator": "rk4", "timestep": self.physics_dt}
+        else:
+            engine = self.engine.describe()
+            method = f"sampled (zero-order hold, MuJoCo {engine['integrator']} plant)"
         return {
-            "method": "sampled (zero-order hold, RK4 plant)",
+            "method": method,
+            "engine": engine,
             "control_period": s.control_period,
             "physics_dt": self.physics_dt,
             "envelope_policy": s.envelope_policy,
@@ -111,7 +126,7 @@ class SampledSimulator(ClosedLoopRun):
         self.advice = self.step_advice(q0, f0)
         if h is None:
             h = self.advice.step
-        elif h > self.advice.stable_step:
+        elif h > self.advice.stable_step and self.engine is None:  # RK4's, not MuJoCo's
             logger.warning(
                 "physics_dt = %g s exceeds RK4's stable step: %s", h, self.advice.describe()
             )
@@ -175,6 +190,7 @@ class SampledSimulator(ClosedLoopRun):
             progress,
             compiled_compensation(self.compensation),
             self.limits.native,
+            None if self.engine is None else self.engine.physics(settings.physics_dt),
         )
         summary = out.summary
         self.n_rhs = summary.n_rhs
@@ -201,6 +217,7 @@ class SampledSimulator(ClosedLoopRun):
         counts = summary.counts
         result.metrics.update(
             mode="sampled",
+            engine=self.engine_name,
             event=event,
             n_samples=len(result.arrays["t"]),
             n_force_dropouts=counts.dropouts,

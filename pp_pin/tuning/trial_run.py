@@ -31,7 +31,8 @@ class Trial(NamedTuple):
     Attributes:
         candidate: What ran.
         corner: Which plant ("plant": the scenario's; "nominal": without its perturbation;
-            "stiffness xK": the contact stiffness times K).
+            "stiffness xK": the contact stiffness times K; "mujoco", "pinocchio": the
+            scenario's plant on that engine).
         status: The verdict's status (or "error" when the run could not start).
         failure: Why it was not accepted ("" when it was).
         accepted: Finished, every |ξ| within the margin target, no torque or rate limit
@@ -69,8 +70,14 @@ def corner_overrides(corner: str, data: dict) -> dict:
     """The dotted keys of a plant corner (see `Trial.corner`)."""
     if corner == "plant":
         return {}
-    if corner == "nominal":
-        return {"plant": {}}
+    plant = data.get("plant", {})
+    engine = {k: v for k, v in plant.items() if k in ("engine", "mujoco")}
+    if corner == "nominal":  # without the perturbation, on the scenario's engine
+        return {"plant": engine}
+    if corner == "mujoco":
+        return {"plant.engine": "mujoco"}
+    if corner == "pinocchio":
+        return {"plant": {k: v for k, v in plant.items() if k not in engine}}
     if corner.startswith("stiffness x"):
         factor = float(corner.removeprefix("stiffness x"))
         stiffness = data["contact"]["normal_force"]["stiffness"]

@@ -45,6 +45,9 @@ const Measurement& Recorder::measure(const Vec& x) {
   const auto q = x.head(nv_), dq = x.tail(nv_);
   state = plant_.contact_state(q, dq);
   measurement.force = plant_.has_contact() ? state.normal_force : 0.0;
+  if (physics && plant_.has_contact()) {
+    if (const std::optional<double> force = physics->normal_force()) measurement.force = *force;
+  }
   measurement.penetration = plant_.has_contact() ? state.penetration : NAN;
   measurement.position = plant_.tip_position();
   measurement.rotation = plant_.tip_rotation();

@@ -11,6 +11,7 @@
 #include "controller.hpp"
 #include "limits.hpp"
 #include "monitor.hpp"
+#include "physics.hpp"
 #include "plant.hpp"
 #include "step_torque.hpp"
 
@@ -78,6 +79,9 @@ class Recorder {
   Vec e, rho, xi;           // its errors, if `check` made it
   std::unique_ptr<StepTorque> torque;       // continuous time: the motor torque at the steps
   DriveCompensation* compensation = nullptr;  // continuous time: `u_drive` of `sample`
+  // a sampled run: its physics, whose normal force (if it has one) `measure` takes at the
+  // physics' current state (the state the loop measures)
+  const Physics* physics = nullptr;
 
  private:
   const LimitCrossing* check_torques();

@@ -17,40 +17,9 @@ std::string saturation_note(bool applied, const Drive& drive) {
                               : " (actuator rate limit active)";
 }
 
-// RK4 of the plant under a held torque, with its stages kept between steps (no allocation).
-class RungeKutta4 {
- public:
-  explicit RungeKutta4(int nv) : nv_(nv) {
-    for (Vec* v : {&q_, &dq_, &a1_, &a2_, &a3_, &a4_, &dq2_, &dq3_, &dq4_, &qi_})
-      *v = Vec::Zero(nv);
-  }
-  // One step of x under torque u; `state` is the contact at x, whose kinematics the plant
-  // still holds.
-  void step(Plant& plant, Vec& x, const Vec& u, double h, const ContactState& state) {
-    q_ = x.head(nv_);
-    dq_ = x.tail(nv_);
-    a1_ = plant.acceleration(q_, dq_, u, state);
-    dq2_ = dq_ + 0.5 * h * a1_;
-    qi_ = q_ + 0.5 * h * dq_;
-    a2_ = plant.acceleration(qi_, dq2_, u, plant.contact_state(qi_, dq2_));
-    dq3_ = dq_ + 0.5 * h * a2_;
-    qi_ = q_ + 0.5 * h * dq2_;
-    a3_ = plant.acceleration(qi_, dq3_, u, plant.contact_state(qi_, dq3_));
-    dq4_ = dq_ + h * a3_;
-    qi_ = q_ + h * dq3_;
-    a4_ = plant.acceleration(qi_, dq4_, u, plant.contact_state(qi_, dq4_));
-    x.head(nv_) = q_ + (h / 6.0) * (dq_ + 2.0 * dq2_ + 2.0 * dq3_ + dq4_);
-    x.tail(nv_) = dq_ + (h / 6.0) * (a1_ + 2.0 * a2_ + 2.0 * a3_ + a4_);
-  }
-
- private:
-  int nv_;
-  Vec q_, dq_, a1_, a2_, a3_, a4_, dq2_, dq3_, dq4_, qi_;
-};
-
 }  // namespace
 
-RunSummary simulate_sampled(Plant& plant, Controller& controller,
+RunSummary simulate_sampled(Plant& plant, Physics& physics, Controller& controller,
                             DriveCompensation* compensation, EnvelopeMonitor* monitor,
                             const SampledOptions& o, const ForceDraws& force,
                             const EncoderDraws& encoders, const Vec& x0, Recorder& recorder,
@@ -67,11 +36,13 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
   std::string& status = summary.status;
   std::string& message = summary.message;
   Vec x = x0;
+  const long evaluated = physics.evaluations();  // before this run
+  physics.reset(x);
+  recorder.physics = &physics;
   recorder.step(0.0, x);
   ForceChannel force_channel(force.settings, recorder.measurement.force);
   EncoderChannel encoder_channel(encoders.settings, ts);
   Drive drive(o.effort, o.rate_step);
-  RungeKutta4 rk4(nv);
   Series& motor = recorder.extra("u", nv);
   Series& u_drive = recorder.extra("u_drive", nv);
   Series& f_measured = recorder.extra("f_measured", 1);
@@ -204,8 +175,7 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
     }
     if (k == n_samples) break;
     for (int j = 1; j <= substeps; ++j) {
-      rk4.step(plant, x, applied, h, recorder.state);
-      summary.n_rhs += 4;
+      physics.step(x, applied, h, recorder.state);
       const double t_j = t + j * h;
       if (!x.allFinite() || max_speed(x, nv) > o.max_speed) {
         status = "diverged";
@@ -250,9 +220,11 @@ RunSummary simulate_sampled(Plant& plant, Controller& controller,
     const Vec undefined = Vec::Constant(nv, NAN);
     record(0.0, undefined, undefined, undefined, first, false, false);
   }
+  summary.n_rhs = physics.evaluations() - evaluated;
   summary.wall_time = now() - start;
   summary.t_end = recorder.last_step_time;
   return summary;
 }
 
 }  // namespace pp
+#include "physics.cpp"  // TEMPORARY

@@ -1,5 +1,5 @@
 // The sampled-data run: the controller every T_s on sensor readings, a zero-order hold,
-// the drives' limits and an RK4 plant (pp_pin.simulation.SampledSimulator).
+// the drives' limits and a plant advanced by a Physics (pp_pin.simulation.SampledSimulator).
 #pragma once
 
 #include <functional>
@@ -7,6 +7,7 @@
 #include "controller.hpp"
 #include "loop.hpp"
 #include "monitor.hpp"
+#include "physics.hpp"
 #include "plant.hpp"
 #include "recorder.hpp"
 #include "sensors.hpp"
@@ -17,7 +18,7 @@ namespace pp {
 struct SampledOptions {
   double horizon = 4;            // [s], a whole number of control periods
   double control_period = 1e-3;  // T_s [s]
-  double max_physics_dt = 1e-3;  // the longest RK4 step allowed [s] (rounded down to T_s / n)
+  double max_physics_dt = 1e-3;  // the longest physics step allowed [s] (rounded down to T_s / n)
   double max_speed = 1e3, condition_warning = 1e3;
   bool stop_at_envelope = true, stop_at_limits = true;
   Vec effort, rate_step;  // the drives' torque limits [N m] and largest change per period
@@ -25,11 +26,11 @@ struct SampledOptions {
   int loop_gain_every = 10;
   // The control samples after t = 0: horizon / T_s.
   long n_samples() const { return std::lround(horizon / control_period); }
-  // The RK4 steps per period: the fewest whose step is at most max_physics_dt.
+  // The physics steps per period: the fewest whose step is at most max_physics_dt.
   int substeps() const {
     return static_cast<int>(std::ceil(control_period / max_physics_dt - 1e-9));
   }
-  // The RK4 step [s]: T_s / substeps.
+  // The physics step [s]: T_s / substeps.
   double physics_dt() const { return control_period / substeps(); }
 };
 
@@ -49,8 +50,10 @@ using Reset = std::function<void(const Vec& q, const Vec& dq, double f)>;
 
 // The drives add `compensation` (or nothing) at the encoders' reading; the requested torque
 // (command + compensation) is checked against the recorder's limits at every sample, the
-// state at every physics step.
-RunSummary simulate_sampled(Plant& plant, Controller& controller,
+// state at every physics step. `physics` advances the state (`plant` is its Pinocchio model:
+// the tip's kinematics, the penetration, M for the loop gain), and gives the measured force
+// when its engine has a contact law of its own.
+RunSummary simulate_sampled(Plant& plant, Physics& physics, Controller& controller,
                             DriveCompensation* compensation, EnvelopeMonitor* monitor,
                             const SampledOptions& options, const ForceDraws& force,
                             const EncoderDraws& encoders, const Vec& x0, Recorder& recorder,

@@ -2,12 +2,33 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field
 
 from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
-from ._keys import Offset3, Table, domain_check, key
+from ...mujoco_plant.settings import MujocoSettings
+from ._keys import Offset3, Table, domain_check, invalid, key
+
+
+class MujocoTable(Table):
+    """``[plant.mujoco]``: how MuJoCo integrates the arm and how soft its contact is."""
+
+    integrator: Literal["implicitfast", "euler", "rk4"] = key(
+        "implicitfast",
+        doc="MuJoCo's integrator for the physics step (`simulation.physics_dt`)",
+    )
+    impedance: float = key(
+        0.9,
+        doc="MuJoCo's contact impedance d (solimp, constant); the contact's static "
+        "stiffness is mapped whatever d (docs/mujoco.md)",
+        ge=0.0001,
+        le=0.9999,
+    )
+
+    def make(self) -> MujocoSettings:
+        """The settings."""
+        return MujocoSettings(self.integrator, self.impedance)
 
 
 class PlantTable(Table):
@@ -45,6 +66,24 @@ class PlantTable(Table):
         le=FRICTION_SCALE_RANGE[1],
     )
 
+    engine: Literal["pinocchio", "mujoco"] = key(
+        "pinocchio",
+        doc="the physics engine of the plant: pp_pin's (Pinocchio's ABA, pp_pin's contact "
+        "laws, RK4) or MuJoCo's (the same URDF, MuJoCo's soft contact and integrator; "
+        "sampled runs only)",
+    )
+    mujoco: MujocoTable | None = key(
+        None,
+        doc="MuJoCo's settings (with engine = \"mujoco\")",
+        absent="implicitfast, impedance 0.9",
+    )
+
+    def settings(self) -> MujocoSettings | None:
+        """MuJoCo's settings when the engine is MuJoCo, else None."""
+        if self.engine != "mujoco":
+            return None
+        return MujocoSettings() if self.mujoco is None else self.mujoco.make()
+
     def make(self) -> PlantPerturbation:
         """The perturbation."""
         return PlantPerturbation(
@@ -58,3 +97,5 @@ class PlantTable(Table):
     @domain_check
     def _check(self) -> None:
         self.make()
+        if self.mujoco is not None and self.engine != "mujoco":
+            raise invalid('[plant.mujoco] needs engine = "mujoco"', "mujoco")

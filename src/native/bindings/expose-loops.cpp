@@ -8,6 +8,7 @@
 #include <nanobind/stl/vector.h>
 
 #include "../continuous_loop.hpp"
+#include "../physics.hpp"
 #include "../run_result.hpp"
 #include "../sampled_loop.hpp"
 #include "callbacks.hpp"
@@ -117,10 +118,52 @@ RunResult finish(const RunSummary& summary, Recorder& recorder, const EnvelopeMo
   return collect(summary, recorder, monitor);
 }
 
+// MuJoCo's physics with the Python objects whose memory its addresses point into.
+struct OwnedMujocoPhysics : MujocoPhysics {
+  nb::object owner;  // kept alive as long as the addresses are used
+  OwnedMujocoPhysics(const MujocoAddresses& addresses, nb::object owner)
+      : MujocoPhysics(addresses), owner(std::move(owner)) {}
+};
+
+void expose_physics(nb::module_& m) {
+  nb::class_<Physics>(m, "Physics")
+      .def("reset", &Physics::reset, "x"_a)
+      .def(
+          "step",
+          [](Physics& physics, Vec x, const Vec& u, double h) {
+            physics.step(x, u, h, physics.contact_at(x));
+            return x;
+          },
+          "x"_a, "u"_a, "h"_a)
+      .def_prop_ro("evaluations", &Physics::evaluations)
+      .def_prop_ro("normal_force", &Physics::normal_force);
+  nb::class_<RungeKuttaPhysics, Physics>(m, "RungeKuttaPhysics")
+      .def(nb::init<Plant&>(), "plant"_a, nb::keep_alive<1, 2>());
+  nb::class_<MujocoAddresses>(m, "MujocoAddresses")
+      .def(nb::init<>())
+      .def_rw("model", &MujocoAddresses::model)
+      .def_rw("data", &MujocoAddresses::data)
+      .def_rw("forward", &MujocoAddresses::forward)
+      .def_rw("forward_skip", &MujocoAddresses::forward_skip)
+      .def_rw("integrate", &MujocoAddresses::integrate)
+      .def_rw("runge_kutta", &MujocoAddresses::runge_kutta)
+      .def_rw("qpos", &MujocoAddresses::qpos)
+      .def_rw("qvel", &MujocoAddresses::qvel)
+      .def_rw("qfrc_applied", &MujocoAddresses::qfrc_applied)
+      .def_rw("sensordata", &MujocoAddresses::sensordata)
+      .def_rw("qpos_index", &MujocoAddresses::qpos_index)
+      .def_rw("dof_index", &MujocoAddresses::dof_index)
+      .def_rw("force_index", &MujocoAddresses::force_index)
+      .def_rw("timestep", &MujocoAddresses::timestep);
+  nb::class_<OwnedMujocoPhysics, Physics>(m, "MujocoPhysics")
+      .def(nb::init<const MujocoAddresses&, nb::object>(), "addresses"_a, "owner"_a);
+}
+
 }  // namespace
 
 void expose_loops(nb::module_& m) {
   expose_options(m);
+  expose_physics(m);
   expose_result(m);
   nb::class_<BoundLoop>(m, "ClosedLoop")
       .def(nb::init<Plant&, nb::handle, DriveCompensation*, double>(), "plant"_a,
@@ -160,8 +203,9 @@ void expose_loops(nb::module_& m) {
       [](Plant& plant, nb::handle controller, EnvelopeMonitor* monitor,
          const SampledOptions& options, const ForceDraws& force, const EncoderDraws& encoders,
          const Vec& x0, nb::object reset, nb::object progress, DriveCompensation* compensation,
-         JointLimits& limits) {
+         JointLimits& limits, Physics* physics) {
         ControllerHandle handle(controller);
+        RungeKuttaPhysics rk4(plant);  // the default: RK4 of `plant`
         limits.clear();
         Recorder recorder(plant, *handle.controller, monitor, options.condition_warning,
                           "u_command", limits);
@@ -169,14 +213,16 @@ void expose_loops(nb::module_& m) {
           reset(q, dq, f0);
         };
         const RunSummary summary = reraise_stop([&] {
-          return simulate_sampled(plant, *handle.controller, compensation, monitor, options,
+          return simulate_sampled(plant, physics ? *physics : rk4, *handle.controller,
+                                  compensation, monitor, options,
                                   force, encoders, x0, recorder, reset_callback,
                                   progress_callback(progress));
         });
         return finish(summary, recorder, monitor, handle);
       },
       "plant"_a, "controller"_a, "monitor"_a.none(), "options"_a, "force"_a, "encoders"_a,
-      "x0"_a, "reset"_a, "progress"_a.none(), "compensation"_a.none(), "limits"_a);
+      "x0"_a, "reset"_a, "progress"_a.none(), "compensation"_a.none(), "limits"_a,
+      "physics"_a.none() = nb::none());
 }
 
 }  // namespace pp::bindings

@@ -1,0 +1,141 @@
+"""MuJoCo as the plant: the same arm as pp_pin's, the same sampled loop, the same controller.
+
+Cross-checks between the engines: zero torque without contact (the trajectories agree to
+MuJoCo's integration error), a static press (MuJoCo's force balances the torque and its
+penetration is the contact mapping's), and the model-free proof (the controller turns the
+same measurements into the same torques whichever engine produced them).
+"""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pp_pin import GroundTruthDynamics, load_robot
+from pp_pin._compiled import native
+from pp_pin.mujoco_plant import MujocoPlant, MujocoSettings
+from pp_pin.scenario import build, load_scenario
+
+pytest.importorskip("mujoco")
+
+FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
+Q0 = np.array([0.3, -0.4, 0.2, -2.2, 0.1, 1.9, 0.7])
+# max |Δθ| [rad] over 1 s of free fall from Q0, MuJoCo vs pp_pin's RK4 at h = 1 ms (measured:
+# rk4 ≈ 1e-11: the same ODE, the same integrator; euler and implicitfast are first order:
+# ≈ 1e-3; see docs/mujoco.md)
+AGREEMENT = {"rk4": 1e-8, "implicitfast": 5e-3, "euler": 5e-3}
+
+
+def free_fall(physics, x0: np.ndarray, steps: int, h: float) -> np.ndarray:
+    physics.reset(x0)
+    x, u = x0.copy(), np.zeros(x0.size // 2)
+    path = [x]
+    for _ in range(steps):
+        x = physics.step(x, u, h)
+        path.append(x)
+    return np.array(path)
+
+
+@pytest.mark.parametrize("integrator", sorted(AGREEMENT))
+def test_zero_torque_without_contact_agrees_to_the_integration_error(integrator):
+    robot = load_robot("panda", "panda_hand", FINGERS)
+    dynamics = GroundTruthDynamics(robot, None, joint_damping=0.5, joint_friction=0.0)
+    h, steps = 1e-3, 1000
+    x0 = np.concatenate([Q0, np.zeros(7)])
+    mujoco_plant = MujocoPlant(robot, dynamics, None, 1.0, MujocoSettings(integrator))
+    theirs = free_fall(mujoco_plant.physics(h), x0, steps, h)
+    ours = free_fall(native.RungeKuttaPhysics(dynamics.native), x0, steps, h)
+    moved = np.abs(ours[-1, :7] - Q0).max()
+    assert moved > 0.5  # the arm falls: a real comparison
+    assert np.abs(theirs[:, :7] - ours[:, :7]).max() < AGREEMENT[integrator]
+
+
+def test_continuous_joints_map_to_one_angle():
+    """The Kinova's continuous joints: Pinocchio's (cos, sin), θ and MuJoCo's hinge agree."""
+    scenario = load_scenario("kinova_line", {"simulation.mode": "sampled"})
+    robot = load_robot(scenario.robot, scenario.tip_frame, dict(scenario.locked_joints))
+    assert robot.model.nq > robot.model.nv  # it has continuous joints
+    dynamics = GroundTruthDynamics(robot, None, joint_damping=0.5, joint_friction=0.0)
+    plant = MujocoPlant(robot, dynamics, None, 1.0, MujocoSettings("rk4"))
+    x0 = np.concatenate([scenario.q0 + 3.0, np.zeros(robot.nv)])  # beyond ±π: one angle
+    theirs = free_fall(plant.physics(1e-3), x0, 300, 1e-3)
+    ours = free_fall(native.RungeKuttaPhysics(dynamics.native), x0, 300, 1e-3)
+    assert np.abs(theirs - ours).max() < 1e-7
+
+
+def test_a_static_press_balances_the_torque_at_the_mapped_penetration():
+    """Held by u = g(q0) + Jᵀ n f(0) at q0, the tip stays: MuJoCo's force is f(0), at χ0."""
+    scenario = load_scenario("panda_1khz", {"plant.engine": "mujoco"})
+    setup = build(scenario)
+    engine, dynamics = setup.simulator.engine, setup.dynamics
+    model = dynamics.robot.model  # the plant's: its payload included
+    data = model.createData()
+    q0 = scenario.q0
+    frame = dynamics.robot.tip_frame_id
+    pin.framesForwardKinematics(model, data, q0)
+    jacobian = pin.computeFrameJacobian(model, data, q0, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+    contact = dynamics.contact
+    chi0 = contact.penetration(data.oMf[frame].translation)
+    f0 = contact.normal_law.force(chi0)
+    assert f0 == pytest.approx(3.0)  # the scenario's initial_force
+    u = pin.computeGeneralizedGravity(model, data, q0) + jacobian.T @ contact.plane.normal * f0
+    h = 1e-3
+    physics = engine.physics(h)
+    x = np.concatenate([q0, np.zeros(7)])
+    physics.reset(x)
+    for _ in range(500):
+        x = physics.step(x, u, h)
+    pin.framesForwardKinematics(model, data, x[:7])
+    chi = contact.penetration(data.oMf[frame].translation)
+    assert np.abs(x[:7] - q0).max() < 1e-6  # at rest where it started
+    assert physics.normal_force == pytest.approx(f0, rel=1e-4)  # the force balance
+    assert chi == pytest.approx(chi0, rel=1e-3)  # the mapping's stiffness: K = f(χ0)/χ0
+    assert engine.mapping.operating_penetration == pytest.approx(chi0)
+
+
+@pytest.fixture(scope="module")
+def panda_runs():
+    out = {}
+    for engine in ("pinocchio", "mujoco"):
+        scenario = load_scenario(
+            "panda_1khz", {"plant.engine": engine, "simulation.horizon": 0.3}
+        )
+        setup = build(scenario)
+        out[engine] = (scenario, setup, setup.simulator.run(scenario.q0, scenario.dq0))
+    return out
+
+
+def replay(setup, scenario, result) -> np.ndarray:
+    """The controller of ``setup`` fed the measurements ``result`` recorded."""
+    a = result.arrays
+    controller = setup.controller
+    controller.reset(a["q_measured"][0], a["dq_measured"][0], a["f_measured"][0, 0], 0.3)
+    return np.array(
+        [
+            controller.torque(t, q, dq, f[0])
+            for t, q, dq, f in zip(a["t"], a["q_measured"], a["dq_measured"], a["f_measured"])
+        ]
+    )
+
+
+def test_the_same_measurements_give_the_same_torques_whichever_engine(panda_runs):
+    pin_scenario, pin_setup, pin_result = panda_runs["pinocchio"]
+    mj_scenario, mj_setup, mj_result = panda_runs["mujoco"]
+    assert pin_result.metrics["engine"] == "pinocchio" and mj_result.metrics["engine"] == "mujoco"
+    # the two engines measured different worlds ...
+    assert not np.array_equal(pin_result.arrays["f_measured"], mj_result.arrays["f_measured"])
+    for result in (pin_result, mj_result):
+        assert np.all(result.arrays["force_valid"] == 1)
+        # ... and either engine's measurements give the recorded torques through either
+        # engine's controller, bit for bit
+        for setup, scenario in ((pin_setup, pin_scenario), (mj_setup, mj_scenario)):
+            np.testing.assert_array_equal(replay(setup, scenario, result), result["u_command"])
+
+
+def test_the_measured_force_is_mujocos(panda_runs):
+    """The loop's f is MuJoCo's touch sensor, not pp_pin's law at the same state."""
+    _, setup, result = panda_runs["mujoco"]
+    contact = setup.dynamics.contact
+    law = np.array([contact.normal_law.force(chi) for chi in result["penetration"]])
+    assert np.abs(result["f"][:, 0] - law).max() > 1e-3
+    assert result.metrics["solver"]["engine"]["engine"] == "mujoco"
+    assert result.metrics["solver"]["engine"]["contact"]["operating_force"] == pytest.approx(3.0)
