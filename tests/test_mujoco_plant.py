@@ -19,10 +19,12 @@ pytest.importorskip("mujoco")
 
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
 Q0 = np.array([0.3, -0.4, 0.2, -2.2, 0.1, 1.9, 0.7])
-# max |Δθ| [rad] over 1 s of free fall from Q0, MuJoCo vs pp_pin's RK4 at h = 1 ms (measured:
-# rk4 ≈ 1e-11: the same ODE, the same integrator; euler and implicitfast are first order:
-# ≈ 1e-3; see docs/mujoco.md)
-AGREEMENT = {"rk4": 1e-8, "implicitfast": 5e-3, "euler": 5e-3}
+# max |Δθ| [rad] over 0.5 s of free fall from Q0 (the arm swings by more than 1 rad), MuJoCo
+# against pp_pin's RK4 at h = 1 ms. Measured on MuJoCo 3.17: rk4 1.2e-15 (the same ODE, the
+# same integrator); euler and implicitfast 8.1e-3 (both first order in h, the joint damping
+# implicit: the difference halves with h). See docs/mujoco.md.
+RK4_AGREEMENT = 1e-12
+FIRST_ORDER_AGREEMENT = 1e-2
 
 
 def free_fall(physics, x0: np.ndarray, steps: int, h: float) -> np.ndarray:
@@ -35,18 +37,28 @@ def free_fall(physics, x0: np.ndarray, steps: int, h: float) -> np.ndarray:
     return np.array(path)
 
 
-@pytest.mark.parametrize("integrator", sorted(AGREEMENT))
-def test_zero_torque_without_contact_agrees_to_the_integration_error(integrator):
+def free_fall_difference(integrator: str, h: float) -> float:
+    """max |Δθ| [rad] between the engines over 0.5 s of free fall from Q0 at step h [s]."""
     robot = load_robot("panda", "panda_hand", FINGERS)
     dynamics = GroundTruthDynamics(robot, None, joint_damping=0.5, joint_friction=0.0)
-    h, steps = 1e-3, 1000
+    steps = round(0.5 / h)
     x0 = np.concatenate([Q0, np.zeros(7)])
     mujoco_plant = MujocoPlant(robot, dynamics, None, 1.0, MujocoSettings(integrator))
-    theirs = free_fall(mujoco_plant.physics(h), x0, steps, h)
+    theirs = free_fall(mujoco_plant.physics(h, Q0, np.zeros(7)), x0, steps, h)
     ours = free_fall(native.RungeKuttaPhysics(dynamics.native), x0, steps, h)
-    moved = np.abs(ours[-1, :7] - Q0).max()
-    assert moved > 0.5  # the arm falls: a real comparison
-    assert np.abs(theirs[:, :7] - ours[:, :7]).max() < AGREEMENT[integrator]
+    assert np.abs(ours[-1, :7] - Q0).max() > 1.0  # the arm falls: a real comparison
+    return float(np.abs(theirs[:, :7] - ours[:, :7]).max())
+
+
+def test_zero_torque_without_contact_on_mujocos_rk4_is_pp_pins_trajectory():
+    assert free_fall_difference("rk4", 1e-3) < RK4_AGREEMENT
+
+
+@pytest.mark.parametrize("integrator", ["euler", "implicitfast"])
+def test_zero_torque_without_contact_agrees_to_the_first_order_integration_error(integrator):
+    coarse, fine = free_fall_difference(integrator, 1e-3), free_fall_difference(integrator, 5e-4)
+    assert coarse < FIRST_ORDER_AGREEMENT
+    assert 1.8 < coarse / fine < 2.2  # MuJoCo's integration error: first order in h
 
 
 def test_continuous_joints_map_to_one_angle():
@@ -57,7 +69,7 @@ def test_continuous_joints_map_to_one_angle():
     dynamics = GroundTruthDynamics(robot, None, joint_damping=0.5, joint_friction=0.0)
     plant = MujocoPlant(robot, dynamics, None, 1.0, MujocoSettings("rk4"))
     x0 = np.concatenate([scenario.q0 + 3.0, np.zeros(robot.nv)])  # beyond ±π: one angle
-    theirs = free_fall(plant.physics(1e-3), x0, 300, 1e-3)
+    theirs = free_fall(plant.physics(1e-3, x0[: robot.nv], x0[robot.nv :]), x0, 300, 1e-3)
     ours = free_fall(native.RungeKuttaPhysics(dynamics.native), x0, 300, 1e-3)
     assert np.abs(theirs - ours).max() < 1e-7
 
@@ -79,9 +91,10 @@ def test_a_static_press_balances_the_torque_at_the_mapped_penetration():
     assert f0 == pytest.approx(3.0)  # the scenario's initial_force
     u = pin.computeGeneralizedGravity(model, data, q0) + jacobian.T @ contact.plane.normal * f0
     h = 1e-3
-    physics = engine.physics(h)
+    physics = engine.physics(h, q0, np.zeros(7))
     x = np.concatenate([q0, np.zeros(7)])
     physics.reset(x)
+    assert physics.normal_force == pytest.approx(f0, rel=1e-4)  # held at rest from the start
     for _ in range(500):
         x = physics.step(x, u, h)
     pin.framesForwardKinematics(model, data, x[:7])
@@ -108,10 +121,10 @@ def replay(setup, scenario, result) -> np.ndarray:
     """The controller of ``setup`` fed the measurements ``result`` recorded."""
     a = result.arrays
     controller = setup.controller
-    controller.reset(a["q_measured"][0], a["dq_measured"][0], a["f_measured"][0, 0], 0.3)
+    controller.reset(a["q_measured"][0], a["dq_measured"][0], a["f_measured"][0], 0.3)
     return np.array(
         [
-            controller.torque(t, q, dq, f[0])
+            controller.torque(t, q, dq, f)
             for t, q, dq, f in zip(a["t"], a["q_measured"], a["dq_measured"], a["f_measured"])
         ]
     )
@@ -136,6 +149,6 @@ def test_the_measured_force_is_mujocos(panda_runs):
     _, setup, result = panda_runs["mujoco"]
     contact = setup.dynamics.contact
     law = np.array([contact.normal_law.force(chi) for chi in result["penetration"]])
-    assert np.abs(result["f"][:, 0] - law).max() > 1e-3
+    assert np.abs(result["f"] - law).max() > 1e-3
     assert result.metrics["solver"]["engine"]["engine"] == "mujoco"
     assert result.metrics["solver"]["engine"]["contact"]["operating_force"] == pytest.approx(3.0)

@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -14,6 +15,7 @@ from pp_pin.simulation.verdict import STATUSES
 pytest.importorskip("mujoco")
 
 MUJOCO = {"plant.engine": "mujoco"}
+REPO = Path(__file__).resolve().parent.parent
 
 
 def test_the_default_engine_is_pinocchio():
@@ -77,35 +79,17 @@ def test_mujoco_settings_need_the_mujoco_engine():
 
 
 def test_a_urdf_mujoco_rejects_is_refused_naming_the_element(tmp_path):
-    """An inertia that breaks the triangle inequality: Pinocchio takes it, MuJoCo does not."""
-    urdf = tmp_path / "arm.urdf"
+    """A massless turret (its child links carry the inertia): Pinocchio takes it, MuJoCo's
+    compiler refuses a moving body without mass, and says which body."""
+    text = (REPO / "urdf" / "paper_arm.urdf").read_text()
+    turret = text.index('<link name="turret">')
+    inertial = slice(text.index("<mass ", turret), text.index("</inertial>", turret))
+    urdf = tmp_path / "massless_turret.urdf"
     urdf.write_text(
-        """<robot name="arm">
-  <link name="base"/>
-  <link name="upper"><inertial><mass value="1"/><origin xyz="0 0 0.2"/>
-    <inertia ixx="0.01" iyy="0.01" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="tip"><inertial><mass value="0.5"/><origin xyz="0 0 0.1"/>
-    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 1 0"/><limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
-  <joint name="elbow" type="revolute"><parent link="upper"/><child link="tip"/>
-    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/>
-    <limit lower="-3" upper="3" effort="50" velocity="2"/></joint>
-</robot>"""
+        text[: inertial.start]
+        + '<mass value="0" /><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0" />'
+        + text[inertial.stop :]
     )
-    scenario = tmp_path / "arm.toml"
-    scenario.write_text(
-        f"""description = "two links"
-[robot]
-urdf = "{urdf}"
-tip_frame = "tip"
-q0 = [0.3, 0.5]
-[simulation]
-mode = "sampled"
-horizon = 0.1
-[plant]
-engine = "mujoco"
-"""
-    )
-    with pytest.raises(ScenarioRobotError, match=r"robot\.urdf: MuJoCo's compiler rejects"):
-        build(load_scenario(scenario))
+    build(load_scenario("paper_sampled", {"robot.urdf": str(urdf)}))  # pp_pin's plant takes it
+    with pytest.raises(ScenarioRobotError, match=r"robot\.urdf: MuJoCo's compiler rejects .*turret"):
+        build(load_scenario("paper_sampled", {**MUJOCO, "robot.urdf": str(urdf)}))

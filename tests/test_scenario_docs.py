@@ -280,6 +280,7 @@ def bases() -> list[tuple[str, dict]]:
 
 DEFAULT_VARIANTS = [
     variant(**{"plant": {}}),
+    variant(**{"plant": {"engine": "mujoco", "mujoco": {}}}),
     variant(**{"task.force": {"type": "line", "start": 3.0, "end": 4.0, "duration": 1.0}}),
 ]  # fmt: skip
 

@@ -15,6 +15,8 @@ import importlib
 import math
 from pathlib import Path
 
+import numpy as np
+
 from .._compiled import native
 from ..dynamics import GroundTruthDynamics
 from ..exceptions import ScenarioError
@@ -112,8 +114,15 @@ class MujocoPlant:
             timestep,
         )
 
-    def physics(self, timestep: float) -> native.Physics:
-        """The compiled loop's physics at ``timestep`` [s] (a new model and data)."""
+    def physics(self, timestep: float, q0: np.ndarray, dq0: np.ndarray) -> native.Physics:
+        """The compiled loop's physics at ``timestep`` [s] (a new model and data) for a run
+        from (q0 [rad], q̇0 [rad/s]).
+
+        At reset MuJoCo's forward pass holds the torque that gives q̈ = 0 there in pp_pin's
+        plant, contact included: MuJoCo's contact force at a state depends on the forces
+        applied (a constraint force), and a run starts from an arm held at rest in its
+        initial contact. The loop's first held torque replaces it.
+        """
         if not (math.isfinite(timestep) and timestep > 0):
             raise ValueError(f"the physics step must be > 0 s, got {timestep!r}")
         mujoco = self.mujoco
@@ -142,6 +151,8 @@ class MujocoPlant:
             a.force_index = 0
         a.qpos_index, a.dof_index = list(compiled.qpos_index), list(compiled.dof_index)
         a.timestep = timestep
+        hold = self.dynamics.inverse_dynamics(q0, dq0, np.zeros_like(dq0))
+        a.hold = [float(v) for v in hold]
         return native.MujocoPhysics(a, (compiled.model, data, lib))
 
     def describe(self) -> dict:

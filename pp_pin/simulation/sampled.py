@@ -77,7 +77,7 @@ class SampledSimulator(ClosedLoopRun):
         self.physics_dt = math.nan
         self.advice: StepSizeAdvice | None = None
         # the plant's physics engine: None for pp_pin's (RK4 of `dynamics`), or an engine
-        # with `physics(dt)` and `describe()` (`pp_pin.mujoco_plant.MujocoPlant`)
+        # with `physics(dt, q0, dq0)` and `describe()` (`pp_pin.mujoco_plant.MujocoPlant`)
         self.engine = None
 
     @property
@@ -190,7 +190,7 @@ class SampledSimulator(ClosedLoopRun):
             progress,
             compiled_compensation(self.compensation),
             self.limits.native,
-            None if self.engine is None else self.engine.physics(settings.physics_dt),
+            None if self.engine is None else self.engine.physics(settings.physics_dt, q0, dq0),
         )
         summary = out.summary
         self.n_rhs = summary.n_rhs

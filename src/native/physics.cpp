@@ -54,8 +54,10 @@ MujocoPhysics::MujocoPhysics(const MujocoAddresses& a)
   address_of<void*>(a.data, "mjData");
   if (!integrate_ == !runge_kutta_)
     throw std::invalid_argument("give MuJoCo's integrator: mj_Euler/mj_implicit or mj_RungeKutta");
-  if (a.qpos_index.size() != a.dof_index.size() || a.force_index < 0 || !(a.timestep > 0))
-    throw std::invalid_argument("MuJoCo's joint map, touch sensor or timestep is missing");
+  if (a.qpos_index.size() != a.dof_index.size() || a.hold.size() != a.dof_index.size() ||
+      a.force_index < 0 || !(a.timestep > 0))
+    throw std::invalid_argument(
+        "MuJoCo's joint map, torque at reset, touch sensor or timestep is missing");
 }
 
 void MujocoPhysics::read(Vec& x) const {
@@ -72,9 +74,9 @@ void MujocoPhysics::reset(const Vec& x) {
   for (long i = 0; i < nv; ++i) {
     qpos_[a_.qpos_index[i]] = x[i];
     qvel_[a_.dof_index[i]] = x[nv + i];
-    qfrc_[a_.dof_index[i]] = 0.0;
+    qfrc_[a_.dof_index[i]] = a_.hold[i];
+    applied_[i] = a_.hold[i];
   }
-  applied_.setZero();
   forward_(reinterpret_cast<const void*>(a_.model), reinterpret_cast<void*>(a_.data));
   ++evaluations_;
 }

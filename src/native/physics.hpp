@@ -14,7 +14,7 @@ namespace pp {
 class Physics {
  public:
   virtual ~Physics() = default;
-  // Put the plant at x = [θ; θ̇] (t = 0) under no torque.
+  // Put the plant at x = [θ; θ̇] (t = 0), before the first held torque.
   virtual void reset(const Vec& x) = 0;
   // Advance x by one step of h [s] under the motor torque u [N m]; `at_x` is the contact of
   // pp_pin's law at x, as the recorder last measured it.
@@ -59,6 +59,9 @@ struct MujocoAddresses {
   std::uintptr_t qpos = 0, qvel = 0, qfrc_applied = 0, sensordata = 0;  // double arrays
   std::vector<int> qpos_index, dof_index;  // θ_i's entry in qpos, θ̇_i's in qvel
   int force_index = -1;  // the touch sensor's entry in sensordata (the normal force)
+  // the torque [N m] applied at reset, before the loop's first held torque (pp_pin's joint
+  // order): a constraint force depends on the forces applied, not on the state alone
+  std::vector<double> hold;
   double timestep = 0;   // mjModel.opt.timestep [s]: the loop's physics step
 };
 

@@ -227,4 +227,3 @@ RunSummary simulate_sampled(Plant& plant, Physics& physics, Controller& controll
 }
 
 }  // namespace pp
-#include "physics.cpp"  // TEMPORARY

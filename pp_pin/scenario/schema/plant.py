@@ -7,7 +7,12 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
-from ...mujoco_plant.settings import MujocoSettings
+from ...mujoco_plant.settings import (
+    DEFAULT_IMPEDANCE,
+    MAX_IMPEDANCE,
+    MIN_IMPEDANCE,
+    MujocoSettings,
+)
 from ._keys import Offset3, Table, domain_check, invalid, key
 
 
@@ -19,11 +24,12 @@ class MujocoTable(Table):
         doc="MuJoCo's integrator for the physics step (`simulation.physics_dt`)",
     )
     impedance: float = key(
-        0.9,
-        doc="MuJoCo's contact impedance d (solimp, constant); the contact's static "
-        "stiffness is mapped whatever d (docs/mujoco.md)",
-        ge=0.0001,
-        le=0.9999,
+        DEFAULT_IMPEDANCE,
+        doc="MuJoCo's contact impedance d (solimp, constant): the share of a change of the "
+        "applied forces that the contact force takes up at once (pp_pin's spring contact: "
+        "none, so the smallest d MuJoCo takes); the static stiffness is mapped whatever d",
+        ge=MIN_IMPEDANCE,
+        le=MAX_IMPEDANCE,
     )
 
     def make(self) -> MujocoSettings:
@@ -75,7 +81,7 @@ class PlantTable(Table):
     mujoco: MujocoTable | None = key(
         None,
         doc="MuJoCo's settings (with engine = \"mujoco\")",
-        absent="implicitfast, impedance 0.9",
+        absent="implicitfast, impedance 0.0001",
     )
 
     def settings(self) -> MujocoSettings | None:

@@ -154,6 +154,7 @@ void expose_physics(nb::module_& m) {
       .def_rw("qpos_index", &MujocoAddresses::qpos_index)
       .def_rw("dof_index", &MujocoAddresses::dof_index)
       .def_rw("force_index", &MujocoAddresses::force_index)
+      .def_rw("hold", &MujocoAddresses::hold)
       .def_rw("timestep", &MujocoAddresses::timestep);
   nb::class_<OwnedMujocoPhysics, Physics>(m, "MujocoPhysics")
       .def(nb::init<const MujocoAddresses&, nb::object>(), "addresses"_a, "owner"_a);
