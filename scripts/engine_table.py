@@ -1,16 +1,17 @@
 """Write the README's "same controller in another world" table, and check that it still does.
 
-Every bundled sampled scenario runs on both plants, pp_pin's (Pinocchio, pp_pin's contact
-laws, RK4) and MuJoCo's (``--set plant.engine=mujoco``), with nothing else changed. Per run
-the table gives the verdict, the peak task errors, the minimum normal force, the peak motor
-torque, the smoothness figures of the metrics (``metrics["smoothness"]``, when the verdict
+Every bundled sampled scenario runs on pp_pin's plant (Pinocchio, pp_pin's contact laws,
+RK4) and on MuJoCo's (``--set plant.engine=mujoco``), with nothing else changed, and once more
+on MuJoCo with its own default contact impedance (d = 0.9, a near-rigid contact). Per run the
+table gives the verdict, the peak task errors over the last second, the minimum normal force,
+the peak motor torque after 0.05 s, the smoothness figures of the metrics (``metrics["smoothness"]``, when the verdict
 measures them) and the wall time. docs/engine_table.json holds the runs' numbers; the
 README's table, between ``<!--engine-table-->`` and ``<!--/engine-table-->``, is rendered from
 it. ``--check`` renders the JSON and compares it with the README without running anything
 (tests/test_engine_table.py).
 
 Usage: ``python scripts/engine_table.py [--scenarios a,b] [--check]`` (all four: ≈ 1 min on
-the idle 2-core machine).
+the 2-core machine).
 """
 
 import argparse
@@ -25,7 +26,15 @@ REPO = Path(__file__).resolve().parent.parent
 README = REPO / "README.md"
 TABLE = REPO / "docs" / "engine_table.json"
 MARKER = re.compile(r"(<!--engine-table-->)(.*?)(<!--/engine-table-->)", re.DOTALL)
-ENGINES = ("pinocchio", "mujoco")
+ENGINES = {
+    "pinocchio": {"plant.engine": "pinocchio"},
+    "mujoco": {"plant.engine": "mujoco"},
+    # MuJoCo's own default impedance: a near-rigid contact (docs/mujoco.md)
+    "mujoco d=0.9": {"plant.engine": "mujoco", "plant.mujoco": {"impedance": 0.9}},
+}
+"""The plants each scenario runs on: the keys that make them."""
+SETTLED = 1.0
+"""The peak errors are over the run's last second [s] (the envelopes' steady state)."""
 
 
 def sampled_scenarios() -> list[str]:
@@ -55,8 +64,9 @@ def row_of(result) -> dict:
     m, a = result.metrics, result.arrays
     errors = {}
     if "e" in a:
+        settled = a["t"] >= a["t"][-1] - SETTLED
         for i, name in enumerate(m["errors"]):
-            errors[name] = float(np.abs(a["e"][:, i]).max())
+            errors[name] = float(np.abs(a["e"][settled, i]).max())
     peaks = m["peak_torque"]["after_0.05s"] or m["peak_torque"]["all"]
     return {
         "status": m["status"],
@@ -76,8 +86,8 @@ def run(names: list[str]) -> dict:
     table = {}
     for name in names:
         table[name] = {}
-        for engine in ENGINES:
-            result = run_scenario(load_scenario(name, {"plant.engine": engine}))
+        for engine, overrides in ENGINES.items():
+            result = run_scenario(load_scenario(name, overrides))
             table[name][engine] = row_of(result)
             print(f"{name} on {engine}: {table[name][engine]['status']}", file=sys.stderr)
     return table
@@ -96,7 +106,7 @@ def _errors(errors: dict) -> str:
 def render(table: dict) -> str:
     """The Markdown table and the verdicts that transfer, from the JSON's numbers."""
     lines = [
-        "| scenario | engine | verdict | peak errors | min f [N] | peak torque [N m] "
+        "| scenario | plant | verdict | peak errors, last 1 s | min f [N] | peak torque [N m] "
         "| smoothness | wall time [s] |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -104,17 +114,22 @@ def render(table: dict) -> str:
     for name, runs in table.items():
         for engine in ENGINES:
             r = runs[engine]
-            verdict = r["status"] if r["t_end"] >= r["horizon"] else f"{r['status']} at {r['t_end']:g} s"
+            whole = r["t_end"] >= r["horizon"]
+            verdict = r["status"] if whole else f"{r['status']} at {r['t_end']:.2g} s"
+            errors = _errors(r["peak_error"]) if whole else "— (stopped)"
             lines.append(
-                f"| `{name}` | {engine} | {verdict} | {_errors(r['peak_error'])} "
+                f"| `{name}` | {engine} | {verdict} | {errors} "
                 f"| {r['min_force']:.3g} | {r['peak_torque']:.3g} | {r['smoothness']} "
                 f"| {r['wall_time_s']:.2f} |"
             )
-        statuses = {runs[e]["status"] for e in ENGINES}
-        (same if len(statuses) == 1 else differ).append(f"`{name}`")
+        for engine in ENGINES:
+            if engine == "pinocchio":
+                continue
+            transfers = runs[engine]["status"] == runs["pinocchio"]["status"]
+            (same if transfers else differ).append(f"`{name}` on {engine}")
     lines.append("")
-    lines.append(f"Same verdict on both engines: {', '.join(same) or 'none'}.")
-    lines.append(f"Different verdicts: {', '.join(differ) or 'none'}.")
+    lines.append(f"The verdict on pp_pin's plant holds on: {', '.join(same) or 'none'}.")
+    lines.append(f"It does not on: {', '.join(differ) or 'none'}.")
     return "\n" + "\n".join(lines) + "\n"
 
 

@@ -28,7 +28,7 @@ def test_every_bundled_sampled_scenario_is_in_the_table_on_both_engines():
     table = json.loads((REPO / "docs" / "engine_table.json").read_text())
     assert set(table) == set(script().sampled_scenarios())
     for runs in table.values():
-        assert set(runs) == {"pinocchio", "mujoco"}
+        assert set(runs) == set(script().ENGINES)
 
 
 def test_the_check_finds_a_changed_number(tmp_path, monkeypatch):
