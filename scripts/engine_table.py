@@ -4,10 +4,11 @@ Every bundled sampled scenario runs on pp_pin's plant (Pinocchio, pp_pin's conta
 RK4) and on MuJoCo's (``--set plant.engine=mujoco``), with nothing else changed, and once more
 on MuJoCo with its own default contact impedance (d = 0.9, a near-rigid contact). Per run the
 table gives the verdict, the peak task errors over the last second, the minimum normal force,
-the peak motor torque after 0.05 s, the smoothness figures of the metrics (``metrics["smoothness"]``, when the verdict
-measures them) and the wall time. docs/engine_table.json holds the runs' numbers; the
-README's table, between ``<!--engine-table-->`` and ``<!--/engine-table-->``, is rendered from
-it. ``--check`` renders the JSON and compares it with the README without running anything
+the peak motor torque after 0.05 s, the smoothness figures of the metrics
+(``metrics["smoothness"]``, when the verdict measures them) and the wall time.
+docs/engine_table.json holds the runs' numbers; the README's table, between
+``<!--engine-table-->`` and ``<!--/engine-table-->``, is rendered from it. ``--check``
+renders the JSON and compares it with the README without running anything
 (tests/test_engine_table.py).
 
 Usage: ``python scripts/engine_table.py [--scenarios a,b] [--check]`` (all four: ≈ 1 min on

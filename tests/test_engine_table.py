@@ -45,7 +45,9 @@ def test_the_check_finds_a_changed_number(tmp_path, monkeypatch):
 def test_smoothness_is_read_from_the_metrics_when_they_hold_it():
     module = script()
     assert module.smoothness({}) == "—"
-    assert module.smoothness({"smoothness": {"ringing": 0.25, "ok": True}}) == "ok True, ringing 0.25"
+    assert (
+        module.smoothness({"smoothness": {"ringing": 0.25, "ok": True}}) == "ok True, ringing 0.25"
+    )
 
 
 @pytest.mark.slow

@@ -109,9 +109,7 @@ def test_a_static_press_balances_the_torque_at_the_mapped_penetration():
 def panda_runs():
     out = {}
     for engine in ("pinocchio", "mujoco"):
-        scenario = load_scenario(
-            "panda_1khz", {"plant.engine": engine, "simulation.horizon": 0.3}
-        )
+        scenario = load_scenario("panda_1khz", {"plant.engine": engine, "simulation.horizon": 0.3})
         setup = build(scenario)
         out[engine] = (scenario, setup, setup.simulator.run(scenario.q0, scenario.dq0))
     return out

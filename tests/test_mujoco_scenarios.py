@@ -40,7 +40,7 @@ def test_pp_pin_run_on_mujoco_writes_the_usual_result_with_its_engine(tmp_path):
     assert done.returncode == 0, done.stderr
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["engine"] == "mujoco" and metrics["status"] in STATUSES
-    assert "engine = \"mujoco\"" in (out / "scenario.toml").read_text()
+    assert 'engine = "mujoco"' in (out / "scenario.toml").read_text()
     loaded = SimulationResult.load(out)  # the result readers accept it
     assert loaded.metrics["solver"]["engine"]["integrator"] == "implicitfast"
 
@@ -91,5 +91,7 @@ def test_a_urdf_mujoco_rejects_is_refused_naming_the_element(tmp_path):
         + text[inertial.stop :]
     )
     build(load_scenario("paper_sampled", {"robot.urdf": str(urdf)}))  # pp_pin's plant takes it
-    with pytest.raises(ScenarioRobotError, match=r"robot\.urdf: MuJoCo's compiler rejects .*turret"):
+    with pytest.raises(
+        ScenarioRobotError, match=r"robot\.urdf: MuJoCo's compiler rejects .*turret"
+    ):
         build(load_scenario("paper_sampled", {**MUJOCO, "robot.urdf": str(urdf)}))

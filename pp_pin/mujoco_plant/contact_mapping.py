@@ -17,8 +17,9 @@ So a static press at χ* gives the same force on both engines, and for a linear 
 penetration. The impedance d is how much of a change of the applied forces the contact force
 takes up at once (MuJoCo: a₁ + d (b v + k r) = (1 − d) a₀, so f = (1 − d) K r + d f_rigid at
 rest); pp_pin's spring takes up none, so the default d is MuJoCo's smallest
-(`pp_pin.mujoco_plant.settings.DEFAULT_IMPEDANCE`). What differs is dynamic: MuJoCo's spring is linear, its damping acts through the
-impedance, its friction is a cone of soft constraints, not a regularised Coulomb law.
+(`pp_pin.mujoco_plant.settings.DEFAULT_IMPEDANCE`). What differs is dynamic: MuJoCo's
+spring is linear, its damping acts through the impedance, its friction is a cone of soft
+constraints, not a regularised Coulomb law.
 
 ================  =============================  ============================================
 pp_pin key        MuJoCo                         mapping

@@ -170,7 +170,9 @@ def compile_plant(
             conaffinity=0,
             mass=0,
         )
-        tip_body.add_site(name=TOUCH_SITE, type=sphere, size=[2 * radius, 0, 0], pos=tip.translation)
+        tip_body.add_site(
+            name=TOUCH_SITE, type=sphere, size=[2 * radius, 0, 0], pos=tip.translation
+        )
         spec.worldbody.add_geom(
             name=PLANE_GEOM,
             type=mujoco.mjtGeom.mjGEOM_PLANE,

@@ -115,8 +115,7 @@ class MujocoPlant:
         )
 
     def physics(self, timestep: float, q0: np.ndarray, dq0: np.ndarray) -> native.Physics:
-        """The compiled loop's physics at ``timestep`` [s] (a new model and data) for a run
-        from (q0 [rad], q̇0 [rad/s]).
+        """The compiled loop's physics at ``timestep`` [s] for a run from q0 [rad], q̇0 [rad/s].
 
         At reset MuJoCo's forward pass holds the torque that gives q̈ = 0 there in pp_pin's
         plant, contact included: MuJoCo's contact force at a state depends on the forces

@@ -183,7 +183,9 @@ def _mujoco_plant(
         if not force > 0 and task is not None:
             times = np.linspace(0.0, scenario.simulation.horizon, 201)
             force = float(np.mean(task.force.sample(times)[:, 0]))
-    return MujocoPlant(robot, dynamics, scenario.plant, force if force > 0 else 1.0, scenario.mujoco)
+    return MujocoPlant(
+        robot, dynamics, scenario.plant, force if force > 0 else 1.0, scenario.mujoco
+    )
 
 
 def _check_start(

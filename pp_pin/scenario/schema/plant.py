@@ -6,13 +6,13 @@ from typing import Annotated, Literal
 
 from pydantic import Field
 
-from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
 from ...mujoco_plant.settings import (
     DEFAULT_IMPEDANCE,
     MAX_IMPEDANCE,
     MIN_IMPEDANCE,
     MujocoSettings,
 )
+from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
 from ._keys import Offset3, Table, domain_check, invalid, key
 
 
@@ -80,7 +80,7 @@ class PlantTable(Table):
     )
     mujoco: MujocoTable | None = key(
         None,
-        doc="MuJoCo's settings (with engine = \"mujoco\")",
+        doc='MuJoCo\'s settings (with engine = "mujoco")',
         absent="implicitfast, impedance 0.0001",
     )
 
