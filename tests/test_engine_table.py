@@ -57,6 +57,7 @@ def test_a_row_is_what_a_run_gives_now():
     table = json.loads(module.TABLE.read_text())
     now = module.run(["panda_1khz"])["panda_1khz"]["mujoco"]
     written = table["panda_1khz"]["mujoco"]
-    for key in ("status", "t_end", "min_force", "peak_torque"):
+    assert now["status"] == written["status"]
+    for key in ("t_end", "min_force", "peak_torque"):
         assert now[key] == pytest.approx(written[key], rel=1e-9), key
     assert now["peak_error"] == pytest.approx(written["peak_error"], rel=1e-9)

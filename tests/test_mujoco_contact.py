@@ -91,3 +91,21 @@ def test_viscous_friction_has_no_counterpart_and_names_its_key():
 def test_a_point_tip_has_no_geom_and_names_its_key():
     with pytest.raises(ScenarioError, match=r"contact\.tip_radius"):
         map_contact(contact(PowerLaw(1e4, 1.0), radius=0.0), 3.0, 0.9)
+
+
+@pytest.mark.parametrize("d", [1e-4, 0.5, 0.9])
+@pytest.mark.parametrize("applied", [0.0, 30.0, -10.0])
+def test_the_impedance_is_the_share_of_the_rigid_force_at_rest(d, applied):
+    """At rest at penetration r under an applied force, MuJoCo's force is
+    (1 − d) K r + d f_rigid, f_rigid = −a₀/Â the force that would stop the contact at once
+    (a contact only pushes: never below 0). pp_pin's spring is d = 0."""
+    mass, stiffness, r = 2.0, 1e4, 2e-3
+    k = stiffness * (1.0 - d) / mass  # the mapping's k = K (1 − d) Â
+    model = mujoco.MjModel.from_xml_string(PRESS.format(mass=mass, condim=1, solref=f"{-k} 0", d=d))
+    data = mujoco.MjData(model)
+    data.qpos[0] = -r  # the ball's centre r below its radius above the plane
+    data.qfrc_applied[0] = applied
+    mujoco.mj_forward(model, data)
+    rigid = -data.qacc_smooth[0] * mass
+    expected = max(0.0, (1.0 - d) * stiffness * r + d * rigid)
+    assert data.sensordata[0] == pytest.approx(expected, rel=1e-6, abs=1e-9)

@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 from pp_pin import GroundTruthDynamics, load_robot
+from pp_pin.perturbation import PlantPerturbation
 from pp_pin._compiled import native
 from pp_pin.mujoco_plant import MujocoPlant, MujocoSettings
 from pp_pin.scenario import build, load_scenario
@@ -150,3 +151,21 @@ def test_the_measured_force_is_mujocos(panda_runs):
     assert np.abs(result["f"] - law).max() > 1e-3
     assert result.metrics["solver"]["engine"]["engine"] == "mujoco"
     assert result.metrics["solver"]["engine"]["contact"]["operating_force"] == pytest.approx(3.0)
+
+
+def test_the_plant_perturbation_is_the_same_arm_on_both_engines():
+    """mass_scale and a payload off the tip centre with its own inertia: MuJoCo's arm (the
+    URDF's bodies scaled, a payload body welded to the tip's link) falls as pp_pin's does."""
+    robot = load_robot("panda", "panda_hand", FINGERS)
+    perturbation = PlantPerturbation(1.2, 0.8, (0.01, -0.02, 0.05), (2e-3, 3e-3, 4e-3))
+    dynamics = GroundTruthDynamics(
+        perturbation.apply(robot), None, joint_damping=0.5, joint_friction=0.0
+    )
+    plain = MujocoPlant(robot, dynamics, None, 1.0, MujocoSettings("rk4"))
+    perturbed = MujocoPlant(robot, dynamics, perturbation, 1.0, MujocoSettings("rk4"))
+    x0 = np.concatenate([Q0, np.zeros(7)])
+    ours = free_fall(native.RungeKuttaPhysics(dynamics.native), x0, 300, 1e-3)
+    theirs = free_fall(perturbed.physics(1e-3, Q0, np.zeros(7)), x0, 300, 1e-3)
+    unperturbed = free_fall(plain.physics(1e-3, Q0, np.zeros(7)), x0, 300, 1e-3)
+    assert np.abs(unperturbed - ours).max() > 1e-2  # the perturbation matters
+    assert np.abs(theirs - ours).max() < 1e-10

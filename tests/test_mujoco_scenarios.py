@@ -95,3 +95,22 @@ def test_a_urdf_mujoco_rejects_is_refused_naming_the_element(tmp_path):
         ScenarioRobotError, match=r"robot\.urdf: MuJoCo's compiler rejects .*turret"
     ):
         build(load_scenario("paper_sampled", {**MUJOCO, "robot.urdf": str(urdf)}))
+
+
+def test_a_sweep_varies_the_engine_like_any_key(tmp_path):
+    """``pp-pin sweep --set plant.engine=pinocchio,mujoco``: one row per engine; the kept
+    results say which engine made them."""
+    from pp_pin.sweep.runner import Variation, run_variation
+
+    rows = []
+    for i, engine in enumerate(("pinocchio", "mujoco")):
+        overrides = {"plant.engine": engine, "simulation.horizon": 0.3}
+        rows.append(run_variation(Variation(i, "ur5_500hz", overrides, str(tmp_path / engine))))
+    assert [(r["plant.engine"], r["status"]) for r in rows] == [
+        ("pinocchio", "finished"),
+        ("mujoco", "finished"),
+    ]
+    assert rows[0]["xi_max_f"] != rows[1]["xi_max_f"]  # two worlds
+    for engine in ("pinocchio", "mujoco"):
+        kept = SimulationResult.load(tmp_path / engine)
+        assert kept.metrics["engine"] == engine
