@@ -11,9 +11,9 @@ import pinocchio as pin
 import pytest
 
 from pp_pin import GroundTruthDynamics, load_robot
-from pp_pin.perturbation import PlantPerturbation
 from pp_pin._compiled import native
 from pp_pin.mujoco_plant import MujocoPlant, MujocoSettings
+from pp_pin.perturbation import PlantPerturbation
 from pp_pin.scenario import build, load_scenario
 
 pytest.importorskip("mujoco")
@@ -149,6 +149,8 @@ def test_the_measured_force_is_mujocos(panda_runs):
     contact = setup.dynamics.contact
     law = np.array([contact.normal_law.force(chi) for chi in result["penetration"]])
     assert np.abs(result["f"] - law).max() > 1e-3
+    # at t = 0 MuJoCo's arm is held at rest in its initial contact: its force is f(0)
+    assert result["f"][0] == pytest.approx(3.0, rel=1e-6)
     assert result.metrics["solver"]["engine"]["engine"] == "mujoco"
     assert result.metrics["solver"]["engine"]["contact"]["operating_force"] == pytest.approx(3.0)
 
