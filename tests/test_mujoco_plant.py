@@ -6,6 +6,8 @@ penetration is the contact mapping's), and the model-free proof (the controller 
 same measurements into the same torques whichever engine produced them).
 """
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -171,3 +173,18 @@ def test_the_plant_perturbation_is_the_same_arm_on_both_engines():
     unperturbed = free_fall(plain.physics(1e-3, Q0, np.zeros(7)), x0, 300, 1e-3)
     assert np.abs(unperturbed - ours).max() > 1e-2  # the perturbation matters
     assert np.abs(theirs - ours).max() < 1e-10
+
+
+@pytest.mark.skipif(not Path("/proc/self/maps").is_file(), reason="Linux's memory map")
+def test_the_loop_calls_the_libmujoco_that_the_bindings_loaded():
+    """The functions' addresses come from the same libmujoco file as the Python bindings':
+    one copy is mapped, not a second one with its own state."""
+    robot = load_robot("panda", "panda_hand", FINGERS)
+    dynamics = GroundTruthDynamics(robot, None)
+    MujocoPlant(robot, dynamics, None, 1.0).physics(1e-3, Q0, np.zeros(7))
+    mapped = {
+        line.split()[-1]
+        for line in Path("/proc/self/maps").read_text().splitlines()
+        if "libmujoco" in line.rsplit("/", 1)[-1]
+    }
+    assert len(mapped) == 1, mapped
