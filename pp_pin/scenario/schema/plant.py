@@ -2,12 +2,39 @@
 
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field
 
+from ...mujoco_plant.settings import (
+    DEFAULT_IMPEDANCE,
+    MAX_IMPEDANCE,
+    MIN_IMPEDANCE,
+    MujocoSettings,
+)
 from ...perturbation import FRICTION_SCALE_RANGE, PlantPerturbation
-from ._keys import Offset3, Table, domain_check, key
+from ._keys import Offset3, Table, domain_check, invalid, key
+
+
+class MujocoTable(Table):
+    """``[plant.mujoco]``: how MuJoCo integrates the arm and how soft its contact is."""
+
+    integrator: Literal["implicitfast", "euler", "rk4"] = key(
+        "implicitfast",
+        doc="MuJoCo's integrator for the physics step (`simulation.physics_dt`)",
+    )
+    impedance: float = key(
+        DEFAULT_IMPEDANCE,
+        doc="MuJoCo's contact impedance d (solimp, constant): the share of a change of the "
+        "applied forces that the contact force takes up at once (pp_pin's spring contact: "
+        "none, so the smallest d MuJoCo takes); the static stiffness is mapped whatever d",
+        ge=MIN_IMPEDANCE,
+        le=MAX_IMPEDANCE,
+    )
+
+    def make(self) -> MujocoSettings:
+        """The settings."""
+        return MujocoSettings(self.integrator, self.impedance)
 
 
 class PlantTable(Table):
@@ -45,6 +72,24 @@ class PlantTable(Table):
         le=FRICTION_SCALE_RANGE[1],
     )
 
+    engine: Literal["pinocchio", "mujoco"] = key(
+        "pinocchio",
+        doc="the physics engine of the plant: pp_pin's (Pinocchio's ABA, pp_pin's contact "
+        "laws, RK4) or MuJoCo's (the same URDF, MuJoCo's soft contact and integrator; "
+        "sampled runs only)",
+    )
+    mujoco: MujocoTable | None = key(
+        None,
+        doc='MuJoCo\'s settings (with engine = "mujoco")',
+        absent="implicitfast, impedance 0.0001",
+    )
+
+    def settings(self) -> MujocoSettings | None:
+        """MuJoCo's settings when the engine is MuJoCo, else None."""
+        if self.engine != "mujoco":
+            return None
+        return MujocoSettings() if self.mujoco is None else self.mujoco.make()
+
     def make(self) -> PlantPerturbation:
         """The perturbation."""
         return PlantPerturbation(
@@ -58,3 +103,5 @@ class PlantTable(Table):
     @domain_check
     def _check(self) -> None:
         self.make()
+        if self.mujoco is not None and self.engine != "mujoco":
+            raise invalid('[plant.mujoco] needs engine = "mujoco"', "mujoco")
