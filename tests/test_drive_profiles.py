@@ -6,7 +6,7 @@ import pytest
 from pp_pin.actuators import Actuators
 from pp_pin.drive_profiles import GENERIC, PROFILES, profile_for, resolve
 from pp_pin.exceptions import InfeasibleSpecificationError, ScenarioError
-from pp_pin.scenario import build, load_scenario
+from pp_pin.scenario import build, load_scenario, run_scenario
 
 
 @pytest.mark.parametrize(
@@ -73,9 +73,8 @@ def test_a_clipping_drive_limits_the_command_not_the_compensation():
     )
     drive = Actuators().drive(stopping, 1e-3)
     drive.apply(np.array([0.0]))
-    assert drive.apply(np.array([5.0])).torque.tolist() == [
-        5.0
-    ]  # not clipped: the verdict stops it
+    unclipped = drive.apply(np.array([5.0])).torque
+    assert unclipped.tolist() == [5.0]  # not clipped: the verdict stops it
 
 
 def test_a_named_profile_that_does_not_fit_the_arm_names_the_key():
@@ -88,3 +87,43 @@ def test_the_static_penetration_at_the_peak_force_is_refused_before_any_run():
     overrides = {"contact.tip_radius": 0.01, "task.force.offset": 6.0, "task.force.amplitude": 0.0}
     with pytest.raises(ScenarioError, match="task.force and contact.tip_radius.*6 N.*0.01 m"):
         build(load_scenario("panda_1khz", overrides))
+
+
+# paper_sampled past its ringing start (tests/test_sampled.py): a smooth run whose peak
+# command rate, acceleration and jerk each check then finds, by the drive limits set
+SMOOTH = {"simulation.horizon": 0.5, "simulation.startup_window": 0.15}
+
+
+def smooth_run(**actuators) -> dict:
+    keys = {f"actuators.{k}": v for k, v in actuators.items()}
+    return run_scenario(load_scenario("paper_sampled", {**SMOOTH, **keys})).metrics
+
+
+@pytest.mark.parametrize(
+    ("key", "figure", "status"),
+    [
+        ("rate_limit", "peak_rate", "torque_rate_exceeded"),
+        ("acceleration_limit", "peak_acceleration", "acceleration_limit_exceeded"),
+        ("jerk_limit", "peak_jerk", "jerk_limit_exceeded"),
+    ],
+)
+def test_each_drive_limit_fails_a_run_just_past_it_and_passes_one_just_above(key, figure, status):
+    """The run's own peak sets the limit: 1 % under it fails with the joint named, 1 % over
+    it passes (the rate limit with rate_action = "stop": a clipping drive is not a failure)."""
+    stop = {"rate_action": "stop"} if key == "rate_limit" else {}
+    nominal = smooth_run()
+    assert nominal["status"] == "finished"
+    peaks = np.array(nominal["smoothness"][figure])
+    joint = int(peaks.argmax())
+    m = smooth_run(**{key: float(peaks.max() * 1.01)}, **stop)
+    assert m["status"] == "finished", m["message"]
+    m = smooth_run(**{key: float(peaks.max() * 0.99)}, **stop)
+    name = nominal["smoothness"]["joints"][joint]
+    assert m["status"] == status and f"joint {name!r}" in m["message"]
+    assert "above its limit" in m["message"] and " at t = " in m["message"]
+
+
+def test_a_clipping_rate_limit_changes_the_loop_and_the_verdict_does_not_fail_it():
+    peak = max(smooth_run()["smoothness"]["peak_rate"])
+    m = smooth_run(rate_limit=peak / 2)  # the profile's action: clip
+    assert m["n_rate_limited"] > 0 and m["status"] != "torque_rate_exceeded"

@@ -27,7 +27,8 @@ from pp_pin._manifest import MANIFEST
 from pp_pin._output_dir import OutputDirectory
 from pp_pin.cli import main
 
-SHORT = ("--set", "simulation.horizon=0.05")
+# a short run that finishes (paper_sampled past its ringing start, tests/test_sampled.py)
+SHORT = ("--set", "simulation.horizon=0.05", "--set", "simulation.startup_window=0.05")
 HOOK = Path(__file__).parent / "crash_hook"
 
 

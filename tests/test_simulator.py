@@ -71,7 +71,7 @@ def test_trial_steps_outside_the_domain_are_rejected_never_clipped(paper_robot):
     result = sim.run(Q0)
     m = result.metrics
     assert m["status"] == "step_size_underflow"
-    assert "Radau stopped at t = " in m["message"]
+    assert "after 3 retries from t = " in m["message"]  # restarts cannot cross a wall
     assert 0.05 < m["t_end"] < 2.0
     assert m["n_rhs_rejected"] > 0
     assert result["q"][:, 1].max() <= 0.7

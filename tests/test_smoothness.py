@@ -32,7 +32,7 @@ def smooth():
 
 
 def test_a_smooth_command_never_reverses_even_at_its_extrema():
-    command = smooth()
+    command = smooth()  # steps of at most 0.05 N m per period, under 1 % of 10 N m
     assert not reversals(command, np.full(2, 0.1)).any()
     figures, failures = run(command)
     assert failures == [] and figures["max_reversal_share"] == [0.0, 0.0]
@@ -43,7 +43,7 @@ def test_a_limit_cycle_reverses_on_twice_its_frequency_over_the_sampling_rate(fr
     command = smooth()
     command[:, 1] += 1.0 * np.sign(np.sin(2 * math.pi * frequency * TIMES + 0.1))
     share = reversals(command, np.full(2, 0.1))[:, 1].mean()
-    assert share == pytest.approx(2 * frequency * PERIOD, rel=0.05)
+    assert share == pytest.approx(2 * frequency * PERIOD, rel=0.05)  # a square wave
     figures, failures = run(command)
     (failure,) = failures
     assert failure.status == "ringing" and failure.joint == "b"

@@ -4,12 +4,15 @@ A real arm accepts a torque command that is smooth as well as bounded. Four chec
 samples of a sampled run from `CHECKS_FROM` on (the first periods are the controller's
 start, when the command steps from the drives' hold to its first value):
 
-**Ringing.** The command u_j of joint j *reverses* at sample k when its steps
-d_k = u_k − u_{k−1} and d_{k−1} have opposite signs and the larger of them exceeds
-`REVERSAL_STEP` of the joint's effort limit (1 % of what the drive delivers). A smooth
-command reverses only at its extrema, where both steps are of order |ü| T_s² and vanish
-with T_s; a limit cycle of f Hz sampled at f_s reverses on 2 f / f_s of the samples, and
-noise-driven chatter on about 2/3 of them. The *reversal share* is the share of reversing
+**Ringing.** The command u_j of joint j *reverses* at sample k when its step
+d_k = u_k − u_{k−1} exceeds `REVERSAL_STEP` of the joint's effort limit (1 % of what the
+drive delivers) in the direction opposite to the last step that exceeded it: it changes
+direction by steps of more than 1 %. Smaller steps count neither way, so a smooth command,
+whose steps are |u̇| T_s, never reverses (a 5 N m sine at 1.5 Hz moves at most 0.05 N m
+per millisecond); an oscillation of f Hz whose fast steps pass the floor reverses twice
+per period, on 2 f / f_s of the samples at the sampling rate f_s, whatever its shape (a
+sine, a square wave, an alternation at f_s / 2: every sample); noise reverses on up to
+2/3 of the samples once its steps pass the floor, and rarely while they stay under it. The *reversal share* is the share of reversing
 samples in a sliding window of `RINGING_WINDOW`; a command rings when its share exceeds
 `RINGING_SHARE`: an oscillation above f_s / 20 (50 Hz at 1 kHz, 25 Hz at 500 Hz) held for
 a whole window, or chatter over a tenth of it. The window makes a transient burst (a
@@ -111,15 +114,23 @@ class Limits(NamedTuple):
 
 
 def reversals(command: np.ndarray, floor: np.ndarray) -> np.ndarray:
-    """Per sample and joint: the command reverses there (rows 2… of ``command``).
+    """Per sample and joint: the command changes direction there by more than ``floor``.
+
+    Row k is True when the step into sample k, d_k = u_k − u_{k−1}, exceeds ``floor`` and
+    has the opposite sign of the last step before it that exceeded ``floor`` (smaller steps
+    between them, a plateau or the slow turn of an extremum, do not count either way).
 
     Args:
         command: One row per sample [N m].
-        floor: Per joint, the step [N m] the larger of the two steps must exceed.
+        floor: Per joint, the step [N m] a move must exceed to count.
     """
     steps = np.diff(command, axis=0)
-    larger = np.maximum(np.abs(steps[1:]), np.abs(steps[:-1]))
-    return (steps[1:] * steps[:-1] < 0) & (larger > floor)
+    flags = np.zeros(command.shape, dtype=bool)
+    for j in range(steps.shape[1]):
+        moves = np.flatnonzero(np.abs(steps[:, j]) > floor[j])
+        signs = np.sign(steps[moves, j])
+        flags[moves[1:][signs[1:] != signs[:-1]] + 1, j] = True
+    return flags
 
 
 def window_share(flags: np.ndarray, width: int) -> np.ndarray:
@@ -185,7 +196,7 @@ def assess(
     scale = np.where(np.isfinite(limits.effort), limits.effort, peak)
     floor = REVERSAL_STEP * scale
     width = max(int(round(RINGING_WINDOW / period)), 1)
-    flags = reversals(command, floor)[start - 2 :]  # row i: sample start + i
+    flags = reversals(command, floor)[start:]  # row i: sample start + i
     share = window_share(flags, width)
     rate = np.abs(np.diff(command, axis=0))[start - 1 :] / period
     acceleration = np.diff(dq, axis=0) / period
