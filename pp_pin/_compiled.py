@@ -14,7 +14,6 @@ process.
 from __future__ import annotations
 
 import functools
-import importlib.metadata
 
 import numpy as np
 import pinocchio as pin  # loads Pinocchio's libraries, which the compiled core links
@@ -29,7 +28,9 @@ except ImportError as exc:  # pragma: no cover - a broken installation
         "installed (a C++17 compiler is needed): reinstall with pip install -e ."
     ) from exc
 
-_installed = importlib.metadata.version("libpinocchio")
+# the version of the Pinocchio library that the installed ``pin`` binds, which its wheel
+# pins to the installed ``libpinocchio`` (read from the binding: importlib.metadata is slow)
+_installed = pin.__version__
 if _installed != _native.pinocchio_version:  # pragma: no cover - a broken installation
     raise ImportError(
         f"pp_pin's compiled core was built against Pinocchio {_native.pinocchio_version}, "

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
-from rich.console import Console
-from rich.progress import BarColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn
-from rich.progress import Progress as _RichProgress
+if TYPE_CHECKING:
+    from rich.progress import Progress as _RichProgress
 
 
 class Progress:
@@ -29,6 +29,11 @@ class Progress:
         self._bar: _RichProgress | None = None
         if not self.enabled:
             return
+        # rich only when a bar is drawn: a run in a pipe or a log does not pay its import
+        from rich.console import Console
+        from rich.progress import BarColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import Progress as _RichProgress
+
         self._bar = _RichProgress(
             TextColumn("{task.description}"),
             BarColumn(),

@@ -85,6 +85,24 @@ def test_the_command_line_imports_no_heavy_module():
     assert done.stdout.split() == []
 
 
+def test_a_run_without_figures_imports_no_scipy_matplotlib_or_rich(tmp_path):
+    """``pp-pin run --no-figures`` in a pipe loads only what it runs: no scipy, matplotlib,
+    rich (no progress bar off a terminal) or tuner module."""
+    code = (
+        "import sys, pp_pin.cli; "
+        f"code = pp_pin.cli.main(['run', 'paper', '--horizon', '0.02', '--out', {str(tmp_path)!r}, "
+        "'--no-figures']); "
+        "print(*(f'loaded {m}' for m in sys.modules if m.split('.')[0] in "
+        "('scipy', 'matplotlib', 'rich') or m.startswith('pp_pin.tuning')), file=sys.stderr); "
+        "sys.exit(code)"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode in (0, 1), done.stderr  # 1: a 0.02 s run is too short to settle
+    assert (tmp_path / "result.npz").is_file()
+    assert f"wrote {tmp_path}" in done.stderr
+    assert "loaded " not in done.stderr
+
+
 def test_the_package_face_still_resolves_every_name():
     import pp_pin
 

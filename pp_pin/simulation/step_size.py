@@ -7,7 +7,6 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
 from ..dynamics import GroundTruthDynamics
 
@@ -104,7 +103,7 @@ def advise_step(dynamics: GroundTruthDynamics, q: np.ndarray, force: float) -> S
         slope = contact.friction.slope(force) if contact.friction is not None else 0.0
         friction_rate = slope / tangent_inertia
     joints = np.diag(dynamics.joint_damping + dynamics.friction_slope())
-    rates, modes = scipy.linalg.eigh(joints, mass)
+    rates, modes = _generalized_eigh(joints, mass)
     damping_rate = float(rates[-1])
     limits = [
         RK4_IMAGINARY_LIMIT / omega if omega > 0 else math.inf,  # NaN > 0 is False
@@ -144,6 +143,19 @@ def advise_step(dynamics: GroundTruthDynamics, q: np.ndarray, force: float) -> S
         steps[which],
         *cause,
     )
+
+
+def _generalized_eigh(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenpairs of a x = λ b x (a symmetric, b positive definite), λ ascending.
+
+    The eigenvectors are b-orthonormal (xᵀ b x = 1), as LAPACK's ``sygvd`` returns them:
+    with b = L Lᵀ, the ordinary problem of L⁻¹ a L⁻ᵀ. numpy's, so that a run's start-up
+    does not pay for importing scipy.linalg.
+    """
+    lower = np.linalg.cholesky(b)
+    reduced = np.linalg.solve(lower, np.linalg.solve(lower, a).T)  # L⁻¹ a L⁻ᵀ (a = aᵀ)
+    rates, vectors = np.linalg.eigh(0.5 * (reduced + reduced.T))
+    return rates, np.linalg.solve(lower.T, vectors)
 
 
 def _joint_damping_cause(
