@@ -6,6 +6,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from .._linalg import generalized_eigh
 from ._format import floats, numbers
 
 
@@ -173,8 +174,6 @@ def check_scenario(scenario: Any, probe_periods: int = 200) -> ScenarioCheck:
 
 def _velocity_gain_rate(setup: Any, scenario: Any, f0: float) -> float | None:
     """λ_max(M⁻¹K) at q0 [1/s] after the controller's first evaluation (None: no K)."""
-    import scipy.linalg
-
     controller = setup.controller
     controller.reset(scenario.q0, scenario.dq0, f0, scenario.simulation.horizon)
     controller.torque(0.0, scenario.q0, scenario.dq0, f0)
@@ -182,7 +181,7 @@ def _velocity_gain_rate(setup: Any, scenario: Any, f0: float) -> float | None:
     if gain is None:
         return None
     mass = setup.dynamics.mass_matrix(scenario.q0)
-    return float(scipy.linalg.eigh(gain, mass, eigvals_only=True)[-1])
+    return float(generalized_eigh(gain, mass)[0][-1])
 
 
 def check_text(check: ScenarioCheck) -> str:

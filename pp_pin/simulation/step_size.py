@@ -8,6 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from .._linalg import generalized_eigh
 from ..dynamics import GroundTruthDynamics
 
 # how far explicit RK4 reaches on the imaginary and the negative real axis (|h λ|)
@@ -103,7 +104,7 @@ def advise_step(dynamics: GroundTruthDynamics, q: np.ndarray, force: float) -> S
         slope = contact.friction.slope(force) if contact.friction is not None else 0.0
         friction_rate = slope / tangent_inertia
     joints = np.diag(dynamics.joint_damping + dynamics.friction_slope())
-    rates, modes = _generalized_eigh(joints, mass)
+    rates, modes = generalized_eigh(joints, mass)
     damping_rate = float(rates[-1])
     limits = [
         RK4_IMAGINARY_LIMIT / omega if omega > 0 else math.inf,  # NaN > 0 is False
@@ -143,19 +144,6 @@ def advise_step(dynamics: GroundTruthDynamics, q: np.ndarray, force: float) -> S
         steps[which],
         *cause,
     )
-
-
-def _generalized_eigh(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The eigenpairs of a x = λ b x (a symmetric, b positive definite), λ ascending.
-
-    The eigenvectors are b-orthonormal (xᵀ b x = 1), as LAPACK's ``sygvd`` returns them:
-    with b = L Lᵀ, the ordinary problem of L⁻¹ a L⁻ᵀ. numpy's, so that a run's start-up
-    does not pay for importing scipy.linalg.
-    """
-    lower = np.linalg.cholesky(b)
-    reduced = np.linalg.solve(lower, np.linalg.solve(lower, a).T)  # L⁻¹ a L⁻ᵀ (a = aᵀ)
-    rates, vectors = np.linalg.eigh(0.5 * (reduced + reduced.T))
-    return rates, np.linalg.solve(lower.T, vectors)
 
 
 def _joint_damping_cause(
