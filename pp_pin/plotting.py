@@ -13,6 +13,7 @@ Example:
 from __future__ import annotations
 
 import textwrap
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -339,21 +340,40 @@ FIGURES = {
 """File name → the function drawing that figure."""
 
 
-def plot_result(result: SimulationResult, directory: str | Path) -> list[Path]:
+FORKED_FIGURES = ("fig4_tracking.png", "fig7_torques.png")
+"""The figures `plot_result` draws in a forked process: about half of the drawing time."""
+
+
+def plot_result(
+    result: SimulationResult, directory: str | Path, parallel: bool = False
+) -> list[Path]:
     """Write fig4_tracking.png, fig5_errors.png, fig6_trace.png, fig7_torques.png.
 
     Args:
         result: The simulation result.
         directory: Where to write the files (created if missing).
+        parallel: Draw `FORKED_FIGURES` in a forked copy of this process while this one
+            draws the others, when a CPU is idle (on Linux; see `pp_pin._forked`): the
+            same files in about half the wall time of drawing them.
 
     Returns:
         The paths of the four PNG files, in figure order.
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for name, draw in FIGURES.items():
-        path = directory / name
-        draw(result).savefig(path, dpi=DPI)
-        paths.append(path)
+    paths = [directory / name for name in FIGURES]
+
+    def draw(names: Iterable[str]) -> None:
+        for name in names:
+            FIGURES[name](result).savefig(directory / name, dpi=DPI)
+
+    if parallel:
+        import matplotlib.figure  # noqa: F401 - once, before the fork, not in each process
+
+        from ._forked import in_parallel
+
+        here = [name for name in FIGURES if name not in FORKED_FIGURES]
+        in_parallel(lambda: draw(here), lambda: draw(FORKED_FIGURES))
+    else:
+        draw(FIGURES)
     return paths

@@ -100,6 +100,17 @@ def test_plot_result_writes_four_non_trivial_pngs(tmp_path):
     assert_pngs(plot_result(synthetic(), directory), directory)
 
 
+def test_figures_drawn_in_two_processes_are_the_same_files(tmp_path, monkeypatch):
+    from pp_pin import _forked
+
+    monkeypatch.setattr(_forked, "can_fork", lambda: True)
+    result = with_violation(synthetic())
+    alone = plot_result(result, tmp_path / "alone")
+    forked = plot_result(result, tmp_path / "forked", parallel=True)
+    assert [p.name for p in forked] == NAMES
+    assert [p.read_bytes() for p in forked] == [p.read_bytes() for p in alone]
+
+
 @pytest.mark.parametrize("t_end", [0.6, 2.0])
 def test_zoom_shows_the_final_envelope_band(t_end):
     result = synthetic(t_end=t_end)

@@ -127,6 +127,42 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         assert list(tmp_path.iterdir()) == []
 
 
+def test_ctrl_c_while_a_forked_process_draws_figures_stops_both(tmp_path):
+    """The figures' second process (tests/crash_hook hangs it) dies with the run: 130."""
+    out = tmp_path / "out"
+    command = Command(
+        "run", "paper", "--out", str(out), "--horizon", "0.05",
+        env={"PYTHONPATH": str(HOOK), "PP_PIN_TEST_FORKED_FIGURE": "slow"},
+    )  # fmt: skip
+    command.wait_for(b"drawing slowly")
+    children = command.descendants()
+    assert len(children) == 1
+    os.killpg(command.process.pid, signal.SIGINT)
+    exit_code, stdout, stderr = command.finish()
+    assert exit_code == 130, stderr
+    assert "Traceback" not in stderr
+    assert last_line(stderr) == "pp-pin: stopped by SIGINT"
+    assert stdout == ""
+    assert list(tmp_path.iterdir()) == []
+    assert_gone(children)
+
+
+def test_a_crashed_figure_process_costs_nothing_but_time(tmp_path):
+    """Its figure is drawn again by the run itself: the same files as a run in one process."""
+    forked, alone = tmp_path / "forked", tmp_path / "alone"
+    command = Command(
+        "run", "paper", "--out", str(forked), "--horizon", "0.05",
+        env={"PYTHONPATH": str(HOOK), "PP_PIN_TEST_FORKED_FIGURE": "crash"},
+    )  # fmt: skip
+    exit_code, _, stderr = command.finish()
+    assert exit_code == 0, stderr
+    assert Command("run", "paper", "--out", str(alone), "--horizon", "0.05").finish()[0] == 0
+    figures = sorted(p.name for p in alone.glob("*.png"))
+    assert len(figures) == 4
+    for name in figures:
+        assert (forked / name).read_bytes() == (alone / name).read_bytes(), name
+
+
 FREE_ARM = """
 [robot]
 urdf = "paper_arm"

@@ -22,7 +22,7 @@ def _plot(args: argparse.Namespace) -> int:
     output = OutputDirectory(args.out or directory, args.force, kind="figures")
     with output.claimed(FIGURES):
         with output.transaction(replaces=FIGURES) as staging:  # the other files stay
-            names = [path.name for path in plot_result(result, staging)]
+            names = [path.name for path in plot_result(result, staging, parallel=True)]
     for name in names:
         print(output.path / name)
     return EXIT_OK

@@ -33,7 +33,7 @@ def _run(args: argparse.Namespace) -> int:
             if not args.no_figures:
                 from ..plotting import plot_result
 
-                plot_result(result, staging)
+                plot_result(result, staging, parallel=True)
     out = output.path
     m = result.metrics
     summary = {

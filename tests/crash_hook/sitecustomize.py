@@ -2,7 +2,9 @@
 
 With ``PP_PIN_TEST_CRASH_MU`` set, the sweep run whose ``contact.friction.mu`` equals it
 kills its worker process with SIGSEGV, as a crash in a native library would; with
-``PP_PIN_TEST_CRASH_CORNER`` set, so does the tuning trial on that plant corner.
+``PP_PIN_TEST_CRASH_CORNER`` set, so does the tuning trial on that plant corner; with
+``PP_PIN_TEST_FORKED_FIGURE`` set, the figures of a run are drawn in two processes and the
+forked one hangs (``slow``) or dies of SIGSEGV (``crash``) at its last figure.
 """
 
 import functools
@@ -36,3 +38,24 @@ if os.environ.get("PP_PIN_TEST_CRASH_CORNER"):
         return _run_trial(job)
 
     trial_run.run_trial = run_trial
+
+if os.environ.get("PP_PIN_TEST_FORKED_FIGURE"):
+    # ``slow``: the forked figure process says so and sleeps; ``crash``: it dies of SIGSEGV
+    import sys
+    import time
+
+    from pp_pin import _forked, plotting
+
+    _forked.can_fork = lambda: True  # whatever the machine's load
+    _figure = plotting.FIGURES[plotting.FORKED_FIGURES[-1]]
+    _parent = os.getpid()
+
+    def _forked_figure(result):
+        if os.getpid() != _parent:
+            if os.environ["PP_PIN_TEST_FORKED_FIGURE"] == "crash":
+                os.kill(os.getpid(), signal.SIGSEGV)
+            print("drawing slowly", file=sys.stderr, flush=True)
+            time.sleep(600)
+        return _figure(result)
+
+    plotting.FIGURES[plotting.FORKED_FIGURES[-1]] = _forked_figure

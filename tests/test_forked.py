@@ -1,0 +1,89 @@
+"""Work in a forked child: both pieces run, a failed child's piece runs again here, and no
+child outlives the call, whatever ends it."""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from pp_pin import _forked
+
+
+@pytest.fixture
+def forking(monkeypatch):
+    """`in_parallel` forks whatever the machine's load."""
+    monkeypatch.setattr(_forked, "can_fork", lambda: True)
+
+
+def writer(path: Path):
+    """A piece of work that writes the pid of the process that ran it to ``path``."""
+    return lambda: path.write_text(str(os.getpid()))
+
+
+def test_the_second_piece_runs_in_a_child(tmp_path, forking):
+    here, there = tmp_path / "here", tmp_path / "there"
+    _forked.in_parallel(writer(here), writer(there))
+    assert int(here.read_text()) == os.getpid()
+    assert int(there.read_text()) not in (os.getpid(), 0)
+
+
+def test_without_a_spare_cpu_both_run_here_in_order(tmp_path, monkeypatch):
+    monkeypatch.setattr(_forked, "can_fork", lambda: False)
+    order = []
+    _forked.in_parallel(lambda: order.append("here"), lambda: order.append("there"))
+    assert order == ["here", "there"]
+
+
+@pytest.mark.parametrize("failure", ["exception", "segfault"])
+def test_a_failed_child_s_piece_runs_again_here(tmp_path, forking, failure):
+    parent, there = os.getpid(), tmp_path / "there"
+
+    def fails_in_the_child():
+        if os.getpid() != parent:
+            if failure == "segfault":
+                os.kill(os.getpid(), signal.SIGSEGV)
+            raise RuntimeError("the child's piece failed")
+        writer(there)()
+
+    _forked.in_parallel(lambda: None, fails_in_the_child)
+    assert int(there.read_text()) == parent
+
+
+def test_an_error_of_the_second_piece_is_raised_here(forking):
+    def fails():
+        raise ValueError("bad figure")
+
+    with pytest.raises(ValueError, match="bad figure"):
+        _forked.in_parallel(lambda: None, fails)
+
+
+def test_the_child_is_killed_and_reaped_when_the_parent_stops(tmp_path, forking):
+    started = tmp_path / "started"
+
+    def hangs():
+        writer(started)()
+        time.sleep(600)
+
+    def stops_once_the_child_runs():
+        while not started.exists() or not started.read_text():
+            time.sleep(0.01)
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _forked.in_parallel(stops_once_the_child_runs, hangs)
+    with pytest.raises(ProcessLookupError):  # killed and reaped: not even a zombie
+        os.kill(int(started.read_text()), 0)
+
+
+def test_the_child_runs_none_of_the_caller_s_finally_blocks(tmp_path, forking):
+    log = tmp_path / "finally"
+    try:
+        _forked.in_parallel(lambda: None, lambda: None)
+    finally:
+        with log.open("a") as file:
+            file.write(f"{os.getpid()}\n")
+    assert log.read_text().split() == [str(os.getpid())]
