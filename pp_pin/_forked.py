@@ -21,31 +21,36 @@ import signal
 import sys
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 
 from ._signals import STOP_SIGNALS, deferred
 
+LOADAVG = Path("/proc/loadavg")
+"""The kernel's load: "0.52 0.58 0.59 2/137 22123" (2 of 137 processes running now)."""
 
-def can_fork() -> bool:
-    """Whether `in_parallel` runs its work in two processes: on Linux, with a CPU to spare.
 
-    A CPU is spared when the load average (the processes running or waiting to run, this
-    one included) is at most the CPUs this process may use less one. On a busy machine a
-    second process only adds the cost of the fork (each process copies the memory pages it
-    writes) and of its own warm-up: ~15 % more CPU time for no shorter wall time.
+def a_cpu_is_idle() -> bool:
+    """Whether `in_parallel` forks: on Linux, when a CPU would be left for the child.
+
+    That is when fewer processes are running or ready to run right now (the kernel's count
+    in /proc/loadavg, this one included) than this process may use CPUs. On a busy machine
+    a second process only adds the cost of the fork (each process copies the memory pages
+    it writes) and of its own warm-up, ~10 % more CPU time, and shortens nothing.
     """
     if sys.platform != "linux":
         return False
-    return os.getloadavg()[0] <= len(os.sched_getaffinity(0)) - 1
+    running = int(LOADAVG.read_text().split()[3].split("/")[0])
+    return running < len(os.sched_getaffinity(0))
 
 
 def in_parallel(here: Callable[[], None], there: Callable[[], None]) -> None:
     """Run ``here`` in this process while a forked child runs ``there``; return when both end.
 
-    Where `can_fork` is false both run here, one after the other. If the child does not
+    Where `a_cpu_is_idle` is false both run here, one after the other. If the child does not
     end cleanly (an exception, a crash, a signal), ``there`` runs again here, so that its
     error, if it has one, is raised in this process with its traceback.
     """
-    if not can_fork():
+    if not a_cpu_is_idle():
         here()
         there()
         return

@@ -16,12 +16,24 @@ from pp_pin import _forked
 @pytest.fixture
 def forking(monkeypatch):
     """`in_parallel` forks whatever the machine's load."""
-    monkeypatch.setattr(_forked, "can_fork", lambda: True)
+    monkeypatch.setattr(_forked, "a_cpu_is_idle", lambda: True)
 
 
 def writer(path: Path):
     """A piece of work that writes the pid of the process that ran it to ``path``."""
     return lambda: path.write_text(str(os.getpid()))
+
+
+@pytest.mark.parametrize(("running", "cpus", "idle"), [(1, 2, True), (2, 2, False), (3, 4, True)])
+def test_a_cpu_is_idle_when_fewer_processes_run_than_there_are_cpus(
+    tmp_path, monkeypatch, running, cpus, idle
+):
+    loadavg = tmp_path / "loadavg"
+    loadavg.write_text(f"3.10 2.50 2.00 {running}/140 22123\n")
+    monkeypatch.setattr(_forked, "LOADAVG", loadavg)
+    monkeypatch.setattr(_forked.sys, "platform", "linux")
+    monkeypatch.setattr(_forked.os, "sched_getaffinity", lambda pid: set(range(cpus)))
+    assert _forked.a_cpu_is_idle() is idle
 
 
 def test_the_second_piece_runs_in_a_child(tmp_path, forking):
@@ -32,7 +44,7 @@ def test_the_second_piece_runs_in_a_child(tmp_path, forking):
 
 
 def test_without_a_spare_cpu_both_run_here_in_order(tmp_path, monkeypatch):
-    monkeypatch.setattr(_forked, "can_fork", lambda: False)
+    monkeypatch.setattr(_forked, "a_cpu_is_idle", lambda: False)
     order = []
     _forked.in_parallel(lambda: order.append("here"), lambda: order.append("there"))
     assert order == ["here", "there"]

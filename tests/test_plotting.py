@@ -103,7 +103,7 @@ def test_plot_result_writes_four_non_trivial_pngs(tmp_path):
 def test_figures_drawn_in_two_processes_are_the_same_files(tmp_path, monkeypatch):
     from pp_pin import _forked
 
-    monkeypatch.setattr(_forked, "can_fork", lambda: True)
+    monkeypatch.setattr(_forked, "a_cpu_is_idle", lambda: True)
     result = with_violation(synthetic())
     alone = plot_result(result, tmp_path / "alone")
     forked = plot_result(result, tmp_path / "forked", parallel=True)

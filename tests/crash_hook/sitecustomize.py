@@ -46,7 +46,7 @@ if os.environ.get("PP_PIN_TEST_FORKED_FIGURE"):
 
     from pp_pin import _forked, plotting
 
-    _forked.can_fork = lambda: True  # whatever the machine's load
+    _forked.a_cpu_is_idle = lambda: True  # whatever the machine's load
     _figure = plotting.FIGURES[plotting.FORKED_FIGURES[-1]]
     _parent = os.getpid()
 
