@@ -39,7 +39,10 @@ def a_cpu_is_idle() -> bool:
     """
     if sys.platform != "linux":
         return False
-    running = int(LOADAVG.read_text().split()[3].split("/")[0])
+    try:
+        running = int(LOADAVG.read_text().split()[3].split("/")[0])
+    except (OSError, IndexError, ValueError):  # no /proc (a container), another format
+        return False
     return running < len(os.sched_getaffinity(0))
 
 

@@ -36,6 +36,11 @@ def test_a_cpu_is_idle_when_fewer_processes_run_than_there_are_cpus(
     assert _forked.a_cpu_is_idle() is idle
 
 
+def test_without_the_kernel_s_count_no_cpu_is_idle(tmp_path, monkeypatch):
+    monkeypatch.setattr(_forked, "LOADAVG", tmp_path / "missing")
+    assert _forked.a_cpu_is_idle() is False
+
+
 def test_the_second_piece_runs_in_a_child(tmp_path, forking):
     here, there = tmp_path / "here", tmp_path / "there"
     _forked.in_parallel(writer(here), writer(there))
