@@ -7,8 +7,8 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
+from .._linalg import generalized_eigh
 from ..dynamics import GroundTruthDynamics
 
 # how far explicit RK4 reaches on the imaginary and the negative real axis (|h λ|)
@@ -104,7 +104,7 @@ def advise_step(dynamics: GroundTruthDynamics, q: np.ndarray, force: float) -> S
         slope = contact.friction.slope(force) if contact.friction is not None else 0.0
         friction_rate = slope / tangent_inertia
     joints = np.diag(dynamics.joint_damping + dynamics.friction_slope())
-    rates, modes = scipy.linalg.eigh(joints, mass)
+    rates, modes = generalized_eigh(joints, mass)
     damping_rate = float(rates[-1])
     limits = [
         RK4_IMAGINARY_LIMIT / omega if omega > 0 else math.inf,  # NaN > 0 is False

@@ -1,0 +1,98 @@
+"""Two pieces of work at once: one here, one in a forked copy of this process.
+
+For CPU-bound Python work whose inputs are already in memory (the figures of a run): a
+fork shares them without pickling and pays no second start-up, unlike a spawned worker
+(`pp_pin._pool`). The child writes its own output (files) and reports only its exit code.
+
+The child never returns into the caller's code: whatever happens in it — success, an
+exception, a signal turned into one — it ends with ``os._exit``, so that no ``finally``
+block, context manager or ``atexit`` hook of the parent (removing a half-written result
+directory, say) runs twice. A Ctrl-C reaches both processes (one process group); the child
+dies of it silently, the parent stops as it always does. When the parent stops for any
+reason while the child works, it kills and reaps the child first: no child outlives the call.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import os
+import signal
+import sys
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+from ._signals import STOP_SIGNALS, deferred
+
+LOADAVG = Path("/proc/loadavg")
+"""The kernel's load: "0.52 0.58 0.59 2/137 22123" (2 of 137 processes running now)."""
+
+
+def a_cpu_is_idle() -> bool:
+    """Whether `in_parallel` forks: on Linux, when a CPU would be left for the child.
+
+    That is when fewer processes are running or ready to run right now (the kernel's count
+    in /proc/loadavg, this one included) than this process may use CPUs. On a busy machine
+    a second process only adds the cost of the fork (each process copies the memory pages
+    it writes) and of its own warm-up, ~10 % more CPU time, and shortens nothing.
+    """
+    if sys.platform != "linux":
+        return False
+    try:
+        running = int(LOADAVG.read_text().split()[3].split("/")[0])
+    except (OSError, IndexError, ValueError):  # no /proc (a container), another format
+        return False
+    return running < len(os.sched_getaffinity(0))
+
+
+def in_parallel(here: Callable[[], None], there: Callable[[], None]) -> None:
+    """Run ``here`` in this process while a forked child runs ``there``; return when both end.
+
+    Where `a_cpu_is_idle` is false both run here, one after the other. If the child does not
+    end cleanly (an exception, a crash, a signal), ``there`` runs again here, so that its
+    error, if it has one, is raised in this process with its traceback.
+    """
+    if not a_cpu_is_idle():
+        here()
+        there()
+        return
+    sys.stdout.flush()  # else the child's copy of the buffers would write them again
+    sys.stderr.flush()
+    gc.freeze()  # no collection in either process touches (and copies) the shared objects
+    try:
+        with warnings.catch_warnings():
+            # Python ≥ 3.12 warns about fork with threads (numpy's BLAS pool): the child
+            # runs only ``there`` and ends with os._exit; OpenBLAS re-creates its pool
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pid = os.fork()
+    except BaseException:
+        gc.unfreeze()
+        raise
+    if pid == 0:  # the child
+        code = 1
+        try:
+            for signum in STOP_SIGNALS:
+                signal.signal(signum, signal.SIG_DFL)
+            there()
+            code = 0
+        except BaseException:  # reported by ``there``'s run in the parent
+            pass
+        finally:
+            with contextlib.suppress(BaseException):  # a closed pipe, a second signal
+                sys.stdout.flush()
+                sys.stderr.flush()
+            os._exit(code)
+    finished = False
+    try:
+        here()
+        _, status = os.waitpid(pid, 0)
+        finished = True
+    finally:
+        if not finished:
+            with deferred():  # a second Ctrl-C does not leave the child behind
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+        gc.unfreeze()
+    if os.waitstatus_to_exitcode(status) != 0:
+        there()
