@@ -12,11 +12,12 @@ whose steps are |u̇| T_s, never reverses (a 5 N m sine at 1.5 Hz moves at most 
 per millisecond); an oscillation of f Hz whose fast steps pass the floor reverses twice
 per period, on 2 f / f_s of the samples at the sampling rate f_s, whatever its shape (a
 sine, a square wave, an alternation at f_s / 2: every sample); noise reverses on up to
-2/3 of the samples once its steps pass the floor, and rarely while they stay under it. The *reversal share* is the share of reversing
-samples in a sliding window of `RINGING_WINDOW`; a command rings when its share exceeds
-`RINGING_SHARE`: an oscillation above f_s / 20 (50 Hz at 1 kHz, 25 Hz at 500 Hz) held for
-a whole window, or chatter over a tenth of it. The window makes a transient burst (a
-force step that rings for 0.1 s) count as much as a sustained limit cycle.
+2/3 of the samples once its steps pass the floor, and rarely while they stay under it.
+The *reversal share* is the share of reversing samples in a sliding window of
+`RINGING_WINDOW`; a command rings when its share exceeds `RINGING_SHARE`: an oscillation
+above f_s / 20 (50 Hz at 1 kHz, 25 Hz at 500 Hz) held for a whole window, or chatter over
+a tenth of it. The window makes a transient burst (a force step that rings for 0.1 s)
+count as much as a sustained limit cycle.
 
 **Torque rate.** max_k |d_k| / T_s per joint against the drive profile's rate limit. It
 fails the run only when the profile's ``rate_action`` is ``stop`` (a reflex); with
