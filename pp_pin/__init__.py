@@ -15,6 +15,8 @@ _HOMES = {
     "PowerLaw": "contact",
     "ViscousFriction": "contact",
     "Controller": "control",
+    "DeployOptions": "deployment",
+    "deploy": "deployment",
     "PassiveController": "control",
     "PPCGains": "control",
     "PrescribedPerformanceController": "control",
@@ -46,6 +48,7 @@ _HOMES = {
 if TYPE_CHECKING:  # what the names are, for type checkers and editors
     from .contact import ContactModel, CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
     from .control import Controller, PassiveController, PPCGains, PrescribedPerformanceController
+    from .deployment import DeployOptions, deploy
     from .dynamics import GroundTruthDynamics
     from .exceptions import (
         ContactGuaranteeError,
@@ -101,6 +104,7 @@ __all__ = [
     "ContactModel",
     "Controller",
     "CoulombFriction",
+    "DeployOptions",
     "Envelope",
     "EnvelopeError",
     "ForcePositionTask",
@@ -127,6 +131,7 @@ __all__ = [
     "TuneOptions",
     "TuneResult",
     "ViscousFriction",
+    "deploy",
     "load_robot",
     "tune",
 ]

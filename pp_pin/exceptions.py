@@ -152,3 +152,7 @@ class UsageError(PPPinError, ValueError):
 
 class SweepError(PPPinError, ValueError):
     """A sweep or campaign specification (``--set KEY=SPEC``, a campaign file) that is invalid."""
+
+
+class RobotConnectionError(PPPinError, ConnectionError):
+    """A robot that cannot be reached, or that is not the scenario's robot (``pp-pin deploy``)."""

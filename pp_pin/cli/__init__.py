@@ -21,6 +21,7 @@ from . import (
     advise,
     check,
     compare,
+    deploy,
     export_html,
     listing,
     plot,
@@ -29,6 +30,7 @@ from . import (
     schema,
     sweep,
     tune,
+    twin,
     view,
 )
 from ._common import EXIT_INTERNAL, EXIT_OK, EXIT_RUN_FAILED, EXIT_USAGE, configure_logging, say
@@ -37,6 +39,7 @@ __all__ = ["EXIT_INTERNAL", "EXIT_OK", "EXIT_RUN_FAILED", "EXIT_USAGE", "main", 
 
 COMMANDS = (
     run, listing, robot, check, plot, compare, view, export_html, sweep, advise, schema, tune,
+    deploy, twin,
 )  # fmt: skip
 """The command modules, in the order ``pp-pin --help`` lists them."""
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import NamedTuple
 
+import numpy as np
+
 from .. import preflight
 from ..baselines import (
     GravityModel,
@@ -82,27 +84,7 @@ def build(scenario: Scenario) -> Setup:
     dynamics = GroundTruthDynamics(
         plant_robot, contact, scenario.joint_damping, friction_velocity=scenario.friction_velocity
     )
-    task = None
-    if scenario.task is not None and plane is not None:
-        t = scenario.task
-        target = None
-        if t.orientation is not None:
-            spec = t.orientation
-            rotation = spec.rotation
-            if rotation is None:
-                rotation = kinematics.evaluate(scenario.q0, scenario.dq0).rotation
-            try:
-                target = OrientationTarget(
-                    rotation, spec.components, (spec.envelope,) * len(spec.components)
-                )
-            except InfeasibleSpecificationError as exc:
-                raise ScenarioError(f"task.orientation: {exc}") from None
-        position = t.position
-        if t.relative_position:
-            position = Shifted(position, kinematics.tip_position(scenario.q0))
-        task = ForcePositionTask(
-            plane, position, t.force, t.position_envelopes, t.force_envelope, target
-        )
+    task = None if plane is None else build_task(scenario, kinematics, plane, scenario.q0)
     sampling = scenario.sampling
     if scenario.controller == "ppc":
         margin = 0.0
@@ -148,6 +130,37 @@ def build(scenario: Scenario) -> Setup:
     if monitored is not None:
         _check_start(scenario, simulator, monitored)
     return Setup(robot, kinematics, plane, dynamics, task, controller, simulator)
+
+
+def build_task(
+    scenario: Scenario, kinematics: KinematicModel, plane: Plane, q0: np.ndarray
+) -> ForcePositionTask | None:
+    """The scenario's task on ``plane``, its relative references bound at q0 [rad].
+
+    A position reference with ``origin = "initial_tip"`` is shifted to the tip at q0, an
+    orientation target ``"initial"`` is the tip's orientation at q0 (None: no task).
+    """
+    t = scenario.task
+    if t is None:
+        return None
+    target = None
+    if t.orientation is not None:
+        spec = t.orientation
+        rotation = spec.rotation
+        if rotation is None:
+            rotation = kinematics.evaluate(q0, np.zeros(kinematics.nv)).rotation
+        try:
+            target = OrientationTarget(
+                rotation, spec.components, (spec.envelope,) * len(spec.components)
+            )
+        except InfeasibleSpecificationError as exc:
+            raise ScenarioError(f"task.orientation: {exc}") from None
+    position = t.position
+    if t.relative_position:
+        position = Shifted(position, kinematics.tip_position(q0))
+    return ForcePositionTask(
+        plane, position, t.force, t.position_envelopes, t.force_envelope, target
+    )
 
 
 def _check_start(

@@ -32,6 +32,10 @@ STATUSES = {
     "solver_failed": "the continuous-time integrator failed",
     "sensor_dropout": "a force sample was missing under dropout_policy = stop",
     "singular_jacobian": "the sampled controller met a singular task Jacobian",
+    "no_surface": "a robot's approach reached its end without the contact force (pp-pin deploy)",
+    "robot_error": "the robot stopped the motion: a reflex or a control error (pp-pin deploy)",
+    "communication_lost": "the connection to the robot was lost (pp-pin deploy)",
+    "stopped": "a signal (Ctrl-C, SIGTERM, SIGHUP) stopped a robot's run (pp-pin deploy)",
 }
 """Every status a run can end with, and what it means."""
 
