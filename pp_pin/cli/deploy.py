@@ -119,6 +119,12 @@ def add_parser(commands) -> None:
         help="after a robot error (a reflex), call libfranka's automatic error recovery",
     )
     add_force_option(deploy)
+    deploy.add_argument(
+        "--set",
+        action="append",
+        metavar="KEY=VALUE",
+        help="set a scenario key, e.g. sensors.force.cutoff_frequency=30 (repeatable)",
+    )
     deploy.set_defaults(
         handler=_deploy, imports=lambda args: ("pp_pin.deployment", "pp_pin._output_dir")
     )

@@ -64,7 +64,8 @@ def result_of(session: Session, host: str) -> SimulationResult:
     if session.task is not None and task.any():
         p_d[task] = session.task.position.sample(t[task])
         f_d[task] = session.task.force.sample(t[task])[:, 0]
-        parameters = session.controller.envelopes.parameters
+    if session.monitor is not None and task.any():  # the envelopes were bound
+        parameters = session.monitor.envelopes.parameters
         lower[task] = parameters[3] * rho[task]
         upper[task] = parameters[4] * rho[task]
     arrays.update(p_d=p_d, f_d=f_d, e=e, rho=rho, xi=xi, lower=lower, upper=upper)

@@ -23,6 +23,9 @@ from franky_sim import SimulationServer
 from franky_sim.mujoco_simulator import FrankaMujocoRobot, MujocoSimulator
 
 TABLE = "table"
+PROBE = "probe"
+PROBE_RADIUS = 0.01  # [m] the scenario's contact.tip_radius
+TCP_OFFSET = 0.1034  # [m] fr3_hand_tcp from the hand (franka_description)
 
 
 CONTACT_FORCE = 0.5  # [N] above it the tip touches the table
@@ -91,6 +94,18 @@ def main() -> None:
     parser.add_argument("--table-top", type=float, default=None, help="[m]; none: no table")
     parser.add_argument("--table-x", type=float, default=0.5, help="the table's centre [m]")
     parser.add_argument("--friction", type=float, default=0.2)
+    parser.add_argument(
+        "--time-constant",
+        type=float,
+        default=0.02,
+        help="the table's contact time constant (MuJoCo's solref) [s]: a compliant top",
+    )
+    parser.add_argument(
+        "--friction-residual",
+        type=float,
+        default=0.2,
+        help="the share of the joints' friction the robot's compensation leaves",
+    )
     parser.add_argument("--q0", type=lambda s: [float(v) for v in s.split(",")], default=None)
     args = parser.parse_args()
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
@@ -105,12 +120,36 @@ def main() -> None:
                 size=f"0.3 0.4 {half}",
                 pos=f"{args.table_x} 0 {args.table_top - half}",
                 friction=f"{args.friction} 0.005 0.0001",
+                solref=f"{args.time_constant} 1",
+                # the impedance rises from 0 at the surface to its full value 5 mm deep:
+                # the force grows from 0 with the depth, as the scenario's contact law's
+                solimp="0.01 0.95 0.005 0.5 2",
+                priority="1",  # its friction and solref, not the fingers' (MuJoCo's max)
                 rgba="0.6 0.45 0.3 1",
+                contype="2",
+                conaffinity="2",
             )
         robot = sim.add_robot() if args.q0 is None else sim.add_robot(initial_q=args.q0)
+        hand = next(b for b in sim.worldbody.iter("body") if b.get("name", "").endswith("hand"))
+        ET.SubElement(  # the scenario's tool: a massless sphere at the TCP, the only geom
+            hand,  # that touches the table (the fingers' boxes chatter on it when sliding)
+            "geom",
+            name=PROBE,
+            type="sphere",
+            size=repr(PROBE_RADIUS),
+            pos=f"0 0 {TCP_OFFSET}",
+            mass="0",
+            contype="2",
+            conaffinity="2",
+            rgba="0.8 0.2 0.2 1",
+        )
         robot.__class__ = ContactEstimatingRobot
         robot.milestones = set()
         with SimulationServer(sim, hostname_candidates=[args.host]) as server:
+            # the robot compensates its joints' friction (libfranka's torque excludes it):
+            # what is left of franky-sim's frictionloss is the compensation's residual
+            for dof in robot._dof_addrs:
+                sim.model.dof_frictionloss[dof] *= args.friction_residual
             if args.table_top is not None:
                 robot.table_geom = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_GEOM, TABLE)
             say(f"ready {robot.hostname}")
