@@ -93,6 +93,7 @@ class Server:
                 os.killpg(self.process.pid, signal.SIGKILL)
                 self.process.wait(TIMEOUT)
         self._reader.join(TIMEOUT)
+        self.process.stdout.close()
 
 
 @pytest.fixture(scope="module")
@@ -289,7 +290,7 @@ def test_an_envelope_violated_on_the_robot_stops_the_run(servers, table_top, tmp
     assert summary["first_violation"]["signal"] == "f"
     log = SimulationResult.load(out)
     assert 2 not in set(log["phase"])  # stopped at once: no retreat
-    assert "released" not in server.lines
+    assert log["phase"][-1] == 1 and log.metrics["t_end"] < 1.5
 
 
 @pytest.mark.parametrize(

@@ -84,7 +84,7 @@ def _metrics(
     session: Session, arrays: dict, task: np.ndarray, status: str, message: str, host: str
 ) -> dict:
     t, scenario, limits = arrays["t"], session.scenario, session.limits
-    names = list(session.task.error_names) if session.task is not None else []
+    names = list(session.setup.task.error_names)  # the arrays have their columns always
     cycle = arrays["cycle_time"]
     phases = {
         name: int(np.count_nonzero(arrays["phase"] == i)) for i, name in enumerate(PHASES)

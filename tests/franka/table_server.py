@@ -7,7 +7,7 @@ zeros), in libfranka's convention, the force the robot exerts on its environment
 Run: python table_server.py --host 127.0.x.y [--table-top Z] [--q0 Q1,...,Q7]; it prints
 ``ready HOST`` once it serves, then one line as the run passes each milestone (the first
 torque command ``torque``, the first contact ``contact``, the force above
-``PRESSING`` N ``pressing``, the tip off the table again ``released``) so that a test can act in a given phase, and runs until SIGTERM or SIGINT.
+``PRESSING`` N for ``PRESSING_TICKS`` ticks ``pressing``, the tip off the table again ``released``) so that a test can act in a given phase, and runs until SIGTERM or SIGINT.
 """
 
 from __future__ import annotations
@@ -29,7 +29,8 @@ TCP_OFFSET = 0.1034  # [m] fr3_hand_tcp from the hand (franka_description)
 
 
 CONTACT_FORCE = 0.5  # [N] above it the tip touches the table
-PRESSING = 3.2  # [N] above the scenario's initial force (3 N): the task has started
+PRESSING = 2.0  # [N] and PRESSING_TICKS ticks in a row above it: the task has started (the
+PRESSING_TICKS = 100  # approach ends within a few ticks of the first contact, at 3 N)
 RELEASED_TICKS = 50  # ticks without a force after a contact: the tip left the table
 
 
@@ -43,9 +44,20 @@ class ContactEstimatingRobot(FrankaMujocoRobot):
     table_geom = -1
     milestones: set = set()
     free_ticks = 0
+    pressing_ticks = 0
+
+    holding = False
+
+    def joint_position_control(self, target_q, has_new_command: bool = True):
+        """The server's own hold between motions (it ends in `torque_control`)."""
+        self.holding = True
+        try:
+            super().joint_position_control(target_q, has_new_command)
+        finally:
+            self.holding = False
 
     def torque_control(self, torques, has_new_command: bool = True):
-        if "torque" not in self.milestones:
+        if not self.holding and has_new_command and "torque" not in self.milestones:
             self.milestones.add("torque")
             say("torque")
         super().torque_control(torques, has_new_command)
@@ -56,7 +68,8 @@ class ContactEstimatingRobot(FrankaMujocoRobot):
         if pressing and "contact" not in self.milestones:
             self.milestones.add("contact")
             say("contact")
-        if -self.contact_force()[2] > PRESSING and "pressing" not in self.milestones:
+        self.pressing_ticks = self.pressing_ticks + 1 if -self.contact_force()[2] > PRESSING else 0
+        if self.pressing_ticks >= PRESSING_TICKS and "pressing" not in self.milestones:
             self.milestones.add("pressing")
             say("pressing")
         self.free_ticks = 0 if pressing else self.free_ticks + 1
