@@ -4,8 +4,8 @@ Each test starts its own server (tests/franka/table_server.py: a table in the Mu
 the contact force reported as the robot's ``O_F_ext_hat_K``) in its own process group and
 stops it in teardown (SIGTERM, then SIGKILL); a pytest-xdist worker serves on its own
 loopback address, so that workers never share a server. The server prints a line at each
-milestone of a run (``torque``, ``contact``, ``pressing``, ``released``): a test that signals or kills a
-process in a given phase waits for that line, not for a guessed delay.
+milestone of a run (``torque``, ``contact``, ``pressing``, ``released``): a test that
+signals or kills a process in a given phase waits for that line, not for a guessed delay.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import pytest
 pytest.importorskip("pylibfranka")
 pytest.importorskip("franky_sim")
 
-from pp_pin.deployment import DeployOptions, deploy, simulated_twin  # noqa: E402
+from pp_pin.deployment import DeployOptions, deploy  # noqa: E402
 from pp_pin.exceptions import RobotConnectionError  # noqa: E402
 from pp_pin.kinematics import KinematicModel  # noqa: E402
 from pp_pin.scenario import load_scenario  # noqa: E402
@@ -136,6 +136,11 @@ def _cli(*args: str) -> subprocess.Popen:
     )
 
 
+def _deploy(host: str, out, *args: str) -> subprocess.Popen:
+    """``pp-pin deploy fr3_table --robot HOST --out OUT ARGS...`` in its own process group."""
+    return _cli("deploy", "fr3_table", "--robot", host, "--out", str(out), *args)
+
+
 def _finish(process: subprocess.Popen) -> tuple[int, str, str]:
     try:
         stdout, stderr = process.communicate(timeout=TIMEOUT)
@@ -148,9 +153,7 @@ def _finish(process: subprocess.Popen) -> tuple[int, str, str]:
 def test_a_full_run_tracks_the_force_inside_its_envelopes(servers, table_top, tmp_path):
     server = servers(table_top)
     out = tmp_path / "robot"
-    code, stdout, stderr = _finish(
-        _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(out), *FAST)
-    )
+    code, stdout, stderr = _finish(_deploy(server.host, str(out), *FAST))
     summary = json.loads(stdout)
     assert code == 0, (summary, stderr)
     assert summary["status"] == "finished" and summary["inside_envelope"] is True
@@ -184,6 +187,7 @@ def test_a_full_run_tracks_the_force_inside_its_envelopes(servers, table_top, tm
     code, stdout, stderr = _finish(_cli("twin", str(out), "--out", str(twin_dir)))
     assert code == 0, stderr
     assert (twin_dir / "twin.png").is_file()
+    assert json.loads(stdout)["max_force_gap"] < 0.5  # [N] the robot's force and the twin's
     twin = SimulationResult.load(twin_dir)
     assert twin.metrics["status"] == "finished"
     assert np.allclose(twin.scenario["contact"]["plane"]["point"], log.metrics["plane_point"])
@@ -193,10 +197,7 @@ def test_a_dry_run_commands_zero_torque_and_logs_the_commands(servers, table_top
     server = servers(table_top)
     out = tmp_path / "dry"
     code, stdout, stderr = _finish(
-        _cli(
-            "deploy", "fr3_table", "--robot", server.host, "--out", str(out), "--dry-run",
-            "--reach", "0.005", "--approach-speed", "0.02",
-        )  # fmt: skip
+        _deploy(server.host, str(out), "--dry-run", "--reach", "0.005", "--approach-speed", "0.02")
     )
     summary = json.loads(stdout)
     assert code == 1 and summary["dry_run"] is True
@@ -218,8 +219,16 @@ def test_an_unreachable_host_fails_within_the_timeout(scenario, tmp_path):
 
 def test_the_cli_says_when_the_robot_is_unreachable(tmp_path):
     code, _, stderr = _finish(
-        _cli("deploy", "fr3_table", "--robot", "127.0.99.1", "--timeout", "1", "--out",
-             str(tmp_path / "out"))  # fmt: skip
+        _cli(
+            "deploy",
+            "fr3_table",
+            "--robot",
+            "127.0.99.1",
+            "--timeout",
+            "1",
+            "--out",
+            str(tmp_path / "out"),
+        )  # fmt: skip
     )
     assert code == 2
     assert "pp-pin: error: --robot 127.0.99.1: no robot answered" in stderr
@@ -241,8 +250,7 @@ def test_a_urdf_that_is_not_the_robot_is_refused_before_any_motion(servers, tabl
     for mesh in ("meshes",):
         (tmp_path / mesh).symlink_to(urdf.parent / mesh)
     code, _, stderr = _finish(
-        _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(tmp_path / "out"),
-             "--set", f"robot.urdf={wrong}")  # fmt: skip
+        _deploy(server.host, str(tmp_path / "out"), "--set", f"robot.urdf={wrong}")
     )
     assert code == 2
     assert "robot.urdf:" in stderr and "is not this robot's" in stderr
@@ -253,8 +261,7 @@ def test_no_surface_within_reach_ends_the_approach(servers, tmp_path):
     server = servers(None)  # no table
     out = tmp_path / "out"
     code, stdout, _ = _finish(
-        _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(out),
-             "--reach", "0.01", "--approach-speed", "0.02")  # fmt: skip
+        _deploy(server.host, str(out), "--reach", "0.01", "--approach-speed", "0.02")
     )
     assert code == 1 and json.loads(stdout)["status"] == "no_surface"
     log = SimulationResult.load(out)
@@ -266,7 +273,7 @@ def test_no_surface_within_reach_ends_the_approach(servers, tmp_path):
 def test_the_simulator_killed_mid_run_is_communication_lost(servers, table_top, tmp_path):
     server = servers(table_top)
     out = tmp_path / "out"
-    process = _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(out), *FAST)
+    process = _deploy(server.host, str(out), *FAST)
     server.wait_for("pressing")
     server.kill()
     code, stdout, stderr = _finish(process)
@@ -281,9 +288,15 @@ def test_an_envelope_violated_on_the_robot_stops_the_run(servers, table_top, tmp
     server = servers(table_top)
     out = tmp_path / "out"
     code, stdout, _ = _finish(
-        _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(out), *FAST,
-             "--set", "task.envelope.force.rho_inf=0.01",
-             "--set", "task.envelope.force.decay=40")  # fmt: skip
+        _deploy(
+            server.host,
+            str(out),
+            *FAST,
+            "--set",
+            "task.envelope.force.rho_inf=0.01",
+            "--set",
+            "task.envelope.force.decay=40",
+        )
     )
     summary = json.loads(stdout)
     assert code == 1 and summary["status"] == "envelope_violated"
@@ -301,8 +314,7 @@ def test_ctrl_c_in_each_phase_stops_cleanly_and_keeps_the_log(
 ):
     server = servers(table_top)
     out = tmp_path / "out"
-    process = _cli("deploy", "fr3_table", "--robot", server.host, "--out", str(out), *FAST,
-                   "--retreat", "0.03")  # fmt: skip
+    process = _deploy(server.host, str(out), *FAST, "--retreat", "0.03")
     server.wait_for(milestone)
     os.killpg(process.pid, signal.SIGINT)
     code, stdout, stderr = _finish(process)

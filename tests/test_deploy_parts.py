@@ -142,6 +142,18 @@ def test_the_robot_check_refuses_joints_outside_the_urdfs_limits(panda):
 
 def test_the_robot_check_refuses_an_arm_with_other_joints():
     ur5 = load_robot("ur5", "tool0")
-    state = SimpleNamespace(q=(0.0,) * 7, O_T_EE=tuple(np.eye(4).flat), F_T_EE=tuple(np.eye(4).flat))
+    state = SimpleNamespace(
+        q=(0.0,) * 7, O_T_EE=tuple(np.eye(4).flat), F_T_EE=tuple(np.eye(4).flat)
+    )
     with pytest.raises(RobotConnectionError, match="has 6 joints .* reports 7"):
         check_robot(ur5, state, "sim")
+
+
+@pytest.mark.parametrize("missing", [("pylibfranka",), ("pylibfranka", "franky_sim")])
+def test_without_the_extra_pp_pin_deploy_says_what_to_install(monkeypatch, capsys, missing):
+    from pp_pin.cli import main
+
+    for name in missing:  # the import fails (franky_sim also ships the FR3's URDF)
+        monkeypatch.setitem(sys.modules, name, None)
+    assert main(["deploy", "fr3_table", "--robot", "127.0.0.1"]) == 2
+    assert "pip install 'pp-pin[franka]'" in capsys.readouterr().err

@@ -8,10 +8,10 @@ there, and a retreat off the surface. Every cycle is logged as a pp_pin result d
 the approach found it, in pp_pin's simulator.
 """
 
-from .run import RobotRun, check_scenario, deploy
 from .force import NormalForce, RobotForceEstimate
 from .options import DeployOptions
 from .rate_limit import MAX_TORQUE_RATE, limit_rate
+from .run import RobotRun, check_scenario, deploy
 from .twin import plot_twin, simulated_twin
 
 __all__ = [

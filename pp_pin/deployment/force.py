@@ -12,7 +12,8 @@ An external F/T sensor plugs in as its own source::
     def ft_sensor(state):
         return base_rotation @ my_sensor.latest_force()  # [N], base frame, on the surface
 
-    pp_pin.deployment.deploy("fr3_table", "172.16.0.2", options=DeployOptions(force_source=ft_sensor))
+    options = DeployOptions(force_source=ft_sensor)
+    pp_pin.deployment.deploy("fr3_table", "172.16.0.2", options=options)
 
 The callable runs in the 1 kHz loop: it must return at once (read the sensor's latest
 sample from a buffer another thread fills, never block on it).
@@ -29,12 +30,13 @@ from ..sensors.force_sensor import ForceChannel
 
 
 class RobotForceEstimate:
-    """The force from libfranka's ``O_F_ext_hat_K``: the estimated external wrench on the
-    stiffness frame K, in the base frame, from the joint-torque sensors and the robot's model.
+    """The force from libfranka's ``O_F_ext_hat_K``.
 
-    Its force is the one the robot exerts on its environment (libfranka's convention: a
-    pull on the flange along +z reads as a negative z), so the force on the surface is
-    ``sign`` × its first three entries; check it with a known weight before a run.
+    That is the estimated external wrench on the stiffness frame K, in the base frame, from
+    the joint-torque sensors and the robot's model. Its force is the one the robot exerts
+    on its environment (libfranka's convention: a pull on the flange along +z reads as a
+    negative z), so the force on the surface is ``sign`` × its first three entries; check
+    it with a known weight before a run.
 
     Args:
         sign: +1 (libfranka's convention) or −1.

@@ -32,7 +32,7 @@ def pylibfranka():
 
 
 def robot_errors(module) -> tuple[tuple[type, str], ...]:
-    """pylibfranka's exceptions of a motion → the status they end a run with."""
+    """Pylibfranka's exceptions of a motion → the status they end a run with."""
     return (
         (module.NetworkException, "communication_lost"),
         (module.ControlException, "robot_error"),

@@ -69,9 +69,7 @@ def result_of(session: Session, host: str) -> SimulationResult:
         lower[task] = parameters[3] * rho[task]
         upper[task] = parameters[4] * rho[task]
     arrays.update(p_d=p_d, f_d=f_d, e=e, rho=rho, xi=xi, lower=lower, upper=upper)
-    arrays.update(
-        step_t=t, step_q=rows["q"], step_dq=rows["dq"], step_xi=xi, step_f=rows["f"]
-    )
+    arrays.update(step_t=t, step_q=rows["q"], step_dq=rows["dq"], step_xi=xi, step_f=rows["f"])
     arrays.update(consistent_t=t, consistent_u=rows["u"], consistent_drive=arrays["u_drive"])
     crossings = list(session.limits.crossings.values())
     ended = session.ended if session.ended != ("finished", "") else None
@@ -86,9 +84,7 @@ def _metrics(
     t, scenario, limits = arrays["t"], session.scenario, session.limits
     names = list(session.setup.task.error_names)  # the arrays have their columns always
     cycle = arrays["cycle_time"]
-    phases = {
-        name: int(np.count_nonzero(arrays["phase"] == i)) for i, name in enumerate(PHASES)
-    }
+    phases = {name: int(np.count_nonzero(arrays["phase"] == i)) for i, name in enumerate(PHASES)}
     metrics = {
         "scenario": scenario.name,
         "mode": "robot",
@@ -98,7 +94,7 @@ def _metrics(
         "message": message,
         "t_end": float(t[task][-1]) if task.any() else 0.0,
         "horizon": session.horizon,
-        "inside_envelope": None,
+        "inside_envelope": False if status == "envelope_violated" else None,
         "first_violation": None,
         "errors": names,
         "min_normal_force": float(np.min(arrays["f"][task])) if task.any() else None,

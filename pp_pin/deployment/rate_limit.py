@@ -29,7 +29,7 @@ MAX_TORQUE_RATE = np.full(7, 1000.0 - LIMIT_EPS)
 def limit_rate(
     max_rate: np.ndarray, commanded: np.ndarray, last_commanded: np.ndarray
 ) -> np.ndarray:
-    """libfranka's ``limitRate(max_derivatives, commanded_values, last_commanded_values)``.
+    """Libfranka's ``limitRate(max_derivatives, commanded_values, last_commanded_values)``.
 
     Per joint: last + clip((commanded − last)/kDeltaT, −max_rate, max_rate) kDeltaT.
 

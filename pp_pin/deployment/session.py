@@ -262,9 +262,7 @@ class Session:
         self.monitor = EnvelopeMonitor(self.task, self.controller.envelopes)
         self.switch_time = time.perf_counter() - started
 
-    def _task_torque(
-        self, q: np.ndarray, dq: np.ndarray, f: float, dt: float
-    ) -> np.ndarray | None:
+    def _task_torque(self, q: np.ndarray, dq: np.ndarray, f: float, dt: float) -> np.ndarray | None:
         """The PPC's torque [N m] at task time t; None once t passed the horizon (retreat)."""
         t = self.t_task if self.log.n - 1 == self.contact_index else self.t_task + dt
         if t > self.horizon + 0.5 * dt:

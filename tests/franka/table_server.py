@@ -6,8 +6,9 @@ zeros), in libfranka's convention, the force the robot exerts on its environment
 
 Run: python table_server.py --host 127.0.x.y [--table-top Z] [--q0 Q1,...,Q7]; it prints
 ``ready HOST`` once it serves, then one line as the run passes each milestone (the first
-torque command ``torque``, the first contact ``contact``, the force above
-``PRESSING`` N for ``PRESSING_TICKS`` ticks ``pressing``, the tip off the table again ``released``) so that a test can act in a given phase, and runs until SIGTERM or SIGINT.
+torque command ``torque``, the first contact ``contact``, the force above ``PRESSING`` N
+for ``PRESSING_TICKS`` ticks ``pressing``, the tip off the table again ``released``) so
+that a test can act in a given phase, and runs until SIGTERM or SIGINT.
 """
 
 from __future__ import annotations
