@@ -269,7 +269,8 @@ def test_top_level_help(capsys):
 
 # the subcommands whose --help is tested
 HELPED = (
-    "run list robot check plot compare view export-html sweep campaign advise schema tune"
+    "run list robot check plot compare view export-html sweep campaign advise schema tune "
+    "deploy twin"
 ).split()
 
 
