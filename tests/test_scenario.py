@@ -397,8 +397,8 @@ def test_unknown_scenario_and_bad_toml(tmp_path):
     with pytest.raises(
         ScenarioError,
         match=r"scenario 'nope' is neither a file nor a bundled "
-        r"scenario \(fr3_table, kinova_line, panda_1khz, panda_tilted_circle, paper, paper_sampled, "
-        r"ur5_500hz, ur5_line, xarm7_1khz\)",
+        r"scenario \(fr3_table, kinova_line, panda_1khz, panda_tilted_circle, paper, "
+        r"paper_sampled, ur5_500hz, ur5_line, xarm7_1khz\)",
     ):
         load_scenario("nope")
     bad = tmp_path / "bad.toml"
