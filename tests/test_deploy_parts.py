@@ -157,3 +157,53 @@ def test_without_the_extra_pp_pin_deploy_says_what_to_install(monkeypatch, capsy
         monkeypatch.setitem(sys.modules, name, None)
     assert main(["deploy", "fr3_table", "--robot", "127.0.0.1"]) == 2
     assert "pip install 'pp-pin[franka]'" in capsys.readouterr().err
+
+
+class _ReflexRobot:
+    """A Franka whose torque motion a reflex aborts after ``cycles`` cycles."""
+
+    def __init__(self, module, state, cycles: int):
+        self.module, self.state, self.cycles = module, state, cycles
+        self.sent: list[tuple[list[float], bool]] = []
+        self.recoveries = 0
+
+    def read_once(self):
+        return self.state
+
+    def set_collision_behavior(self, *thresholds):
+        self.thresholds = thresholds
+
+    def start_torque_control(self):
+        return self
+
+    def readOnce(self):
+        if len(self.sent) >= self.cycles:
+            raise self.module.ControlException("motion aborted by reflex! [cartesian_reflex]")
+        return self.state, SimpleNamespace(to_sec=lambda: DELTA_T)
+
+    def writeOnce(self, torques):
+        self.sent.append((list(torques.tau_J), torques.motion_finished))
+
+    def automatic_error_recovery(self):
+        self.recoveries += 1
+
+
+@pytest.mark.parametrize("recovery", [False, True])
+def test_a_reflex_ends_the_run_with_its_message_and_recovers_only_when_asked(recovery):
+    module = pytest.importorskip("pylibfranka")
+    from pp_pin.deployment import deploy
+    from pp_pin.scenario import build
+
+    scenario = load_scenario("fr3_table")
+    model = build(scenario).robot.model
+    state = _franka_state(model, scenario.q0, "fr3_link8")
+    state.dq, state.O_F_ext_hat_K = (0.0,) * 7, (0.0,) * 6
+    robot = _ReflexRobot(module, state, cycles=20)
+    run = deploy(scenario, "sim", options=DeployOptions(error_recovery=recovery), robot=robot)
+    metrics = run.result.metrics
+    assert metrics["status"] == "robot_error"
+    assert metrics["message"].startswith("the robot stopped the motion during the approach: ")
+    assert "cartesian_reflex" in metrics["message"]
+    assert robot.recoveries == int(recovery) and metrics["error_recovery"] is (recovery or None)
+    assert len(run.result["t"]) == 20 and not any(finished for _, finished in robot.sent)
+    assert robot.thresholds[1] == list(DeployOptions().upper_torque_thresholds)
