@@ -22,8 +22,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pylibfranka")
-pytest.importorskip("franky_sim")
+try:
+    import franky_sim  # noqa: F401
+    import pylibfranka  # noqa: F401
+except ImportError:  # CI installs the franka extra (with .[dev]): there it is a failure
+    if os.environ.get("CI") == "true":
+        raise
+    pytest.skip(
+        "the franka extra is not installed: pip install -e '.[franka]'", allow_module_level=True
+    )
 
 from pp_pin.deployment import DeployOptions, deploy  # noqa: E402
 from pp_pin.exceptions import RobotConnectionError  # noqa: E402

@@ -190,7 +190,7 @@ class _ReflexRobot:
 
 @pytest.mark.parametrize("recovery", [False, True])
 def test_a_reflex_ends_the_run_with_its_message_and_recovers_only_when_asked(recovery):
-    module = pytest.importorskip("pylibfranka")
+    module = pylibfranka()  # the franka extra: .[dev] installs it
     from pp_pin.deployment import deploy
     from pp_pin.scenario import build
 
