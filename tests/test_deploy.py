@@ -76,8 +76,8 @@ class Server:
         for line in self.process.stdout:
             self.lines.append(line.strip())
 
-    def wait_for(self, word: str) -> str:
-        deadline = time.monotonic() + TIMEOUT
+    def wait_for(self, word: str, timeout: float = TIMEOUT) -> str:
+        deadline = time.monotonic() + timeout
         while True:
             for line in self.lines:
                 if line.split()[:1] == [word]:
@@ -311,6 +311,7 @@ def test_an_envelope_violated_on_the_robot_stops_the_run(servers, table_top, tmp
     log = SimulationResult.load(out)
     assert 2 not in set(log["phase"])  # stopped at once: no retreat
     assert log["phase"][-1] == 1 and log.metrics["t_end"] < 1.5
+    server.wait_for("finished", timeout=30.0)  # the motion ended with motion_finished
 
 
 @pytest.mark.parametrize(
@@ -332,5 +333,9 @@ def test_ctrl_c_in_each_phase_stops_cleanly_and_keeps_the_log(
     assert summary["message"] == f"stopped by SIGINT during the {phase}"
     log = SimulationResult.load(out)
     assert log.metrics["status"] == "stopped"
-    # the server is still alive and serves another motion: the motion was ended cleanly
-    assert server.process.poll() is None
+    # the motion was ended cleanly (motion_finished), and the robot takes the next one
+    server.wait_for("finished", timeout=30.0)  # [s] long after pp-pin sent it and exited
+    code, stdout, stderr = _finish(
+        _deploy(server.host, tmp_path / "next", "--dry-run", "--reach", "0.002")
+    )
+    assert code == 1 and json.loads(stdout)["status"] == "no_surface", stderr

@@ -8,7 +8,8 @@ Run: python table_server.py --host 127.0.x.y [--table-top Z] [--q0 Q1,...,Q7]; i
 ``ready HOST`` once it serves, then one line as the run passes each milestone (the first
 torque command ``torque``, the first contact ``contact``, the force above ``PRESSING`` N
 for ``PRESSING_TICKS`` ticks ``pressing``, the tip off the table again ``released``) so
-that a test can act in a given phase, and runs until SIGTERM or SIGINT.
+that a test can act in a given phase, ``finished`` when a command ends the motion
+(``motion_finished``), and runs until SIGTERM or SIGINT.
 """
 
 from __future__ import annotations
@@ -20,7 +21,9 @@ import xml.etree.ElementTree as ET
 
 import mujoco
 import numpy as np
-from franky_sim import SimulationServer
+from franky_sim import SimulationServer, simulation_server
+from franky_sim.franka_robot_protocol import UDPCommand
+from franky_sim.franka_robot_server import FrankaRobotServer
 from franky_sim.mujoco_simulator import FrankaMujocoRobot, MujocoSimulator
 
 TABLE = "table"
@@ -102,6 +105,18 @@ class ContactEstimatingRobot(FrankaMujocoRobot):
         return state.replace(O_F_ext_hat_K=(*self.contact_force(), 0.0, 0.0, 0.0))
 
 
+class MotionEndServer(FrankaRobotServer):
+    """The robot's server, which says ``finished`` when a command ends the motion."""
+
+    def _handle_udp_command(self, command_data: bytes):
+        command = UDPCommand.from_bytes(command_data)
+        if command.message_id > 0 and (
+            command.motion_generation_finished or command.torque_command_finished
+        ):
+            say("finished")
+        super()._handle_udp_command(command_data)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--host", required=True, help="the loopback address to serve on")
@@ -159,7 +174,9 @@ def main() -> None:
         )
         robot.__class__ = ContactEstimatingRobot
         robot.milestones = set()
-        with SimulationServer(sim, hostname_candidates=[args.host]) as server:
+        server = SimulationServer(sim, hostname_candidates=[args.host])
+        simulation_server.FrankaRobotServer = MotionEndServer  # the one init() creates
+        with server:
             # the robot compensates its joints' friction (libfranka's torque excludes it):
             # what is left of franky-sim's frictionloss is the compensation's residual
             for dof in robot._dof_addrs:
