@@ -280,7 +280,7 @@ def test_no_surface_within_reach_ends_the_approach(servers, tmp_path):
 def test_the_simulator_killed_mid_run_is_communication_lost(servers, table_top, tmp_path):
     server = servers(table_top)
     out = tmp_path / "out"
-    process = _deploy(server.host, str(out), *FAST)
+    process = _deploy(server.host, str(out), *FAST, "--horizon", "3")  # killed in it
     server.wait_for("pressing")
     server.kill()
     code, stdout, stderr = _finish(process)
@@ -315,14 +315,19 @@ def test_an_envelope_violated_on_the_robot_stops_the_run(servers, table_top, tmp
 
 
 @pytest.mark.parametrize(
-    "milestone, phase", [("torque", "approach"), ("pressing", "task"), ("released", "retreat")]
+    "milestone, phase, slower",
+    [  # each phase lasts at least 1.5 s after its milestone
+        ("torque", "approach", ["--approach-speed", "0.005"]),
+        ("pressing", "task", []),
+        ("released", "retreat", ["--retreat", "0.03"]),
+    ],
 )
 def test_ctrl_c_in_each_phase_stops_cleanly_and_keeps_the_log(
-    servers, table_top, tmp_path, milestone, phase
+    servers, table_top, tmp_path, milestone, phase, slower
 ):
     server = servers(table_top)
     out = tmp_path / "out"
-    process = _deploy(server.host, str(out), *FAST, "--retreat", "0.03")
+    process = _deploy(server.host, str(out), *FAST, *slower)
     server.wait_for(milestone)
     os.killpg(process.pid, signal.SIGINT)
     code, stdout, stderr = _finish(process)
