@@ -317,9 +317,9 @@ def test_an_envelope_violated_on_the_robot_stops_the_run(servers, table_top, tmp
 @pytest.mark.parametrize(
     "milestone, phase, slower",
     [  # each phase lasts at least 1.5 s after its milestone
-        ("torque", "approach", ["--approach-speed", "0.005"]),
-        ("pressing", "task", []),
-        ("released", "retreat", ["--retreat", "0.03"]),
+        pytest.param("torque", "approach", ["--approach-speed", "0.005"], id="approach"),
+        pytest.param("pressing", "task", [], id="task"),
+        pytest.param("released", "retreat", ["--retreat", "0.03"], id="retreat"),
     ],
 )
 def test_ctrl_c_in_each_phase_stops_cleanly_and_keeps_the_log(
