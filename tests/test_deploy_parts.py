@@ -207,3 +207,19 @@ def test_a_reflex_ends_the_run_with_its_message_and_recovers_only_when_asked(rec
     assert robot.recoveries == int(recovery) and metrics["error_recovery"] is (recovery or None)
     assert len(run.result["t"]) == 20 and not any(finished for _, finished in robot.sent)
     assert robot.thresholds[1] == list(DeployOptions().upper_torque_thresholds)
+
+
+def test_an_external_force_sensor_replaces_the_robots_estimate():
+    module = pylibfranka()
+    from pp_pin.deployment import deploy
+    from pp_pin.scenario import build
+
+    scenario = load_scenario("fr3_table")
+    state = _franka_state(build(scenario).robot.model, scenario.q0, "fr3_link8")
+    state.dq, state.O_F_ext_hat_K = (0.0,) * 7, (0.0,) * 6  # the estimate: no contact
+    sensor = lambda state: np.array([0.0, 0.0, -3.5])  # noqa: E731 [N] pressing down, base frame
+    robot = _ReflexRobot(module, state, cycles=5)
+    run = deploy(scenario, "sim", options=DeployOptions(force_source=sensor), robot=robot)
+    # the sensor's 3.5 N on the table's normal is the contact at once: the task had begun
+    assert run.result.metrics["message"].startswith("the robot stopped the motion during the task")
+    assert np.all(run.result["f_raw"] == 3.5) and run.result.metrics["plane_point"] is not None
