@@ -85,27 +85,8 @@ def build(scenario: Scenario) -> Setup:
     dynamics = GroundTruthDynamics(
         plant_robot, contact, scenario.joint_damping, friction_velocity=scenario.friction_velocity
     )
-    task = None
-    if scenario.task is not None and plane is not None:
-        t = scenario.task
-        target = None
-        if t.orientation is not None:
-            spec = t.orientation
-            rotation = spec.rotation
-            if rotation is None:
-                rotation = kinematics.evaluate(scenario.q0, scenario.dq0).rotation
-            try:
-                target = OrientationTarget(
-                    rotation, spec.components, (spec.envelope,) * len(spec.components)
-                )
-            except InfeasibleSpecificationError as exc:
-                raise ScenarioError(f"task.orientation: {exc}") from None
-        position = t.position
-        if t.relative_position:
-            position = Shifted(position, kinematics.tip_position(scenario.q0))
-        task = ForcePositionTask(
-            plane, position, t.force, t.position_envelopes, t.force_envelope, target
-        )
+    task = None if plane is None else build_task(scenario, kinematics, plane, scenario.q0)
+    if task is not None:
         _check_penetration(scenario, task)
     sampling = scenario.sampling
     if scenario.controller == "ppc":
@@ -214,6 +195,36 @@ def _mujoco_plant(
             force = float(np.mean(task.force.sample(times)[:, 0]))
     return MujocoPlant(
         robot, dynamics, scenario.plant, force if force > 0 else 1.0, scenario.mujoco
+
+
+def build_task(
+    scenario: Scenario, kinematics: KinematicModel, plane: Plane, q0: np.ndarray
+) -> ForcePositionTask | None:
+    """The scenario's task on ``plane``, its relative references bound at q0 [rad].
+
+    A position reference with ``origin = "initial_tip"`` is shifted to the tip at q0, an
+    orientation target ``"initial"`` is the tip's orientation at q0 (None: no task).
+    """
+    t = scenario.task
+    if t is None:
+        return None
+    target = None
+    if t.orientation is not None:
+        spec = t.orientation
+        rotation = spec.rotation
+        if rotation is None:
+            rotation = kinematics.evaluate(q0, np.zeros(kinematics.nv)).rotation
+        try:
+            target = OrientationTarget(
+                rotation, spec.components, (spec.envelope,) * len(spec.components)
+            )
+        except InfeasibleSpecificationError as exc:
+            raise ScenarioError(f"task.orientation: {exc}") from None
+    position = t.position
+    if t.relative_position:
+        position = Shifted(position, kinematics.tip_position(q0))
+    return ForcePositionTask(
+        plane, position, t.force, t.position_envelopes, t.force_envelope, target
     )
 
 
