@@ -195,6 +195,7 @@ def _mujoco_plant(
             force = float(np.mean(task.force.sample(times)[:, 0]))
     return MujocoPlant(
         robot, dynamics, scenario.plant, force if force > 0 else 1.0, scenario.mujoco
+    )
 
 
 def build_task(
