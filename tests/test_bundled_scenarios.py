@@ -9,8 +9,16 @@ import pytest
 from result_files import ARRAYS, METRICS
 
 from pp_pin.scenario import list_scenarios
+from pp_pin.tuning.trial_run import RATE_LIMITED_SHARE
 
 OTHERS = [name for name in list_scenarios() if name != "paper"]
+RINGING = {  # sampled scenarios whose command rings (the verdict's smoothness check)
+    "paper_sampled": "joint 'elbow_joint' command rings",  # its first 0.12 s: T_s λ 2.7
+    "ur5_500hz": "joint 'shoulder_pan_joint' command rings",
+    "xarm7_1khz": "joint 'joint2' command rings",
+}
+"""What rings, by the measure of docs/real_arms.md: these exit 1 with status ``ringing``
+and hold otherwise (envelopes, contact, limits)."""
 
 
 @pytest.fixture(scope="module", params=OTHERS)
@@ -31,7 +39,7 @@ def run(request, tmp_path_factory):
         text=True,
         timeout=600,
     )
-    assert done.returncode == 0, done.stderr
+    assert done.returncode == (1 if request.param in RINGING else 0), done.stderr
     with np.load(out / "result.npz") as data:
         arrays = {k: data[k] for k in data.files}
     return request.param, arrays, json.loads((out / "metrics.json").read_text())
@@ -43,7 +51,11 @@ def test_there_are_bundled_scenarios_beyond_the_paper():
 
 def test_finishes_inside_every_envelope_and_keeps_contact(run):
     name, arrays, metrics = run
-    assert metrics["status"] == "finished", metrics["message"]
+    if name in RINGING:  # reached the horizon, the ringing its only failure
+        assert metrics["status"] == "ringing" and RINGING[name] in metrics["message"]
+        assert "; " not in metrics["message"]
+    else:
+        assert metrics["status"] == "finished", metrics["message"]
     assert metrics["t_end"] == pytest.approx(metrics["horizon"])
     assert metrics["inside_envelope"] is True and metrics["contact_lost"] is False
     assert np.all(arrays["lower"] < arrays["e"]) and np.all(arrays["e"] < arrays["upper"])
@@ -107,7 +119,8 @@ def test_the_tuned_arms_hold_with_the_margin(run):
     if name not in {"panda_1khz", "ur5_500hz", "xarm7_1khz"}:
         pytest.skip("not made by pp-pin tune")
     worst = max(abs(v) for key in ("xi_max", "xi_min") for v in metrics[key].values())
-    assert worst <= 0.8 and metrics["n_rate_limited"] == 0
+    # a clipping rate limit (the Franka's) may act on the share of samples the tuner allows
+    assert worst <= 0.8 and metrics["n_rate_limited"] <= RATE_LIMITED_SHARE * arrays["t"].size
 
 
 def test_writes_the_same_result_files_as_the_paper(run):

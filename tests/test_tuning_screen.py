@@ -103,3 +103,33 @@ def test_the_rollout_follows_the_task_path(twin):
         tip = twin.setup.kinematics.evaluate(q, np.zeros_like(q))
         error = task.plane.basis.T @ (tip.position - task.position.evaluate(t)[0])
         assert np.all(np.abs(error) < task.position_envelopes[0].rho_inf), (t, error)
+
+
+def test_a_candidate_whose_noise_would_chatter_is_refused_before_a_run(twin):
+    """D = 300 on every joint: the encoders' velocity noise (1e-3 rad/s) moves the command
+    by 2 √2 × 0.3 N m per sample, past the ringing measure's 1 % of the wrist's 30 N m."""
+    noisy = candidate(twin, damping=(300.0,) * 6)
+    result = twin.screen(noisy)
+    assert result.kind == "chatter", result.reason
+    assert "the sensors' noise moves the command" in result.reason
+    assert "> 1% of its limit" in result.reason and result.reason.endswith("it would chatter")
+
+
+def test_a_trial_that_rings_is_not_accepted_and_calms_the_force_loop(twin):
+    """The tuner accepts only smooth runs: a ringing trial fails like an envelope (its
+    envelopes back off) and halves ζ_f, the gain of the force loop that rang."""
+    from pp_pin.tuning.preparation import BELOW_RHO0
+    from pp_pin.tuning.search import LOOSEN, Chain
+    from pp_pin.tuning.trial_run import Trial
+
+    start = candidate(twin)
+    families = tuple(k for k, _ in start.envelopes)
+    trial = Trial(start, "plant", "ringing", "ringing: joint2", False, {}, {}, {}, families,
+                  1.5, 1.0, rang=True)  # fmt: skip
+    chain = Chain(start, twin, {k: 0.0 for k in families})
+    chain.update(trial)
+    assert chain.current.zeta_f == start.zeta_f / 2 and "ζ_f/2" in chain.current.label
+    for kind, envelope in chain.current.envelopes:
+        loosened = min(LOOSEN * start.envelope(kind).rho_inf, BELOW_RHO0 * twin.rho0(kind))
+        assert envelope.rho_inf == pytest.approx(loosened)
+    assert not chain.done

@@ -14,6 +14,14 @@ from .trial_run import Trial
 CONVERGED = 0.05  # a round that moves no ρ∞ by more than this fraction ends the search
 LOOSEN = 2.0  # after a failure with nothing held yet, the failing ρ∞ times this
 TIGHTEN = 4.0  # an accepted trial's next ρ∞ is at most this many times tighter
+CALMER = 2.0  # after a trial that rang, ζ_f divided by this
+MIN_ZETA_F = 0.01  # [m s/N] ζ_f is not lowered below this
+
+
+def calmer(candidate: Candidate) -> Candidate:
+    """The candidate with its force-loop gain ζ_f divided by `CALMER`, after ringing."""
+    zeta_f = float(f"{candidate.zeta_f / CALMER:.3g}")
+    return dataclasses.replace(candidate, zeta_f=zeta_f, label=f"{candidate.label}, ζ_f/{CALMER:g}")
 
 
 class Chain:
@@ -57,7 +65,10 @@ class Chain:
                 target = max(rho * LOOSEN, trial.fitted.get(kind, 0.0))
                 limit = BELOW_RHO0 * self.screen.rho0(kind)
                 proposal[kind] = dataclasses.replace(envelopes[kind], rho_inf=min(target, limit))
-            if proposal == envelopes:
+            if trial.rang and self.current.zeta_f > MIN_ZETA_F:
+                # a force step that rings: the force loop's gain too, not only the envelopes
+                self.current = calmer(self.current)
+            elif proposal == envelopes:
                 self.done = True
         self.current = self.current.with_envelopes(proposal)
 

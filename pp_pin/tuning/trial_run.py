@@ -52,6 +52,7 @@ class Trial(NamedTuple):
             sensors' noise through gains that grow as the envelopes tighten.
         robust_gain: The largest robustifying gain ζ_r [·] of (28) in the run [N m s/rad]
             (with D_j, the joint's velocity gain).
+        rang: A joint's command rang in the run (`rang`), whether or not that ended it.
     """
 
     candidate: Candidate
@@ -67,6 +68,7 @@ class Trial(NamedTuple):
     wall: float
     too_fast: tuple[str, ...] = ()
     robust_gain: float = 0.0
+    rang: bool = False
 
 
 def corner_overrides(corner: str, data: dict) -> dict:
@@ -166,6 +168,7 @@ def combined(trials: Sequence[Trial]) -> Trial:
         sum(t.wall for t in trials),
         tuple(dict.fromkeys(j for t in trials for j in t.too_fast)),
         max(t.robust_gain for t in trials),
+        any(t.rang for t in trials),
     )
 
 
@@ -222,7 +225,14 @@ def judge(candidate: Candidate, corner: str, scenario, result, target: float, wa
         wall,
         tuple(c["joint"] for c in m.get("limit_crossings", ()) if c["kind"] == "velocity"),
         float(np.max(a["robust_gain"], initial=0.0)),
+        rang(m.get("smoothness") or {}),
     )
+
+
+def rang(figures: dict) -> bool:
+    """A joint's command rang in the run (its ``smoothness`` figures), whatever ended it."""
+    shares = figures.get("max_reversal_share") or ()
+    return any(share > figures["ringing_share"] for share in shares)
 
 
 def _fit(
