@@ -45,19 +45,16 @@ def sampled_scenarios() -> list[str]:
 
 
 def smoothness(metrics: dict) -> str:
-    """The verdict's smoothness figures, as the metrics hold them (— when they hold none)."""
-    found = metrics.get("smoothness")
-    if not found:
+    """The worst joint's reversal share in a 0.1 s window and peak command rate (— unchecked)."""
+    figures = metrics.get("smoothness") or {}
+    if not figures.get("checked"):
         return "—"
-    if isinstance(found, dict):
-        parts = []
-        for key, value in sorted(found.items()):
-            if isinstance(value, (int, float)) and not isinstance(value, bool):
-                parts.append(f"{key} {value:.3g}")
-            elif isinstance(value, (str, bool)):
-                parts.append(f"{key} {value}")
-        return ", ".join(parts) or "—"
-    return str(found)
+    shares, rates = figures["max_reversal_share"], figures["peak_rate"]
+    worst = max(range(len(shares)), key=shares.__getitem__)
+    return (
+        f"{shares[worst]:.0%} reversals ({figures['joints'][worst]}), "
+        f"{max(rates):.3g} N m/s"
+    )
 
 
 def row_of(result) -> dict:
@@ -101,7 +98,7 @@ def _errors(errors: dict) -> str:
     def scale(name: str) -> float:
         return 1.0 if name == "f" else 1e3
 
-    return ", ".join(f"{k} {scale(k) * v:.3g}{unit(k)}" for k, v in errors.items())
+    return ", ".join(f"{k} {scale(k) * v:.3g}{unit(k)}" for k, v in sorted(errors.items()))
 
 
 def render(table: dict) -> str:

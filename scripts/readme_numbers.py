@@ -35,6 +35,7 @@ BUNDLED = (
     "kinova_line",
     "ur5_500hz",
     "xarm7_1khz",
+    "fr3_table",
 )
 
 

@@ -127,3 +127,13 @@ def test_a_clipping_rate_limit_changes_the_loop_and_the_verdict_does_not_fail_it
     peak = max(smooth_run()["smoothness"]["peak_rate"])
     m = smooth_run(rate_limit=peak / 2)  # the profile's action: clip
     assert m["n_rate_limited"] > 0 and m["status"] != "torque_rate_exceeded"
+
+
+def test_the_bundled_panda_is_delivered_no_faster_than_the_franka_accepts():
+    """panda_1khz on the franka_panda profile: what the drives deliver changes by at most
+    1000 N m/s per joint (libfranka's kMaxTorqueRate, clipped), and the run is smooth."""
+    m = run_scenario(load_scenario("panda_1khz")).metrics
+    figures = m["smoothness"]
+    assert m["status"] == "finished" and figures["torque_rate_limit"] == [1000.0] * 7
+    assert max(figures["peak_delivered_rate"]) <= 1000.0 * (1 + 1e-9)
+    assert max(figures["max_reversal_share"]) <= figures["ringing_share"]

@@ -45,9 +45,14 @@ def test_the_check_finds_a_changed_number(tmp_path, monkeypatch):
 def test_smoothness_is_read_from_the_metrics_when_they_hold_it():
     module = script()
     assert module.smoothness({}) == "—"
-    assert (
-        module.smoothness({"smoothness": {"ringing": 0.25, "ok": True}}) == "ok True, ringing 0.25"
-    )
+    assert module.smoothness({"smoothness": {"checked": False}}) == "—"
+    figures = {
+        "checked": True,
+        "joints": ["a", "b"],
+        "max_reversal_share": [0.02, 0.25],
+        "peak_rate": [900.0, 120.0],
+    }
+    assert module.smoothness({"smoothness": figures}) == "25% reversals (b), 900 N m/s"
 
 
 @pytest.mark.slow

@@ -8,7 +8,9 @@ import pytest
 import tomllib
 
 from pp_pin import PPPinError, TuneOptions
+from pp_pin.simulation.smoothness import RINGING_SHARE
 from pp_pin.tuning.preparation import prepare
+from pp_pin.tuning.trial_run import RATE_LIMITED_SHARE
 
 Z1 = "tests/scenarios/z1_line.toml"
 
@@ -19,17 +21,23 @@ def pp_pin(*args: str, timeout: float = 900) -> subprocess.CompletedProcess:
     )
 
 
+PANDA = "pp_pin/scenarios/untuned/panda_1khz.toml"
+
+
 @pytest.mark.slow
-def test_tune_writes_a_scenario_that_run_finishes_with_no_limit_active(tmp_path):
+def test_tune_writes_a_scenario_that_run_finishes_smooth_with_no_limit_active(tmp_path):
+    """The Panda at 1 kHz under its drive profile (1000 N m/s, clipped): the tuned
+    scenario finishes, smooth, inside the margin, its rate limit on at most the share of
+    samples the tuner tolerates."""
     out = tmp_path / "tuned"
-    done = pp_pin("tune", Z1, "--out", str(out), "--workers", "2", "--rounds", "2")
+    done = pp_pin("tune", PANDA, "--out", str(out), "--workers", "2", "--rounds", "4")
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("tune wall time ")
     text = (out / "tuned.toml").read_text()
-    assert text.startswith(f"# Made by: pp-pin tune {Z1} --out {out} --workers 2")
+    assert text.startswith(f"# Made by: pp-pin tune {PANDA} --out {out} --workers 2")
     tuned = tomllib.loads(text)
     simulation = tuned["simulation"]
-    assert simulation["mode"] == "sampled" and simulation["control_period"] == 2e-3
+    assert simulation["mode"] == "sampled" and simulation["control_period"] == 1e-3
     report = (out / "report.md").read_text()
     for heading in ("## Verdict", "## What this mode uses", "## Noise floor", "## Screen"):
         assert heading in report
@@ -40,9 +48,13 @@ def test_tune_writes_a_scenario_that_run_finishes_with_no_limit_active(tmp_path)
     assert run.returncode == 0, run.stderr
     metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert metrics["status"] == "finished"
-    assert metrics["n_effort_limited"] == 0 and metrics["n_rate_limited"] == 0
+    samples = round(metrics["horizon"] / simulation["control_period"])
+    assert metrics["n_effort_limited"] == 0
+    assert metrics["n_rate_limited"] <= RATE_LIMITED_SHARE * samples
     worst = max(abs(v) for k in ("xi_max", "xi_min") for v in metrics[k].values())
     assert worst <= 0.8
+    assert max(metrics["smoothness"]["max_reversal_share"]) <= RINGING_SHARE
+    assert "## Trade-off: tightness against robustness" in report
 
 
 def test_model_free_tune_lowers_the_d_of_a_joint_that_rings_and_holds(tmp_path):

@@ -268,7 +268,10 @@ class _SampledRecord(RunRecord):
             self.sim.options.startup_window,
         )
         names = self.sim.dynamics.robot.joint_names
-        return smoothness.assess(arrays["t"], arrays["u_command"], arrays["dq"], names, limits)
+        delivered = arrays["u"] - arrays["u_drive"]  # after the drives' limits
+        return smoothness.assess(
+            arrays["t"], arrays["u_command"], arrays["dq"], names, limits, delivered
+        )
 
     def requested_torque(self, arrays: dict) -> tuple[np.ndarray, np.ndarray]:
         """The command plus the compensation, before the drives' limits."""

@@ -166,6 +166,7 @@ def assess(
     dq: np.ndarray,
     names: Sequence[str],
     limits: Limits,
+    delivered: np.ndarray | None = None,
 ) -> tuple[dict, list[SmoothnessFailure]]:
     """The smoothness figures of a sampled run and the first failure of each check.
 
@@ -176,11 +177,14 @@ def assess(
         dq: The joints' true velocities at the samples [rad/s].
         names: The joints' names.
         limits: What to compare with.
+        delivered: The command as the drives delivered it [N m] (after a clipping rate
+            limit), for its peak rate; None: the command's.
 
     Returns:
         The figures for ``metrics.json`` (per joint: the worst reversal share and when, the
-        share over the whole checked run, the peak rate [N m/s] and the drive's limit,
-        acceleration [rad/s^2] and jerk [rad/s^3]), and the failures.
+        share over the whole checked run, the peak rate [N m/s] of the command and of what
+        the drives delivered, the drive's limit, acceleration [rad/s^2] and jerk
+        [rad/s^3]), and the failures.
     """
     finite = np.isfinite(command).all(axis=1) & np.isfinite(dq).all(axis=1)
     n = int(np.argmin(finite)) if not finite.all() else len(times)
@@ -216,6 +220,13 @@ def assess(
         "reversal_share": flags.mean(axis=0).tolist(),
         "peak_rate": rate.max(axis=0).tolist(),
         "torque_rate_limit": limits.torque_rate.tolist(),
+        "peak_delivered_rate": (
+            rate
+            if delivered is None
+            else np.abs(np.diff(delivered[:n], axis=0))[start - 1 :] / period
+        )
+        .max(axis=0)
+        .tolist(),
         "peak_rate_t": checked[rate.argmax(axis=0)].tolist(),
         "peak_acceleration": acceleration.max(axis=0).tolist(),
         "peak_jerk": jerk.max(axis=0).tolist(),
