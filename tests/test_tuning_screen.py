@@ -133,3 +133,19 @@ def test_a_trial_that_rings_is_not_accepted_and_calms_the_force_loop(twin):
         loosened = min(LOOSEN * start.envelope(kind).rho_inf, BELOW_RHO0 * twin.rho0(kind))
         assert envelope.rho_inf == pytest.approx(loosened)
     assert not chain.done
+
+
+def test_a_reason_with_a_bar_stays_one_cell_of_the_report(twin):
+    """A reason's "max |z|" is escaped in the report's Markdown table, not mangled."""
+    from types import SimpleNamespace
+
+    from pp_pin.tuning.report import _screen_table
+    from pp_pin.tuning.screen import ScreenResult
+
+    reason = "linearised sampled loop unstable: max |z| 1.01 > 1"
+    row = ScreenResult(candidate(twin), "loop gain", reason)
+    lines = _screen_table(SimpleNamespace(screened=[row]))
+    header, line = lines[4], lines[-2]
+    assert line.endswith("| linearised sampled loop unstable: max \\|z\\| 1.01 > 1 |")
+    assert "/z/" not in line
+    assert line.replace("\\|", "").count("|") == header.count("|")  # one cell each

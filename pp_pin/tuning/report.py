@@ -36,6 +36,11 @@ ASSUMPTIONS = {
 }
 
 
+def _cell(text: str) -> str:
+    """Text for a Markdown table cell: a | (as in max |z|) escaped, not ending the cell."""
+    return text.replace("|", "\\|")
+
+
 def _value(x: float) -> str:
     return "—" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.3g}"
 
@@ -255,7 +260,7 @@ def _screen_table(result) -> list[str]:
         lines.append(
             f"| {r.candidate.label} | {_gains(r.candidate)} | {r.kind or 'passed'} | "
             f"{_value(r.loop_gain)} | {_value(r.gain_margin)} | {predicted} | "
-            f"{(r.reason or '—').replace('|', '/')} |"
+            f"{_cell(r.reason or '—')} |"
         )
     return [*lines, ""]
 
@@ -308,7 +313,7 @@ def _trial_table(result) -> list[str]:
         lines.append(
             f"| {i} | {_gains(t.candidate)} | {_envelopes(t.candidate)} | {t.corner} | "
             f"{t.status} | {'yes' if t.accepted else 'no'} | {_value(usage)} | {fitted} | "
-            f"{(t.failure or '—').replace('|', '/')} | {t.wall:.1f} |"
+            f"{_cell(t.failure or '—')} | {t.wall:.1f} |"
         )
     return [*lines, ""]
 
