@@ -105,7 +105,7 @@ def test_a_sweep_varies_the_engine_like_any_key(tmp_path):
     rows = []
     for i, engine in enumerate(("pinocchio", "mujoco")):
         overrides = {"plant.engine": engine, "simulation.horizon": 0.3}
-        rows.append(run_variation(Variation(i, "ur5_500hz", overrides, str(tmp_path / engine))))
+        rows.append(run_variation(Variation(i, "panda_1khz", overrides, str(tmp_path / engine))))
     assert [(r["plant.engine"], r["status"]) for r in rows] == [
         ("pinocchio", "finished"),
         ("mujoco", "finished"),

@@ -32,7 +32,7 @@ def test_tune_corners_take_the_engines_by_name():
 
 def test_a_trial_on_the_mujoco_corner_runs_the_scenario_on_mujoco():
     pytest.importorskip("mujoco")
-    scenario = load_scenario("ur5_500hz", {"simulation.horizon": 0.5})
+    scenario = load_scenario("panda_1khz", {"simulation.horizon": 0.5})
     g = scenario.gains
     damping = np.broadcast_to(np.atleast_1d(g.damping), scenario.q0.shape)
     candidate = Candidate(
@@ -45,7 +45,7 @@ def test_a_trial_on_the_mujoco_corner_runs_the_scenario_on_mujoco():
         tuple(envelope_choices(build(scenario).task).items()),
     )
     trials = {
-        corner: run_trial((scenario.source, "ur5_500hz", candidate, corner, 0.8, None))
+        corner: run_trial((scenario.source, "panda_1khz", candidate, corner, 0.8, None))
         for corner in ("plant", "mujoco")
     }
     assert [t.status for t in trials.values()] == ["finished", "finished"]

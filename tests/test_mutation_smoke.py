@@ -45,8 +45,8 @@ MUTANTS = {
     ),
     "the rate limit not per control period": (
         "pp_pin/actuators.py",
-        "return Drive(self.effort(urdf_effort), rate * period)",
-        "return Drive(self.effort(urdf_effort), rate)",
+        "return Drive(limits.effort, np.broadcast_to(clipped, limits.effort.shape) * period)",
+        "return Drive(limits.effort, np.broadcast_to(clipped, limits.effort.shape))",
         ["tests/test_actuators.py"],
     ),
 }

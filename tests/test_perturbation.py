@@ -112,8 +112,8 @@ def test_scenario_plant_table_reaches_the_plant_only():
         ({"plant.payload": -0.1}, "plant.payload: must be >= 0.0, got -0.1"),
         (
             {"plant.mass": 2.0},
-            "plant.mass: unknown key (valid here: friction_scale, mass_scale, payload, "
-            "payload_inertia, payload_offset)",
+            "plant.mass: unknown key (valid here: engine, friction_scale, mass_scale, mujoco, "
+            "payload, payload_inertia, payload_offset)",
         ),
         ({"plant.payload_offset": [0, 0]}, "plant.payload_offset: expected 3 numbers, got 2"),
     ],

@@ -100,6 +100,10 @@ def last_line(stderr: str) -> str:
 
 # --- run -------------------------------------------------------------------------------------
 
+# a run still running seconds after it started: paper_sampled, whose envelopes hold to
+# 10.3 s, with a physics step 18x finer than it needs (9 s of wall time on the 2-core machine)
+LONG_RUN = ("paper_sampled", "--set", "simulation.physics_dt=1e-5")
+
 
 @pytest.mark.parametrize(
     ("sig", "code", "earlier"),
@@ -112,7 +116,7 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         first = Command("run", "paper", "--out", str(out), "--horizon", "0.05", "--no-figures")
         assert first.finish()[0] == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()} if earlier else None
-    command = Command("run", "paper", "--out", str(out), "--horizon", "60", "--no-figures")
+    command = Command("run", *LONG_RUN, "--out", str(out), "--horizon", "60", "--no-figures")
     command.wait_for(b" / 60 s")  # the progress bar: the simulation runs
     (os.killpg if sig == signal.SIGINT else os.kill)(command.process.pid, sig)
     exit_code, stdout, stderr = command.finish()
@@ -215,8 +219,7 @@ def test_a_signal_stops_a_compiled_run_without_a_progress_callback(tmp_path, mod
 def test_ctrl_c_while_pp_pin_starts_is_one_line_and_130(tmp_path, delay):
     """SIGINT at any moment of the start (the imports, the parser, the scenario) or of the
     run after it: one line, 130, and no folder."""
-    command = Command("run", "paper_sampled", "--horizon", "100", "--set",
-                      "simulation.limits=report", "--no-figures", "--out",
+    command = Command("run", *LONG_RUN, "--horizon", "100", "--no-figures", "--out",
                       str(tmp_path / "out"))  # fmt: skip
     time.sleep(delay)
     os.killpg(command.process.pid, signal.SIGINT)

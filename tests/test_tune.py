@@ -42,7 +42,7 @@ def test_tune_writes_a_scenario_that_run_finishes_smooth_with_no_limit_active(tm
     for heading in ("## Verdict", "## What this mode uses", "## Noise floor", "## Screen"):
         assert heading in report
     assert "**Held** on every plant corner (plant, nominal)" in report
-    assert "## Sampling-period bound (sufficient, linearised velocity loop)" in report
+    assert "## Sampling-period bound" in report
     assert (out / "verification" / "fig5_errors.png").is_file()
     run = pp_pin("run", str(out / "tuned.toml"), "--out", str(tmp_path / "run"), "--no-figures")
     assert run.returncode == 0, run.stderr
