@@ -70,10 +70,6 @@ class DriveProfile:
         }
         return sizes.pop() if sizes else None
 
-    def describe(self) -> str:
-        """One line for humans: the profile, its arm and its source."""
-        return f"{self.name} ({self.arm}; {self.source})"
-
 
 def _degrees(*per_joint: float) -> tuple[float, ...]:
     """Speeds given in [deg/s] as [rad/s]."""

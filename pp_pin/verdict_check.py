@@ -126,10 +126,6 @@ def _perturbed_run(task: tuple) -> dict:
     }
 
 
-def _warm_worker() -> None:
-    import pp_pin.scenario  # noqa: F401
-
-
 @dataclass
 class VerdictCheck:
     """The nominal run's verdict and the perturbed runs' (see the module).
@@ -252,7 +248,7 @@ def check_verdict(
 
     from ._pool import Crash, imap_unordered
     from .scenario import load_scenario, run_scenario
-    from .sweep.runner import one_blas_thread
+    from .sweep.runner import one_blas_thread, warm_worker
 
     if not (isinstance(runs, int) and runs >= 1):
         raise ValueError(f"a verdict check needs runs >= 1 perturbed runs, got {runs!r}")
@@ -270,7 +266,7 @@ def check_verdict(
     outcomes: list = [None] * runs
     tasks = [(i, (str(source), overrides, p)) for i, p in enumerate(drawn)]
     with one_blas_thread():
-        found = imap_unordered(_numbered, tasks, workers or os.cpu_count() or 1, _warm_worker)
+        found = imap_unordered(_numbered, tasks, workers or os.cpu_count() or 1, warm_worker)
         with contextlib.closing(found):
             for done, ((i, _), outcome) in enumerate(found, start=1):
                 if isinstance(outcome, Crash):

@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pytest
 
+from pp_pin.actuators import DriveLimits
+from pp_pin.drive_profiles import GENERIC
 from pp_pin.simulation import smoothness
-from pp_pin.simulation.smoothness import Limits, assess, reversals, window_share
+from pp_pin.simulation.smoothness import assess, reversals, window_share
 
 PERIOD = 1e-3  # [s]
 TIMES = np.arange(0.0, 2.0, PERIOD)
@@ -16,8 +18,14 @@ def limits(effort=10.0, rate=math.inf, action="clip", acceleration=math.inf, jer
     def per_joint(value):
         return np.full(2, value, dtype=float)
 
-    return Limits(
-        per_joint(effort), per_joint(rate), action, per_joint(acceleration), per_joint(jerk)
+    return DriveLimits(
+        GENERIC,
+        per_joint(effort),
+        per_joint(rate),
+        action,
+        per_joint(math.inf),
+        per_joint(acceleration),
+        per_joint(jerk),
     )
 
 
@@ -113,9 +121,9 @@ def test_the_first_samples_and_the_startup_window_are_not_checked():
     command = smooth()
     command[1, 0] += 3.0  # the controller's first command, a step from the drives' hold
     assert run(command, rate=100.0, action="stop")[1] == []
-    late = Limits(*limits(rate=100.0, action="stop")[:-1], checked_from=0.5)
+    late = limits(rate=100.0, action="stop")
     command[300, 0] += 3.0
-    assert assess(TIMES, command, np.zeros_like(command), ("a", "b"), late)[1] == []
+    assert assess(TIMES, command, np.zeros_like(command), ("a", "b"), late, 0.5)[1] == []
 
 
 def test_a_run_that_ended_early_is_checked_up_to_its_last_finite_command():

@@ -4,8 +4,6 @@ import math
 import time
 from typing import Any, NamedTuple
 
-import numpy as np
-
 from .._linalg import generalized_eigh
 from ._format import floats, numbers
 
@@ -111,6 +109,7 @@ def check_scenario(scenario: Any, probe_periods: int = 200) -> ScenarioCheck:
 
     from .._logs import quiet
     from ..scenario import build
+    from ..scenario.building import static_penetration
 
     started = time.perf_counter()
     setup = build(scenario)
@@ -124,9 +123,7 @@ def check_scenario(scenario: Any, probe_periods: int = 200) -> ScenarioCheck:
         f0 = float(setup.dynamics.contact_state(q0, dq0).normal_force)
         radius = float(scenario.contact.tip_radius)
         if setup.task is not None:
-            times = np.linspace(0.0, sim.horizon, 401)
-            peak = float(setup.task.force.sample(times)[:, 0].max())
-            chi = float(scenario.contact.normal_law.penetration(max(peak, 0.0)))
+            peak, chi = static_penetration(scenario, setup.task)
     step = physics_step(setup, scenario)
     rate = _velocity_gain_rate(setup, scenario, f0 or 0.0)
     period = None if scenario.sampling is None else scenario.sampling.control_period

@@ -143,19 +143,26 @@ PENETRATION_SAMPLES = 2001
 """Times of the horizon at which the peak desired force is looked for."""
 
 
+def static_penetration(scenario: Scenario, task: ForcePositionTask) -> tuple[float, float]:
+    """The peak desired force over the horizon [N] and the contact's penetration at it [m].
+
+    At rest the contact carries the desired force f_d: χ = law⁻¹(max f_d).
+    """
+    times = np.linspace(0.0, scenario.simulation.horizon, PENETRATION_SAMPLES)
+    peak = float(task.force.sample(times)[:, 0].max())
+    return peak, float(scenario.contact.normal_law.penetration(max(peak, 0.0)))
+
+
 def _check_penetration(scenario: Scenario, task: ForcePositionTask) -> None:
     """Refuse a task whose desired force presses the tip through the surface.
 
-    At rest the contact carries the desired force f_d, so the static penetration
-    χ = law⁻¹(max f_d) must stay below the tip radius; a run would end ``diverged``.
+    The static penetration at the peak desired force (`static_penetration`) must stay
+    below the tip radius; a run would end ``diverged``.
     """
-    contact = scenario.contact
-    radius = contact.tip_radius
+    radius = scenario.contact.tip_radius
     if radius <= 0:
         return
-    times = np.linspace(0.0, scenario.simulation.horizon, PENETRATION_SAMPLES)
-    peak = float(task.force.sample(times)[:, 0].max())
-    chi = float(contact.normal_law.penetration(max(peak, 0.0)))
+    peak, chi = static_penetration(scenario, task)
     if chi >= radius:
         raise ScenarioInfeasibleError(
             f"task.force and contact.tip_radius: the peak desired force {peak:.4g} N presses "

@@ -258,19 +258,17 @@ class _SampledRecord(RunRecord):
 
     def smoothness(self, arrays: dict) -> tuple[dict, list]:
         """The command's and the joints' smoothness against the drives (`smoothness`)."""
-        drives = self.sim.drives
-        limits = smoothness.Limits(
-            drives.effort,
-            drives.torque_rate,
-            drives.rate_action,
-            drives.acceleration,
-            drives.jerk,
-            self.sim.options.startup_window,
-        )
         names = self.sim.dynamics.robot.joint_names
         delivered = arrays["u"] - arrays["u_drive"]  # after the drives' limits
+        window = self.sim.options.startup_window
         return smoothness.assess(
-            arrays["t"], arrays["u_command"], arrays["dq"], names, limits, delivered
+            arrays["t"],
+            arrays["u_command"],
+            arrays["dq"],
+            names,
+            self.sim.drives,
+            window,
+            delivered,
         )
 
     def requested_torque(self, arrays: dict) -> tuple[np.ndarray, np.ndarray]:

@@ -36,6 +36,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..actuators import DriveLimits
+
 REVERSAL_STEP = 0.01
 """A step counts for a reversal above this share of the joint's effort limit."""
 RINGING_WINDOW = 0.1
@@ -93,27 +95,6 @@ _FIGURES = {
 }
 
 
-class Limits(NamedTuple):
-    """What the smoothness checks compare with, per joint.
-
-    Attributes:
-        effort: Effort limits [N m] (inf: none; the reversal step then scales with the
-            command's own peak).
-        torque_rate: Rate limits of the command [N m/s] (inf: none).
-        rate_action: ``"clip"`` or ``"stop"`` (`pp_pin.drive_profiles.RATE_ACTIONS`).
-        acceleration: [rad/s^2] (inf: none).
-        jerk: [rad/s^3] (inf: none).
-        checked_from: The start-up window [s]: nothing is checked before it.
-    """
-
-    effort: np.ndarray
-    torque_rate: np.ndarray
-    rate_action: str
-    acceleration: np.ndarray
-    jerk: np.ndarray
-    checked_from: float = 0.0
-
-
 def reversals(command: np.ndarray, floor: np.ndarray) -> np.ndarray:
     """Per sample and joint: the command changes direction there by more than ``floor``.
 
@@ -165,7 +146,8 @@ def assess(
     command: np.ndarray,
     dq: np.ndarray,
     names: Sequence[str],
-    limits: Limits,
+    limits: DriveLimits,
+    checked_from: float = 0.0,
     delivered: np.ndarray | None = None,
 ) -> tuple[dict, list[SmoothnessFailure]]:
     """The smoothness figures of a sampled run and the first failure of each check.
@@ -176,7 +158,10 @@ def assess(
             the controller skipped or could not compute, end what is checked).
         dq: The joints' true velocities at the samples [rad/s].
         names: The joints' names.
-        limits: What to compare with.
+        limits: What the drives enforce (`pp_pin.actuators.Actuators.limits`): effort (inf:
+            the reversal step scales with the command's own peak), torque rate and its
+            action, acceleration and jerk.
+        checked_from: The start-up window [s]: nothing is checked before it.
         delivered: The command as the drives delivered it [N m] (after a clipping rate
             limit), for its peak rate; None: the command's.
 
@@ -193,7 +178,7 @@ def assess(
     if n < CHECKS_FROM + 2 or nv == 0:
         return {"checked": False}, []
     period = float(times[1] - times[0])
-    start = max(CHECKS_FROM, int(np.searchsorted(times, limits.checked_from)))
+    start = max(CHECKS_FROM, int(np.searchsorted(times, checked_from)))
     if start >= n:  # the start-up window covers the run
         return {"checked": False}, []
     checked = times[start:]

@@ -119,7 +119,7 @@ def check_variations(variations: list[Variation]) -> list[dict]:
     return invalid
 
 
-def _warm_worker() -> None:
+def warm_worker() -> None:
     """Import the simulator in a fresh worker before its first run is timed."""
     import pp_pin.scenario  # noqa: F401
 
@@ -148,7 +148,7 @@ def run_local(variations: list[Variation], workers: int) -> Iterator[dict]:
     signal (see `pp_pin._pool`).
     """
     with one_blas_thread():
-        outcomes = imap_unordered(run_variation, variations, workers, _warm_worker)
+        outcomes = imap_unordered(run_variation, variations, workers, warm_worker)
         with contextlib.closing(outcomes):
             for variation, outcome in outcomes:
                 yield outcome if isinstance(outcome, dict) else _crash_row(variation, outcome)

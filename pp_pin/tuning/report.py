@@ -8,6 +8,7 @@ from pathlib import Path
 
 from ..scenario.writing import scenario_toml
 from ..simulation import SimulationResult
+from .search import tightness
 from .trial_run import RATE_LIMITED_SHARE
 
 ASSUMPTIONS = {
@@ -284,10 +285,7 @@ def _tradeoff_table(result) -> list[str]:
         "|---|---|---|---|---|",
     ]
 
-    def tightness_of(key) -> float:
-        return sum(e.rho_inf for _, e in tried[key][0].candidate.envelopes)
-
-    for key in sorted(tried, key=tightness_of):
+    for key in sorted(tried, key=lambda key: tightness(tried[key][0].candidate)):
         trials = tried[key]
         held = [t for t in trials if t.accepted]
         failed = [f"{t.corner} ({t.status})" for t in trials if not t.accepted]

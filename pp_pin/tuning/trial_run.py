@@ -48,8 +48,8 @@ class Trial(NamedTuple):
         wall: Its wall time (build and simulation) [s].
         too_fast: The joints that crossed their velocity limit (a loop that rings: a
             velocity gain too large for the joint's inertia at T_s, which no envelope cures).
-            A command that rang without (status ``ringing``) fails like an envelope: the
-            sensors' noise through gains that grow as the envelopes tighten.
+            A command that rings fails like an envelope instead (`rang`): the sensors'
+            noise through gains that grow as the envelopes tighten.
         robust_gain: The largest robustifying gain ζ_r [·] of (28) in the run [N m s/rad]
             (with D_j, the joint's velocity gain).
         rang: A joint's command rang in the run (`rang`), whether or not that ended it.
