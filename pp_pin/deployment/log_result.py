@@ -20,17 +20,10 @@ import copy
 import numpy as np
 
 from ..simulation import SimulationResult
+from ..simulation.run_record import STEADY_STATE_WINDOW, peaks
 from ..simulation.verdict import decide
 from .cycle_log import PHASES
 from .session import TASK, Session
-
-STEADY_STATE_WINDOW = 1.0
-"""The last part of the task the steady-state errors are taken over [s]."""
-
-
-def _peaks(torque: np.ndarray) -> list[float] | None:
-    rows = torque[np.isfinite(torque).all(axis=1)]
-    return np.abs(rows).max(axis=0).tolist() if rows.size else None
 
 
 def result_of(session: Session, host: str) -> SimulationResult:
@@ -65,9 +58,9 @@ def result_of(session: Session, host: str) -> SimulationResult:
         p_d[task] = session.task.position.sample(t[task])
         f_d[task] = session.task.force.sample(t[task])[:, 0]
     if session.monitor is not None and task.any():  # the envelopes were bound
-        parameters = session.monitor.envelopes.parameters
-        lower[task] = parameters[3] * rho[task]
-        upper[task] = parameters[4] * rho[task]
+        envelopes = session.monitor.envelopes
+        lower[task] = envelopes.lower * rho[task]
+        upper[task] = envelopes.upper * rho[task]
     arrays.update(p_d=p_d, f_d=f_d, e=e, rho=rho, xi=xi, lower=lower, upper=upper)
     arrays.update(step_t=t, step_q=rows["q"], step_dq=rows["dq"], step_xi=xi, step_f=rows["f"])
     arrays.update(consistent_t=t, consistent_u=rows["u"], consistent_drive=arrays["u_drive"])
@@ -75,13 +68,14 @@ def result_of(session: Session, host: str) -> SimulationResult:
     ended = session.ended if session.ended != ("finished", "") else None
     status, message = decide(ended, session.violation, session.contact_lost_at, crossings)
     metrics = _metrics(session, arrays, task, status, message, host)
-    return SimulationResult(arrays, metrics, _scenario_as_run(session))
+    return SimulationResult(arrays, metrics, _scenario_as_run(session, arrays))
 
 
 def _metrics(
     session: Session, arrays: dict, task: np.ndarray, status: str, message: str, host: str
 ) -> dict:
     t, scenario, limits = arrays["t"], session.scenario, session.limits
+    contact_q = _contact_q(session, arrays)
     names = list(session.setup.task.error_names)  # the arrays have their columns always
     cycle = arrays["cycle_time"]
     phases = {name: int(np.count_nonzero(arrays["phase"] == i)) for i, name in enumerate(PHASES)}
@@ -100,8 +94,8 @@ def _metrics(
         "min_normal_force": float(np.min(arrays["f"][task])) if task.any() else None,
         "contact_lost": session.contact_lost_at is not None,
         "contact_lost_at": session.contact_lost_at,
-        "peak_torque": {"all": _peaks(arrays["u"])},
-        "peak_command": {"all": _peaks(arrays["u_command"])},
+        "peak_torque": peaks(t, arrays["u"]),
+        "peak_command": peaks(t, arrays["u_command"]),
         "effort_limit": limits.effort.tolist(),
         "limit_policy": scenario.simulation.limits,
         **limits.metrics(),
@@ -109,7 +103,7 @@ def _metrics(
         "steady_state_error": None,
         "n_samples": len(t),
         "cycles_per_phase": phases,
-        "n_rate_limited": session.n_rate_limited,
+        "n_rate_limited": int(np.nansum(arrays["rate_limited"])),
         "cycle_time_s": {
             "mean": float(np.nanmean(cycle)) if cycle.size else None,
             "p99": float(np.nanpercentile(cycle, 99)) if cycle.size else None,
@@ -118,7 +112,7 @@ def _metrics(
         "contact_switch_time_s": session.switch_time,
         "plane_point": None if session.plane is None else session.plane.point.tolist(),
         "plane_normal": session.normal.tolist(),
-        "contact_q": None if session.contact_q is None else session.contact_q.tolist(),
+        "contact_q": None if contact_q is None else contact_q.tolist(),
         "error_recovery": session.recovered,
         "warnings": [],
         "solver": {"method": "robot (libfranka torque control, 1 kHz)"},
@@ -138,7 +132,12 @@ def _metrics(
     return metrics
 
 
-def _scenario_as_run(session: Session) -> dict | None:
+def _contact_q(session: Session, arrays: dict) -> np.ndarray | None:
+    """The joints [rad] where the approach found the surface (None: it did not)."""
+    return None if session.contact_index is None else arrays["q"][session.contact_index]
+
+
+def _scenario_as_run(session: Session, arrays: dict) -> dict | None:
     """The scenario with the plane where the approach found it and q0 at the contact.
 
     Run in pp_pin's simulator, it is the deployment's simulated twin (`pp_pin.deployment.twin`).
@@ -151,5 +150,5 @@ def _scenario_as_run(session: Session) -> dict | None:
         plane = data["contact"]["plane"]
         plane.pop("initial_force", None)
         plane["point"] = session.plane.point.tolist()
-        data["robot"]["q0"] = session.contact_q.tolist()
+        data["robot"]["q0"] = _contact_q(session, arrays).tolist()
     return data

@@ -32,7 +32,7 @@ from .guarded_move import GuardedMove
 from .options import DeployOptions
 from .rate_limit import DELTA_T, MAX_TORQUE_RATE, limit_rate
 
-APPROACH, TASK, RETREAT = range(3)
+APPROACH, TASK, RETREAT = range(len(PHASES))
 CAPACITY_MARGIN = 1.5  # the log holds this much more than the phases' nominal cycles
 
 
@@ -65,6 +65,8 @@ class Session:
         sensor = None if scenario.sensors is None else scenario.sensors.force
         source = options.force_source or RobotForceEstimate()
         self.force = NormalForce(source, self.normal, sensor, DELTA_T)
+        # libfranka's limit, or the scenario's drives' where they are stricter
+        self.max_rate = np.minimum(setup.simulator.drives.torque_rate, MAX_TORQUE_RATE)
         self.limits = setup.simulator.limits
         self.limits.clear()
         self.contact_spec = scenario.contact
@@ -84,7 +86,6 @@ class Session:
         self.monitor: EnvelopeMonitor | None = None
         self.task = None
         self.plane: Plane | None = None
-        self.contact_q: np.ndarray | None = None
         self.contact_index: int | None = None
         self.t_task = 0.0
         self.violation = None
@@ -93,7 +94,6 @@ class Session:
         self.stop: BaseException | None = None
         self.recovered: bool | None = None
         self.switch_time = float("nan")
-        self.n_rate_limited = 0
         self.settled = 0.0  # [s] the retreat's hold after its travel
 
     def _move(self, direction: np.ndarray, distance: float) -> GuardedMove:
@@ -144,9 +144,8 @@ class Session:
                     self.ended = (end.status, end.message)
                     u_law = None
                 command = last_command if u_law is None else u_law
-                limited = limit_rate(MAX_TORQUE_RATE, command, last_command)
+                limited = limit_rate(self.max_rate, command, last_command)
                 rate_limited = bool(np.any(limited != command))
-                self.n_rate_limited += rate_limited
                 last_command = limited
                 sent = np.zeros(7) if o.dry_run else limited
                 crossing = None if u_law is None else self._check_torque(limited)
@@ -158,7 +157,7 @@ class Session:
                 self.log.set_last(
                     u=sent,
                     u_command=limited,
-                    u_law=command if u_law is None else u_law,
+                    u_law=command,
                     rate_limited=float(rate_limited),
                     phase=self.phase,
                     cycle_time=time.perf_counter() - started,
@@ -249,7 +248,6 @@ class Session:
         self.controller = PrescribedPerformanceController(
             self.kinematics, self.task, self.scenario.gains, margin
         )
-        self.contact_q = q.copy()
         self.contact_index = self.log.n - 1
         self.phase = TASK
         self.t_task = 0.0

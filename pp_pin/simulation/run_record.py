@@ -14,12 +14,13 @@ from .verdict import decide
 logger = logging.getLogger(__name__)
 
 TORQUE_SETTLING_TIME = 0.05  # [s] peak torques are also reported after this time
+STEADY_STATE_WINDOW = 1.0  # [s] the run's last part the steady-state errors are taken over
 # the recorded arrays with one column per joint, coordinate or error (the others are scalars)
 _VECTORS = {"q", "dq", "u", "u_raw", "u_command", "u_drive", "p", "p_d", "e", "rho", "xi"}
 _VECTORS |= {"lower", "upper", "q_measured", "dq_measured", "step_q", "step_dq", "step_xi"}
 
 
-def _peaks(times: np.ndarray, torque: np.ndarray) -> dict:
+def peaks(times: np.ndarray, torque: np.ndarray) -> dict:
     """Per-joint peak |τ| [N m] over the run and after `TORQUE_SETTLING_TIME` (None: none)."""
 
     def peak(rows: np.ndarray):
@@ -168,9 +169,9 @@ class RunRecord:
             "min_normal_force": None if sim.dynamics.contact is None else float(self.min_force),
             "contact_lost": self.contact_lost_at is not None,
             "contact_lost_at": self.contact_lost_at,
-            "peak_torque": _peaks(steps_t, motor),
-            "peak_command": _peaks(*self.command_torque(arrays)),
-            "peak_drive": _peaks(steps_t, drive),
+            "peak_torque": peaks(steps_t, motor),
+            "peak_command": peaks(*self.command_torque(arrays)),
+            "peak_drive": peaks(steps_t, drive),
             "effort_limit": limits.effort.tolist(),
             "over_effort_limit": limits.over_effort(*self.requested_torque(arrays)),
             "limit_policy": sim.options.limits,
@@ -190,10 +191,10 @@ class RunRecord:
             "solver": self.solver(),
         }
         if "u_raw" in arrays:
-            metrics["peak_torque_raw"] = _peaks(t, arrays["u_raw"])
+            metrics["peak_torque_raw"] = peaks(t, arrays["u_raw"])
         if monitor is not None:
             names = list(monitor.envelopes.names)
-            final = t >= t[-1] - 1.0
+            final = t >= t[-1] - STEADY_STATE_WINDOW
             violation, out = self.violation, self.out
             metrics.update(
                 errors=names,
