@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..contact import CoulombFriction, HuntCrossley, PowerLaw, ViscousFriction
+from ..contact import CoulombFriction, PowerLaw, ViscousFriction
 from ..contact.contact_model import ContactModel
 from ..exceptions import ScenarioError
 
@@ -113,7 +113,7 @@ def map_contact(contact: ContactModel, operating_force: float, impedance: float)
             "plant.engine = 'mujoco' maps power, linear and hunt_crossley"
         )
     chi = law.penetration(operating_force)
-    damping = law.damping_coefficient * operating_force if isinstance(law, HuntCrossley) else 0.0
+    damping = law.damping(chi)  # ∂f/∂χ̇ at rest: d f* for Hunt-Crossley, 0 otherwise
     friction = contact.friction
     if friction is None:
         condim, coefficients = 1, (1.0, 1.0, 0.0, 0.0, 0.0)

@@ -111,7 +111,9 @@ def compile_plant(
         ScenarioRobotError: MuJoCo's compiler rejects the URDF (its message names the
             element), or its joints are not pp_pin's.
     """
-    urdf = prepare_urdf(robot.urdf_path, robot.locked_joints)
+    urdf = prepare_urdf(
+        robot.urdf_path, tuple(name for name, _ in robot.locked_joints), robot.model
+    )
     try:
         spec = mujoco.MjSpec.from_string(urdf.text)
     except ValueError as exc:

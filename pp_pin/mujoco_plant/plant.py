@@ -10,6 +10,7 @@ a step costs what MuJoCo's step costs.
 
 from __future__ import annotations
 
+import copy
 import ctypes
 import importlib
 import math
@@ -21,7 +22,6 @@ from .._compiled import native
 from ..dynamics import GroundTruthDynamics
 from ..exceptions import ScenarioError
 from ..perturbation import PlantPerturbation
-from ..plane import Plane
 from ..robot import Robot
 from .contact_mapping import ContactMapping
 from .model import CompiledPlant, compile_plant
@@ -75,8 +75,6 @@ class MujocoPlant:
         settings: The integrator and the impedance.
     """
 
-    engine = "mujoco"
-
     def __init__(
         self,
         robot: Robot,
@@ -91,28 +89,16 @@ class MujocoPlant:
         self.settings = settings or MujocoSettings()
         self.robot, self.dynamics, self.perturbation = robot, dynamics, perturbation
         self.mapping: ContactMapping | None = None
-        self.plane: Plane | None = None
         contact = dynamics.contact
         if contact is not None:
             self.mapping = map_contact(contact, operating_force, self.settings.impedance)
-            self.plane = contact.plane
-        self.compiled: CompiledPlant = self.compile(1e-3)  # the checks, before any run
-        self.data = None
-
-    def compile(self, timestep: float) -> CompiledPlant:
-        """MuJoCo's model with a physics step of ``timestep`` [s]."""
-        contact = None
-        if self.mapping is not None:
-            contact = (self.plane, self.dynamics.contact.tip_radius, self.mapping)
-        return compile_plant(
-            self.mujoco,
-            self.robot,
-            self.dynamics,
-            self.perturbation,
-            contact,
-            self.settings.integrator,
-            timestep,
+            contact = (contact.plane, contact.tip_radius, self.mapping)
+        # compiled once (the checks, before any run): nothing of it depends on the physics
+        # step, which each run sets on its own copy of the model (`physics`)
+        self.compiled: CompiledPlant = compile_plant(
+            self.mujoco, robot, dynamics, perturbation, contact, self.settings.integrator, 1e-3
         )
+        self.model = self.compiled.model  # the last run's, with its physics step
 
     def physics(self, timestep: float, q0: np.ndarray, dq0: np.ndarray) -> native.Physics:
         """The compiled loop's physics at ``timestep`` [s] for a run from q0 [rad], q̇0 [rad/s].
@@ -125,14 +111,14 @@ class MujocoPlant:
         if not (math.isfinite(timestep) and timestep > 0):
             raise ValueError(f"the physics step must be > 0 s, got {timestep!r}")
         mujoco = self.mujoco
-        if self.compiled.model.opt.timestep != timestep:
-            self.compiled = self.compile(timestep)
         compiled = self.compiled
-        data = mujoco.MjData(compiled.model)
-        self.data = data
+        model = copy.copy(compiled.model)
+        model.opt.timestep = timestep
+        self.model = model
+        data = mujoco.MjData(model)
         lib = _library(mujoco)
         a = native.MujocoAddresses()
-        a.model, a.data = compiled.model._address, data._address
+        a.model, a.data = model._address, data._address
         a.forward, a.forward_skip = _address(lib.mj_forward), _address(lib.mj_forwardSkip)
         if self.settings.integrator == "rk4":
             a.runge_kutta = _address(lib.mj_RungeKutta)
@@ -152,11 +138,11 @@ class MujocoPlant:
         a.timestep = timestep
         hold = self.dynamics.inverse_dynamics(q0, dq0, np.zeros_like(dq0))
         a.hold = [float(v) for v in hold]
-        return native.MujocoPhysics(a, (compiled.model, data, lib))
+        return native.MujocoPhysics(a, (model, data, lib))
 
     def describe(self) -> dict:
         """The engine, its version, integrator, step and the contact mapping, for the metrics."""
-        model = self.compiled.model
+        model = self.model
         out = {
             "engine": "mujoco",
             "version": self.mujoco.__version__,

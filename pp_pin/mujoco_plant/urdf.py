@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
 
-import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ScenarioRobotError
@@ -39,28 +38,8 @@ class PreparedUrdf:
     dropped: dict[str, int]
 
 
-def _origin(joint: ElementTree.Element) -> pin.SE3:
-    origin = joint.find("origin")
-    xyz = np.zeros(3)
-    rpy = np.zeros(3)
-    if origin is not None:
-        xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
-        rpy = np.array([float(v) for v in origin.get("rpy", "0 0 0").split()])
-    return pin.SE3(pin.rpy.rpyToMatrix(rpy), xyz)
-
-
-def _lock(joint: ElementTree.Element, value: float) -> None:
-    """Make ``joint`` fixed at ``value`` [rad or m]: its origin composed with its motion."""
-    axis_element = joint.find("axis")
-    axis = np.array([1.0, 0.0, 0.0])
-    if axis_element is not None:
-        axis = np.array([float(v) for v in axis_element.get("xyz", "1 0 0").split()])
-    axis = axis / np.linalg.norm(axis)
-    if joint.get("type") == "prismatic":
-        motion = pin.SE3(np.eye(3), axis * value)
-    else:
-        motion = pin.SE3(pin.exp3(axis * value), np.zeros(3))
-    placement = _origin(joint) * motion
+def _lock(joint: ElementTree.Element, placement: pin.SE3) -> None:
+    """Make ``joint`` fixed at ``placement`` in its parent link (its origin and motion)."""
     for child in list(joint):
         if child.tag in ("origin", "axis", "limit", "dynamics", "mimic", "safety_controller"):
             joint.remove(child)
@@ -74,8 +53,11 @@ def _lock(joint: ElementTree.Element, value: float) -> None:
     joint.set("type", "fixed")
 
 
-def prepare_urdf(path: Path, locked_joints: tuple[tuple[str, float], ...]) -> PreparedUrdf:
-    """The URDF at ``path`` for MuJoCo: geometry dropped, ``locked_joints`` fixed.
+def prepare_urdf(path: Path, locked: tuple[str, ...], model: pin.Model) -> PreparedUrdf:
+    """The URDF at ``path`` for MuJoCo: geometry dropped, the ``locked`` joints fixed.
+
+    A locked joint is fixed where Pinocchio's reduced ``model`` holds it: its frame (a fixed
+    joint's, named after it) in its parent link's.
 
     Raises:
         ScenarioRobotError: The URDF cannot be read, naming ``robot.urdf``.
@@ -95,8 +77,12 @@ def prepare_urdf(path: Path, locked_joints: tuple[tuple[str, float], ...]) -> Pr
             root.remove(child)
             dropped["transmission"] += child.tag == "transmission"
     joints = {joint.get("name"): joint for joint in root.iter("joint")}
-    for name, value in locked_joints:
-        _lock(joints[name], value)
+    for name in locked:
+        parent = model.frames[model.getFrameId(joints[name].find("parent").get("link"))]
+        _lock(
+            joints[name],
+            parent.placement.inverse() * model.frames[model.getFrameId(name)].placement,
+        )
     ElementTree.SubElement(ElementTree.SubElement(root, "mujoco"), "compiler", COMPILER)
     logger.info(
         "%s for MuJoCo: %d visual and %d collision elements dropped (the plant needs only the "

@@ -194,9 +194,7 @@ def _mujoco_plant(
     force = 0.0
     contact = dynamics.contact
     if contact is not None:
-        kinematics = KinematicModel(robot.model, robot.tip_frame)
-        chi = contact.penetration(kinematics.tip_position(scenario.q0))
-        force = contact.normal_law.force(chi) if chi > 0 else 0.0
+        force = dynamics.contact_state(scenario.q0, np.zeros_like(scenario.q0)).normal_force
         if not force > 0 and task is not None:
             times = np.linspace(0.0, scenario.simulation.horizon, 201)
             force = float(np.mean(task.force.sample(times)[:, 0]))

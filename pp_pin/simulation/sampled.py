@@ -80,7 +80,7 @@ class SampledSimulator(ClosedLoopRun):
     @property
     def engine_name(self) -> str:
         """``"pinocchio"`` or the engine's name (``"mujoco"``)."""
-        return "pinocchio" if self.engine is None else self.engine.engine
+        return "pinocchio" if self.engine is None else self.engine.describe()["engine"]
 
     def solver_description(self) -> dict:
         """The loop's settings, for the metrics."""
