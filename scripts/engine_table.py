@@ -51,10 +51,7 @@ def smoothness(metrics: dict) -> str:
         return "—"
     shares, rates = figures["max_reversal_share"], figures["peak_rate"]
     worst = max(range(len(shares)), key=shares.__getitem__)
-    return (
-        f"{shares[worst]:.0%} reversals ({figures['joints'][worst]}), "
-        f"{max(rates):.3g} N m/s"
-    )
+    return f"{shares[worst]:.0%} reversals ({figures['joints'][worst]}), {max(rates):.3g} N m/s"
 
 
 def row_of(result) -> dict:
