@@ -23,6 +23,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
+from multiprocessing import resource_tracker
 from multiprocessing.connection import wait
 from typing import Any, NamedTuple
 
@@ -105,7 +106,9 @@ class _Worker:
         self.process = context.Process(
             target=_serve, args=(child, function, initializer, os.getpid()), daemon=True
         )
-        # the child inherits the blocked SIGINT: no KeyboardInterrupt while it imports
+        # the child inherits the blocked SIGINT: no KeyboardInterrupt while it imports. The
+        # resource tracker first: starting it unblocks SIGINT (it restores no mask)
+        resource_tracker.ensure_running()
         blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             self.process.start()

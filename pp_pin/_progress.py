@@ -5,6 +5,8 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING
 
+from ._signals import deferred
+
 if TYPE_CHECKING:
     from rich.progress import Progress as _RichProgress
 
@@ -14,7 +16,8 @@ class Progress:
 
     rich redraws the bar in place (at most ten times a second) and draws it once more, with
     the last value, at `close`. When stderr is not a terminal (a log file, a pipe, CI)
-    nothing is written: no control characters end up in logs.
+    nothing is written: no control characters end up in logs. A signal while the bar starts
+    stops it before the signal's exception leaves: no drawing outlives the command.
 
     Args:
         label: What is running.
@@ -34,7 +37,7 @@ class Progress:
         from rich.progress import BarColumn, TaskProgressColumn, TextColumn, TimeElapsedColumn
         from rich.progress import Progress as _RichProgress
 
-        self._bar = _RichProgress(
+        bar = _RichProgress(
             TextColumn("{task.description}"),
             BarColumn(),
             TaskProgressColumn(),
@@ -43,8 +46,14 @@ class Progress:
             console=Console(file=sys.stderr),
             refresh_per_second=10,
         )
-        self._task = self._bar.add_task(label, total=total if total > 0 else None)
-        self._bar.start()
+        self._task = bar.add_task(label, total=total if total > 0 else None)
+        try:  # a signal while rich starts its drawing thread: the thread is stopped
+            with deferred():
+                bar.start()
+        except BaseException:
+            bar.stop()
+            raise
+        self._bar = bar
 
     def __call__(self, value: float) -> None:
         if self._bar is not None:

@@ -223,3 +223,41 @@ def test_an_external_force_sensor_replaces_the_robots_estimate():
     # the sensor's 3.5 N on the table's normal is the contact at once: the task had begun
     assert run.result.metrics["message"].startswith("the robot stopped the motion during the task")
     assert np.all(run.result["f_raw"] == 3.5) and run.result.metrics["plane_point"] is not None
+
+
+@pytest.mark.parametrize("where", ["approach", "contact"])
+def test_a_stop_half_way_through_a_cycle_leaves_no_half_written_row(where, monkeypatch, tmp_path):
+    module = pylibfranka()
+    from pp_pin.control import PrescribedPerformanceController
+    from pp_pin.deployment import deploy
+    from pp_pin.deployment.guarded_move import GuardedMove
+    from pp_pin.scenario import build
+    from pp_pin.simulation import SimulationResult
+
+    scenario = load_scenario("fr3_table")
+    state = _franka_state(build(scenario).robot.model, scenario.q0, "fr3_link8")
+    state.dq, state.O_F_ext_hat_K = (0.0,) * 7, (0.0,) * 6
+    calls = []
+
+    def sensor(state):  # [N] the contact from the 6th cycle on, in the "contact" case
+        calls.append(None)
+        return np.array([0.0, 0.0, -3.5 if where == "contact" and len(calls) > 5 else 0.0])
+
+    def interrupted(self, *args):  # a Ctrl-C after the cycle's state was recorded
+        raise KeyboardInterrupt
+
+    def approach(self, *args):
+        return (interrupted if len(calls) > 5 else approach_torque)(self, *args)
+
+    approach_torque = GuardedMove.torque
+    monkeypatch.setattr(GuardedMove, "torque", approach)
+    monkeypatch.setattr(PrescribedPerformanceController, "torque", interrupted)
+    robot = _ReflexRobot(module, state, cycles=1000)
+    options = DeployOptions(force_source=sensor)
+    run = deploy(scenario, "sim", tmp_path / "out", options, robot=robot, reraise=False)
+    assert isinstance(run.stop, KeyboardInterrupt)
+    result = SimulationResult.load(tmp_path / "out")  # checks that every array is finite
+    assert robot.sent[-1][1]  # the motion was finished with the last torque sent
+    assert len(result["t"]) == len(robot.sent) - 1 == len(calls) - 1 >= 5
+    assert result.metrics["message"] == "stopped by SIGINT during the approach"
+    assert result.metrics["plane_point"] is None  # the contact's cycle was never recorded

@@ -72,3 +72,42 @@ def test_an_exception_in_a_task_is_raised_and_the_workers_stopped():
     with pytest.raises(ValueError, match="^seven$"):
         dict(imap_unordered(square_or_die, [7, 999, 999], 2))
     assert workers_of_this_process() == []
+
+
+SLOW_IMPORT = """
+import os, pathlib, time
+if os.getpid() != int(os.environ["POOL_PARENT"]):  # in a worker: say so, then import slowly
+    pathlib.Path(os.environ["WORKER_PID_FILE"]).write_text(str(os.getpid()))
+    time.sleep(1.0)
+
+def double(n):
+    return 2 * n
+"""
+
+POOL_OF_ONE = """
+import os
+os.environ["POOL_PARENT"] = str(os.getpid())
+from pp_pin._pool import imap_unordered
+import slow_import
+print(sorted(imap_unordered(slow_import.double, [1, 2], 1)))
+"""
+
+
+def test_a_ctrl_c_while_the_first_worker_imports_prints_nothing(tmp_path):
+    # a fresh interpreter: multiprocessing's resource tracker starts with its first worker
+    import subprocess
+    import sys
+
+    (tmp_path / "slow_import.py").write_text(SLOW_IMPORT)
+    pid_file = tmp_path / "worker.pid"
+    env = {**os.environ, "WORKER_PID_FILE": str(pid_file), "PYTHONPATH": str(tmp_path)}
+    command = [sys.executable, "-c", POOL_OF_ONE]
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while not pid_file.exists() or not pid_file.read_text():
+        assert time.monotonic() < deadline and process.poll() is None, process.stderr.read()
+        time.sleep(0.01)
+    os.kill(int(pid_file.read_text()), signal.SIGINT)  # a Ctrl-C reaches the whole group
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 0 and stdout.decode() == "[(1, 2), (2, 4)]\n", stderr.decode()
+    assert stderr.decode() == ""

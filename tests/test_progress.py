@@ -43,6 +43,36 @@ def test_on_a_terminal_the_last_value_is_drawn_at_close(monkeypatch):
     assert text.endswith("\n")
 
 
+def test_a_ctrl_c_while_the_bar_starts_leaves_no_drawing_thread(monkeypatch):
+    """Else rich's thread draws the bar again after pp-pin's last line ("stopped by SIGINT")."""
+    import signal
+
+    from rich.progress import Progress as RichProgress
+
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    start = RichProgress.start
+
+    def start_then_ctrl_c(bar):
+        start(bar)
+        signal.raise_signal(signal.SIGINT)
+
+    monkeypatch.setattr(sys, "stderr", Terminal())
+    monkeypatch.setattr(RichProgress, "start", start_then_ctrl_c)
+    before = set(threading.enumerate())
+    try:
+        Progress("paper", 4.0)
+    except KeyboardInterrupt:
+        pass
+    else:
+        raise AssertionError("the Ctrl-C was lost")
+    for thread in set(threading.enumerate()) - before:  # stopped: it ends within a refresh
+        thread.join(timeout=2.0)
+        assert not thread.is_alive(), thread
+
+
 def test_bars_one_after_the_other_on_a_terminal(monkeypatch):
     """As pp-pin compare draws one per controller: a bar closed, the next one starts."""
 

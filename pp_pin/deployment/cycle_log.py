@@ -1,4 +1,8 @@
-"""Every cycle of a deployment, recorded into preallocated arrays."""
+"""Every cycle of a deployment, recorded into preallocated arrays.
+
+A cycle's row is written while the cycle runs and counts once `commit` ends it: a signal
+that stops the loop half-way through a cycle leaves no half-written row in the log.
+"""
 
 from __future__ import annotations
 
@@ -27,26 +31,23 @@ class CycleLog:
         for name in ("robot_t", "f", "f_raw", "f_d", "cycle_time", "period", "rate_limited"):
             self.rows[name] = np.full(capacity, np.nan)
         self.rows["phase"] = np.zeros(capacity, dtype=np.int8)
-        self.n = 0
+        self.n = 0  # the committed rows; the current cycle writes row n
         self.capacity = capacity
 
     @property
-    def full(self) -> bool:
-        """Every row is used."""
-        return self.n >= self.capacity
+    def last_row(self) -> bool:
+        """The current cycle's row is the last one the log holds."""
+        return self.n >= self.capacity - 1
 
-    def add(self, **values) -> None:
-        """Record one cycle (the names of `rows`; the others stay NaN)."""
-        k = self.n
-        rows = self.rows
+    def record(self, **values) -> None:
+        """Write the current cycle's values (the names of `rows`; the others stay NaN)."""
+        k, rows = self.n, self.rows
         for name, value in values.items():
             rows[name][k] = value
-        self.n = k + 1
 
-    def set_last(self, **values) -> None:
-        """Complete the last recorded cycle."""
-        for name, value in values.items():
-            self.rows[name][self.n - 1] = value
+    def commit(self) -> None:
+        """End the current cycle: its row is recorded, the next cycle writes the next row."""
+        self.n += 1
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The recorded rows."""

@@ -137,7 +137,7 @@ class Session:
                 q = np.asarray(state.q, dtype=float)
                 dq = np.asarray(state.dq, dtype=float)
                 f_raw, f = self.force.read(state)
-                self.log.add(robot_t=robot_t, q=q, dq=dq, f=f, f_raw=f_raw, period=dt)
+                self.log.record(robot_t=robot_t, q=q, dq=dq, f=f, f_raw=f_raw, period=dt)
                 try:
                     u_law = self._torque(q, dq, f, step)
                 except Ended as end:
@@ -151,10 +151,10 @@ class Session:
                 crossing = None if u_law is None else self._check_torque(limited)
                 if crossing is not None:
                     self.ended = (crossing.status, crossing.describe())
-                if self.log.full and self.ended is None:  # the phases took longer than planned
+                if self.log.last_row and self.ended is None:  # the phases took longer than planned
                     self.ended = ("stopped", f"the log is full ({self.log.capacity} cycles)")
                 done = self.ended is not None
-                self.log.set_last(
+                self.log.record(
                     u=sent,
                     u_command=limited,
                     u_law=command,
@@ -162,12 +162,14 @@ class Session:
                     phase=self.phase,
                     cycle_time=time.perf_counter() - started,
                 )
+                self.log.commit()
                 finished = self._write(control, sent, done)
                 last_sent = sent
                 if done:
                     return
         except (KeyboardInterrupt, Terminated) as stop:
             self.stop = stop
+            self._forget_unrecorded_contact()
             self.ended = (
                 "stopped",
                 f"stopped by {signal_name(stop)} during the {PHASES[self.phase]}",
@@ -181,6 +183,12 @@ class Session:
             self.ended = (status, f"the robot stopped the motion during the {phase}: {exc}")
             if o.error_recovery:
                 self.recovered = self._recover(errors)
+
+    def _forget_unrecorded_contact(self) -> None:
+        """A stop in the cycle that found the contact: that cycle and the contact go unlogged."""
+        if self.contact_index is not None and self.contact_index >= self.log.n:
+            self.phase, self.contact_index, self.plane = APPROACH, None, None
+            self.task = self.controller = self.monitor = None
 
     def _write(self, control, torque: np.ndarray, finish: bool) -> bool:
         command = self.module.Torques(torque.tolist())
@@ -210,7 +218,7 @@ class Session:
     def _torque(self, q: np.ndarray, dq: np.ndarray, f: float, dt: float) -> np.ndarray:
         """The torque [N m] of the current phase; raises `Ended` when the run ends."""
         if self.phase == APPROACH:
-            self.log.set_last(p=self.kinematics.tip_position(q))
+            self.log.record(p=self.kinematics.tip_position(q))
             if f >= self.contact_spec.plane.initial_force:
                 self._bind(q, dq, f)
             else:
@@ -227,7 +235,7 @@ class Session:
             u = self._task_torque(q, dq, f, dt)
             if u is not None:
                 return u
-        self.log.set_last(p=self.kinematics.tip_position(q))
+        self.log.record(p=self.kinematics.tip_position(q))
         u = self.retreat.torque(q, dq, dt)
         self.settled += dt if self.retreat.done else 0.0
         if self.settled >= self.options.settle_time:
@@ -248,7 +256,7 @@ class Session:
         self.controller = PrescribedPerformanceController(
             self.kinematics, self.task, self.scenario.gains, margin
         )
-        self.contact_index = self.log.n - 1
+        self.contact_index = self.log.n
         self.phase = TASK
         self.t_task = 0.0
         try:
@@ -262,7 +270,7 @@ class Session:
 
     def _task_torque(self, q: np.ndarray, dq: np.ndarray, f: float, dt: float) -> np.ndarray | None:
         """The PPC's torque [N m] at task time t; None once t passed the horizon (retreat)."""
-        t = self.t_task if self.log.n - 1 == self.contact_index else self.t_task + dt
+        t = self.t_task if self.log.n == self.contact_index else self.t_task + dt
         if t > self.horizon + 0.5 * dt:
             self.phase = RETREAT
             self.retreat.start(q)
@@ -270,7 +278,7 @@ class Session:
         self.t_task = t
         tip = self.kinematics.evaluate(q, dq)
         e, rho, xi = self.monitor.normalized_errors(t, tip.position, f, tip.rotation)
-        self.log.set_last(p=tip.position, e=e, rho=rho, xi=xi)
+        self.log.record(p=tip.position, e=e, rho=rho, xi=xi)
         violation = self.monitor.check(t, xi)
         if violation is not None and self.scenario.sampling.envelope_policy == "stop":
             self.violation = violation
