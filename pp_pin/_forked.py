@@ -1,8 +1,11 @@
-"""Two pieces of work at once: one here, one in a forked copy of this process.
+"""Work in a forked copy of this process: two pieces at once, or a job got ready ahead.
 
-For CPU-bound Python work whose inputs are already in memory (the figures of a run): a
-fork shares them without pickling and pays no second start-up, unlike a spawned worker
-(`pp_pin._pool`). The child writes its own output (files) and reports only its exit code.
+`in_parallel`: for CPU-bound Python work whose inputs are already in memory (the figures of
+a result): a fork shares them without pickling and pays no second start-up, unlike a
+spawned worker (`pp_pin._pool`). `Ahead`: a child forked before the inputs exist, which
+prepares (imports what its job needs) while this process computes them, then runs the job
+on what it is sent (the figures of a run, while the run simulates). A child writes its own
+output (files) and reports only its exit code.
 
 The child never returns into the caller's code: whatever happens in it — success, an
 exception, a signal turned into one — it ends with ``os._exit``, so that no ``finally``
@@ -17,11 +20,13 @@ from __future__ import annotations
 import contextlib
 import gc
 import os
+import pickle
 import signal
 import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from ._signals import STOP_SIGNALS, deferred
 
@@ -96,3 +101,97 @@ def in_parallel(here: Callable[[], None], there: Callable[[], None]) -> None:
         gc.unfreeze()
     if os.waitstatus_to_exitcode(status) != 0:
         there()
+
+
+class Ahead:
+    """A forked child that gets ready while this process computes the job's input.
+
+    Used as ``with Ahead(prepare, job) as ahead: ... ahead.run(data)``. On entering the block,
+    when `a_cpu_is_idle`, a child is forked and runs ``prepare()`` (imports, say) while this
+    process goes on. `run` sends it ``data`` (pickled) and waits while it runs
+    ``job(data)``. Without a child (a busy machine, no fork), `run` runs ``job(data)`` here;
+    if the child does not end cleanly, ``job(data)`` runs again here, so that its error, if
+    it has one, is raised in this process with its traceback. Leaving the block without
+    `run` (an exception, a signal) kills and reaps the child.
+    """
+
+    def __init__(self, prepare: Callable[[], None], job: Callable[[Any], None]):
+        self.prepare, self.job = prepare, job
+        self.pid: int | None = None  # the child, until it is reaped
+        self.pipe: int | None = None  # the write end of the child's input
+        self.frozen = False  # gc.freeze() was called for the fork
+
+    def __enter__(self) -> Ahead:
+        if not a_cpu_is_idle():
+            return self
+        read, write = os.pipe()
+        sys.stdout.flush()  # else the child's copy of the buffers would write them again
+        sys.stderr.flush()
+        gc.freeze()  # no collection in either process touches (and copies) the shared objects
+        self.frozen = True
+        try:
+            with warnings.catch_warnings():  # see in_parallel
+                warnings.simplefilter("ignore", DeprecationWarning)
+                pid = os.fork()
+        except BaseException:
+            gc.unfreeze()
+            self.frozen = False
+            os.close(read)
+            os.close(write)
+            raise
+        if pid == 0:
+            os.close(write)
+            self._child(read)
+        os.close(read)
+        self.pid, self.pipe = pid, write
+        return self
+
+    def _child(self, read: int) -> None:
+        code = 1
+        try:
+            for signum in STOP_SIGNALS:
+                signal.signal(signum, signal.SIG_DFL)
+            self.prepare()
+            with os.fdopen(read, "rb") as pipe:
+                data = pipe.read()
+            if data:  # nothing: the parent closed the pipe without a job
+                self.job(pickle.loads(data))
+            code = 0
+        except BaseException:  # reported by the job's run in the parent
+            pass
+        finally:
+            with contextlib.suppress(BaseException):  # a closed pipe, a second signal
+                sys.stdout.flush()
+                sys.stderr.flush()
+            os._exit(code)
+
+    def run(self, data: Any) -> None:
+        """Run ``job(data)``: in the child if there is one (waiting for it), else here."""
+        if self.pid is None:
+            self.job(data)
+            return
+        try:
+            with os.fdopen(self._take_pipe(), "wb") as pipe:
+                pipe.write(pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))
+        except BrokenPipeError:  # the child died: its exit status says how
+            pass
+        _, status = os.waitpid(self.pid, 0)
+        self.pid = None
+        if os.waitstatus_to_exitcode(status) != 0:
+            self.job(data)
+
+    def _take_pipe(self) -> int:
+        pipe, self.pipe = self.pipe, None
+        return pipe
+
+    def __exit__(self, *exc) -> None:
+        if self.pipe is not None:
+            os.close(self._take_pipe())
+        if self.pid is not None:
+            with deferred():  # a second Ctrl-C does not leave the child behind
+                os.kill(self.pid, signal.SIGKILL)
+                os.waitpid(self.pid, 0)
+            self.pid = None
+        if self.frozen:
+            gc.unfreeze()
+            self.frozen = False

@@ -25,6 +25,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from ._forked import Ahead
+
 STEADY_STATE_START = 1.0
 """Start of the steady-state zoom of Fig. 5 [s] (earlier for runs shorter than 4 s)."""
 TORQUE_SETTLING_TIME = 0.05
@@ -344,6 +346,25 @@ FORKED_FIGURES = ("fig4_tracking.png", "fig7_torques.png")
 """The figures `plot_result` draws in a forked process: about half of the drawing time."""
 
 
+def figures_ahead() -> Ahead:
+    """A forked process that imports matplotlib while the run simulates (`pp_pin._forked`).
+
+    ``ahead.run((result, directory))`` then draws the figures there (`plot_result`, its
+    figures split again between two processes): the import no longer adds to the wall time.
+    """
+    from ._forked import Ahead
+
+    return Ahead(_import_matplotlib, _plot_job)
+
+
+def _import_matplotlib() -> None:
+    import matplotlib.figure  # noqa: F401
+
+
+def _plot_job(job: tuple[SimulationResult, Path]) -> None:
+    plot_result(*job, parallel=True)
+
+
 def plot_result(
     result: SimulationResult, directory: str | Path, parallel: bool = False
 ) -> list[Path]:
@@ -368,7 +389,7 @@ def plot_result(
             FIGURES[name](result).savefig(directory / name, dpi=DPI)
 
     if parallel:
-        import matplotlib.figure  # noqa: F401 - once, before the fork, not in each process
+        _import_matplotlib()  # once, before the fork, not in each process
 
         from ._forked import in_parallel
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import signal
+import threading
 import time
 from pathlib import Path
 
@@ -104,3 +105,94 @@ def test_the_child_runs_none_of_the_caller_s_finally_blocks(tmp_path, forking):
         with log.open("a") as file:
             file.write(f"{os.getpid()}\n")
     assert log.read_text().split() == [str(os.getpid())]
+
+
+# --- Ahead: a child that prepares while this process computes the job's input ---------------
+
+
+def test_the_job_runs_in_the_child_after_its_preparation(tmp_path, forking):
+    prepared, done = tmp_path / "prepared", tmp_path / "done"
+
+    def job(data):
+        assert data == {"input": [1, 2]}  # sent after the fork
+        assert prepared.exists()
+        writer(done)()
+
+    with _forked.Ahead(writer(prepared), job) as ahead:
+        data = {"input": [1, 2]}
+        ahead.run(data)
+    assert int(prepared.read_text()) == int(done.read_text()) not in (os.getpid(), 0)
+
+
+def test_without_a_spare_cpu_the_job_runs_here(tmp_path, monkeypatch):
+    monkeypatch.setattr(_forked, "a_cpu_is_idle", lambda: False)
+    done = tmp_path / "done"
+    with _forked.Ahead(lambda: None, lambda data: writer(done)()) as ahead:
+        ahead.run(None)
+    assert int(done.read_text()) == os.getpid()
+
+
+@pytest.mark.parametrize("failure", ["job", "preparation", "segfault"])
+def test_a_failed_child_s_job_runs_again_here(tmp_path, forking, failure):
+    parent, done = os.getpid(), tmp_path / "done"
+
+    def prepare():
+        if failure == "preparation":
+            raise ImportError("no matplotlib")
+
+    def job(data):
+        if os.getpid() != parent:
+            if failure == "segfault":
+                os.kill(os.getpid(), signal.SIGSEGV)
+            raise RuntimeError("the child's job failed")
+        writer(done)()
+
+    with _forked.Ahead(prepare, job) as ahead:
+        ahead.run(None)
+    assert int(done.read_text()) == parent
+
+
+def test_an_error_of_the_job_is_raised_here(forking):
+    def fails(data):
+        raise ValueError(f"bad figure {data}")
+
+    with pytest.raises(ValueError, match="bad figure 7"), _forked.Ahead(lambda: None, fails) as a:
+        a.run(7)
+
+
+@pytest.mark.parametrize("when", ["preparing", "running"])
+def test_the_child_is_killed_and_reaped_when_the_block_ends_early(tmp_path, forking, when):
+    started = tmp_path / "started"
+
+    def hangs(*data):
+        writer(started)()
+        time.sleep(600)
+
+    def stop_once_the_child_runs():
+        while not started.exists() or not started.read_text():
+            time.sleep(0.01)
+        raise KeyboardInterrupt
+
+    prepare = hangs if when == "preparing" else (lambda: None)
+    with pytest.raises(KeyboardInterrupt), _forked.Ahead(prepare, hangs) as ahead:
+        if when == "running":  # a Ctrl-C while this process waits for the child
+            threading.Thread(target=_interrupt_once, args=(started,), daemon=True).start()
+            ahead.run(None)
+        stop_once_the_child_runs()
+    with pytest.raises(ProcessLookupError):  # killed and reaped: not even a zombie
+        os.kill(int(started.read_text()), 0)
+
+
+def _interrupt_once(started: Path) -> None:
+    while not started.exists() or not started.read_text():
+        time.sleep(0.01)
+    signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+
+
+def test_a_child_never_sent_a_job_ends_at_the_block_s_end(tmp_path, forking):
+    ran = tmp_path / "ran"
+    with _forked.Ahead(lambda: None, lambda data: writer(ran)()) as ahead:
+        pid = ahead.pid
+    assert pid is not None and not ran.exists()
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)

@@ -132,7 +132,11 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
 
 
 def test_ctrl_c_while_a_forked_process_draws_figures_stops_both(tmp_path):
-    """The figures' second process (tests/crash_hook hangs it) dies with the run: 130."""
+    """The figures' processes die with the run: 130.
+
+    One is forked as the run starts, to draw the figures; it forks the second, which
+    tests/crash_hook hangs.
+    """
     out = tmp_path / "out"
     command = Command(
         "run", "paper", "--out", str(out), "--horizon", "0.05",
@@ -140,7 +144,7 @@ def test_ctrl_c_while_a_forked_process_draws_figures_stops_both(tmp_path):
     )  # fmt: skip
     command.wait_for(b"drawing slowly")
     children = command.descendants()
-    assert len(children) == 1
+    assert len(children) == 2
     os.killpg(command.process.pid, signal.SIGINT)
     exit_code, stdout, stderr = command.finish()
     assert exit_code == 130, stderr

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import sys
 from pathlib import Path
@@ -17,7 +18,7 @@ MAX_CHECK_RUNS = 10_000
 def _run(args: argparse.Namespace) -> int:
     from .._output_dir import OutputDirectory
     from .._progress import Progress
-    from ..plotting import FIGURES
+    from ..plotting import FIGURES, figures_ahead
     from ..scenario import load_scenario, run_scenario
     from ..simulation import verdict
     from ..simulation.result import METRICS_FILE, RESULT_FILE, SCENARIO_FILE
@@ -25,7 +26,9 @@ def _run(args: argparse.Namespace) -> int:
 
     output = OutputDirectory(args.out, args.force)
     names = (RESULT_FILE, METRICS_FILE, SCENARIO_FILE, VERDICT_CHECK_FILE, *FIGURES)
-    with output.claimed(names):
+    # matplotlib is imported by a forked process while the run simulates
+    ahead = contextlib.nullcontext() if args.no_figures else figures_ahead()
+    with output.claimed(names), ahead as figures:
         overrides = simulation_overrides(args)
         scenario = load_scenario(args.scenario, overrides)
         progress = Progress(scenario.name, scenario.simulation.horizon)
@@ -43,9 +46,7 @@ def _run(args: argparse.Namespace) -> int:
                 text = json.dumps(check.to_dict(), indent=1, allow_nan=False) + "\n"
                 (staging / VERDICT_CHECK_FILE).write_text(text)
             if not args.no_figures:
-                from ..plotting import plot_result
-
-                plot_result(result, staging, parallel=True)
+                figures.run((result, staging))
     out = output.path
     m = result.metrics
     summary = {
@@ -100,8 +101,8 @@ def _scenario_file(source: str) -> Path:
     return (path if path.is_file() else scenario_dir() / f"{source}.toml").resolve()
 
 
-RUN_IMPORTS = ("pp_pin.scenario", "pp_pin.simulation", "pp_pin._output_dir", "matplotlib.figure")
-"""What ``run`` loads before it starts (``matplotlib`` only for its figures)."""
+RUN_IMPORTS = ("pp_pin.scenario", "pp_pin.simulation", "pp_pin._output_dir", "pp_pin.plotting")
+"""What ``run`` loads before it starts (matplotlib, for the figures, in a forked process)."""
 
 
 def add_parser(commands) -> None:
@@ -157,6 +158,4 @@ def add_parser(commands) -> None:
         metavar="KEY=VALUE",
         help="set a scenario key, e.g. contact.normal_force.stiffness=5000 (repeatable)",
     )
-    run.set_defaults(
-        handler=_run, imports=lambda args: RUN_IMPORTS[: 3 if args.no_figures else None]
-    )
+    run.set_defaults(handler=_run, imports=lambda args: RUN_IMPORTS)

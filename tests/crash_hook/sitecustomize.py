@@ -3,8 +3,8 @@
 With ``PP_PIN_TEST_CRASH_MU`` set, the sweep run whose ``contact.friction.mu`` equals it
 kills its worker process with SIGSEGV, as a crash in a native library would; with
 ``PP_PIN_TEST_CRASH_CORNER`` set, so does the tuning trial on that plant corner; with
-``PP_PIN_TEST_FORKED_FIGURE`` set, the figures of a run are drawn in two processes and the
-forked one hangs (``slow``) or dies of SIGSEGV (``crash``) at its last figure.
+``PP_PIN_TEST_FORKED_FIGURE`` set, the figures of a run are drawn in forked processes and
+each one of them hangs (``slow``) or dies of SIGSEGV (``crash``) at the last forked figure.
 """
 
 import functools
