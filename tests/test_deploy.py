@@ -181,6 +181,7 @@ def test_a_full_run_tracks_the_force_inside_its_envelopes(servers, table_top, tm
     assert np.all(log["cycle_time"] > 0) and np.all(log["period"][1:] > 0)
     rate = np.abs(np.diff(log["u"], axis=0)) / 1e-3
     assert rate.max() <= 1000.0
+    assert np.array_equal(log["u"], log["u_limited"])  # sent: the command after the rate limit
     # the robot's log opens as a simulated run's: plot, and the viewer's replay
     code, _, stderr = _finish(_cli("plot", str(out)))
     assert code == 0, stderr
@@ -212,6 +213,7 @@ def test_a_dry_run_commands_zero_torque_and_logs_the_commands(servers, table_top
     log = SimulationResult.load(out)
     assert np.all(log["u"] == 0.0)
     assert np.abs(log["u_command"]).max() > 0.1  # the guarded move's torque, not sent
+    assert np.abs(np.diff(log["u_limited"], axis=0)).max() / 1e-3 <= 1000.0  # would be sent
     assert np.abs(log["q"] - log["q"][0]).max() < 2e-3
 
 

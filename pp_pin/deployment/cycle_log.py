@@ -21,10 +21,10 @@ class CycleLog:
         capacity: The most cycles the run can take.
     """
 
-    VECTORS = ("q", "dq", "u", "u_command", "u_law", "p", "p_d", "e", "rho", "xi")
+    VECTORS = ("q", "dq", "u", "u_command", "u_limited", "p", "p_d", "e", "rho", "xi")
 
     def __init__(self, nv: int, errors: int, capacity: int):
-        width = {"q": nv, "dq": nv, "u": nv, "u_command": nv, "u_law": nv, "p": 3, "p_d": 3}
+        width = {"q": nv, "dq": nv, "u": nv, "u_command": nv, "u_limited": nv, "p": 3, "p_d": 3}
         self.rows: dict[str, np.ndarray] = {}
         for name in self.VECTORS:
             self.rows[name] = np.full((capacity, width.get(name, errors)), np.nan)

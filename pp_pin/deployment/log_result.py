@@ -5,12 +5,13 @@ t = 0 at the contact where the envelopes were bound (the approach at t < 0, the 
 after the task; t = 0 at the first cycle when no contact was found). The task's signals
 (``e``, ``rho``, ``xi``, ``lower``, ``upper``) are NaN outside the task; ``p_d`` is the
 measured tip and ``f_d`` the contact force sought during the approach, 0 during the
-retreat. ``u`` is the torque sent (zero in a dry run), ``u_command`` what the controller
-commanded after the rate limit, ``u_law`` before it; ``u_drive`` is zero: the robot adds its
-own gravity and friction compensation, which pp_pin does not see (``tau_J``, the measured
-joint torques, include them). Also per cycle: ``phase`` (the index in `PHASES`),
-``f_raw`` (the normal force before the filter), ``cycle_time`` (the loop's compute time
-from ``readOnce`` to ``writeOnce``) [s], ``period`` (libfranka's) [s], ``rate_limited``.
+retreat. ``u`` is the torque sent (zero in a dry run), ``u_command`` the controller's
+torque (as in a simulated run), ``u_limited`` the same after the rate limit; ``u_drive`` is
+zero: the robot adds its own gravity and friction compensation, which pp_pin does not see
+(``tau_J``, the measured joint torques, include them). Also per cycle: ``phase`` (the
+index in `PHASES`), ``f_raw`` (the normal force before the filter), ``cycle_time`` (the
+loop's compute time from ``readOnce`` to ``writeOnce``) [s], ``period`` (libfranka's) [s],
+``rate_limited``.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ def result_of(session: Session, host: str) -> SimulationResult:
         "dq": rows["dq"],
         "u": rows["u"],
         "u_command": rows["u_command"],
-        "u_law": rows["u_law"],
+        "u_limited": rows["u_limited"],
         "u_drive": np.zeros_like(rows["u"]),
         "p": rows["p"],
         "f": rows["f"],

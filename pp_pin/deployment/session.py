@@ -156,8 +156,8 @@ class Session:
                 done = self.ended is not None
                 self.log.record(
                     u=sent,
-                    u_command=limited,
-                    u_law=command,
+                    u_command=command,
+                    u_limited=limited,
                     rate_limited=float(rate_limited),
                     phase=self.phase,
                     cycle_time=time.perf_counter() - started,
