@@ -354,11 +354,24 @@ def figures_ahead() -> Ahead:
     """
     from ._forked import Ahead
 
-    return Ahead(_import_matplotlib, _plot_job)
+    return Ahead(_warm_matplotlib, _plot_job)
 
 
 def _import_matplotlib() -> None:
     import matplotlib.figure  # noqa: F401
+
+
+def _warm_matplotlib() -> None:
+    """Import matplotlib and draw one small figure: its fonts and mathtext parser loaded."""
+    import io
+
+    fig = _figure(figsize=(1.0, 1.0), layout="constrained")
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 1e-6], label="$e_{x}$")
+    ax.set_ylabel("$e_{x}$ [m]")
+    ax.ticklabel_format(axis="y", style="sci", scilimits=(-2, 3), useMathText=True)
+    ax.legend()
+    fig.savefig(io.BytesIO(), format="png", dpi=DPI)
 
 
 def _plot_job(job: tuple[SimulationResult, Path]) -> None:

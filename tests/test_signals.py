@@ -219,6 +219,30 @@ def test_a_signal_stops_a_compiled_run_without_a_progress_callback(tmp_path, mod
 # --- start-up ----------------------------------------------------------------------------------
 
 
+IMPORTS_AFTER_START = """
+import importlib, json, sys
+from pp_pin.cli import main
+from pp_pin.cli.run import RUN_IMPORTS
+
+for module in RUN_IMPORTS:  # what pp-pin run loads while a signal ends it at once
+    importlib.import_module(module)
+loaded = set(sys.modules)
+main(["run", *sys.argv[1:]])
+print(json.dumps(sorted(set(sys.modules) - loaded)), file=sys.__stderr__)
+"""
+
+
+@pytest.mark.parametrize("scenario", ["paper", "paper_sampled"])
+def test_a_run_imports_nothing_once_started(tmp_path, scenario):
+    """A module loading while a signal arrives may swallow its exception: the run goes on."""
+    args = [scenario, "--horizon", "0.02", "--no-figures", "--out", str(tmp_path / "out")]
+    done = subprocess.run(
+        [sys.executable, "-c", IMPORTS_AFTER_START, *args], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stderr.splitlines()[-1]) == []
+
+
 @pytest.mark.parametrize("delay", [0.2, 0.5, 1.0, 1.5])  # [s] after the process started
 def test_ctrl_c_while_pp_pin_starts_is_one_line_and_130(tmp_path, delay):
     """SIGINT at any moment of the start (the imports, the parser, the scenario) or of the
@@ -268,7 +292,7 @@ def test_a_signal_stops_a_sweep_and_writes_what_finished(tmp_path, sig, group, c
     ) in lines(stderr)
     table = (out / "runs.csv").read_text().splitlines()
     journal = (out / "runs.jsonl").read_text().splitlines()
-    assert len(table) == 1 + record["runs"] and len(journal) >= record["runs"]
+    assert len(table) == 1 + record["runs"] and len(journal) == record["runs"]
     assert all(json.loads(line)["status"] == "finished" for line in journal)
     assert json.loads((out / MANIFEST).read_text())["complete"] is True
 
@@ -336,9 +360,11 @@ def result(tmp_path_factory):
     return out
 
 
-def listening(port: int) -> bool:
+def listening(port: int, processes) -> bool:
+    """One of ``processes`` listens on ``port`` (another test's server may take it next)."""
+    pids = {p.pid for p in processes}
     return any(
-        c.laddr and c.laddr.port == port and c.status == psutil.CONN_LISTEN
+        c.laddr and c.laddr.port == port and c.status == psutil.CONN_LISTEN and c.pid in pids
         for c in psutil.net_connections("tcp")
     )
 
@@ -358,7 +384,7 @@ def test_view_stops_its_server_on_a_signal(result, sig):
     assert last_line(stderr) == f"pp-pin: stopped by {sig.name}"
     assert stdout.startswith("http://127.0.0.1:")
     assert_gone(servers)
-    assert not any(listening(port) for port in ports)
+    assert not any(listening(port, servers) for port in ports)
 
 
 def test_the_server_exits_when_view_is_killed(result):

@@ -101,8 +101,22 @@ def _scenario_file(source: str) -> Path:
     return (path if path.is_file() else scenario_dir() / f"{source}.toml").resolve()
 
 
-RUN_IMPORTS = ("pp_pin.scenario", "pp_pin.simulation", "pp_pin._output_dir", "pp_pin.plotting")
-"""What ``run`` loads before it starts (matplotlib, for the figures, in a forked process)."""
+RUN_IMPORTS = (
+    "pp_pin.scenario",
+    "pp_pin.simulation",
+    "pp_pin._output_dir",
+    "pp_pin.plotting",
+    "pp_pin._progress",
+    "pp_pin.verdict_check",
+    "numpy.random",  # the sensors' draws
+    "encodings.utf_8_sig",  # the TOML reader's decoding
+    "email.parser",  # importlib.metadata's, for the manifest's version
+)
+"""What ``run`` loads before it starts, while a signal ends it at once (matplotlib, for the
+figures, loads in a forked process). A signal during an import can be lost — code that a
+module runs as it loads may swallow the exception the signal raises (numpy.random's did) —
+so a run imports nothing once it has started, but the loader of a robot named in
+example-robot-data (tests/test_signals.py checks it)."""
 
 
 def add_parser(commands) -> None:

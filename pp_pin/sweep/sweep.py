@@ -158,8 +158,9 @@ def run_sweep(
                 try:
                     with contextlib.closing(stream):
                         for row in stream:
-                            rows.append(row)
-                            finished(row)
+                            with deferred():  # in the journal and the table, or in neither
+                                rows.append(row)
+                                finished(row)
                 except (KeyboardInterrupt, Terminated, Exception) as exc:  # the table still comes
                     stop = exc
             wall = time.perf_counter() - start
