@@ -26,7 +26,7 @@ import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from ._signals import STOP_SIGNALS, deferred
 
@@ -62,32 +62,9 @@ def in_parallel(here: Callable[[], None], there: Callable[[], None]) -> None:
         here()
         there()
         return
-    sys.stdout.flush()  # else the child's copy of the buffers would write them again
-    sys.stderr.flush()
-    gc.freeze()  # no collection in either process touches (and copies) the shared objects
-    try:
-        with warnings.catch_warnings():
-            # Python ≥ 3.12 warns about fork with threads (numpy's BLAS pool): the child
-            # runs only ``there`` and ends with os._exit; OpenBLAS re-creates its pool
-            warnings.simplefilter("ignore", DeprecationWarning)
-            pid = os.fork()
-    except BaseException:
-        gc.unfreeze()
-        raise
-    if pid == 0:  # the child
-        code = 1
-        try:
-            for signum in STOP_SIGNALS:
-                signal.signal(signum, signal.SIG_DFL)
-            there()
-            code = 0
-        except BaseException:  # reported by ``there``'s run in the parent
-            pass
-        finally:
-            with contextlib.suppress(BaseException):  # a closed pipe, a second signal
-                sys.stdout.flush()
-                sys.stderr.flush()
-            os._exit(code)
+    pid = _fork()
+    if pid == 0:
+        _child(there)
     finished = False
     try:
         here()
@@ -95,9 +72,7 @@ def in_parallel(here: Callable[[], None], there: Callable[[], None]) -> None:
         finished = True
     finally:
         if not finished:
-            with deferred():  # a second Ctrl-C does not leave the child behind
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
+            _kill_and_reap(pid)
         gc.unfreeze()
     if os.waitstatus_to_exitcode(status) != 0:
         there()
@@ -119,51 +94,31 @@ class Ahead:
         self.prepare, self.job = prepare, job
         self.pid: int | None = None  # the child, until it is reaped
         self.pipe: int | None = None  # the write end of the child's input
-        self.frozen = False  # gc.freeze() was called for the fork
+        self.forked = False  # `_fork` froze the objects: unfrozen at the block's end
 
     def __enter__(self) -> Ahead:
         if not a_cpu_is_idle():
             return self
         read, write = os.pipe()
-        sys.stdout.flush()  # else the child's copy of the buffers would write them again
-        sys.stderr.flush()
-        gc.freeze()  # no collection in either process touches (and copies) the shared objects
-        self.frozen = True
         try:
-            with warnings.catch_warnings():  # see in_parallel
-                warnings.simplefilter("ignore", DeprecationWarning)
-                pid = os.fork()
+            pid = _fork()
         except BaseException:
-            gc.unfreeze()
-            self.frozen = False
             os.close(read)
             os.close(write)
             raise
         if pid == 0:
             os.close(write)
-            self._child(read)
+            _child(lambda: self._prepare_then_run(read))
         os.close(read)
-        self.pid, self.pipe = pid, write
+        self.pid, self.pipe, self.forked = pid, write, True
         return self
 
-    def _child(self, read: int) -> None:
-        code = 1
-        try:
-            for signum in STOP_SIGNALS:
-                signal.signal(signum, signal.SIG_DFL)
-            self.prepare()
-            with os.fdopen(read, "rb") as pipe:
-                data = pipe.read()
-            if data:  # nothing: the parent closed the pipe without a job
-                self.job(pickle.loads(data))
-            code = 0
-        except BaseException:  # reported by the job's run in the parent
-            pass
-        finally:
-            with contextlib.suppress(BaseException):  # a closed pipe, a second signal
-                sys.stdout.flush()
-                sys.stderr.flush()
-            os._exit(code)
+    def _prepare_then_run(self, read: int) -> None:
+        self.prepare()
+        with os.fdopen(read, "rb") as pipe:
+            data = pipe.read()
+        if data:  # nothing: the parent closed the pipe without a job
+            self.job(pickle.loads(data))
 
     def run(self, data: Any) -> None:
         """Run ``job(data)``: in the child if there is one (waiting for it), else here."""
@@ -185,13 +140,53 @@ class Ahead:
         return pipe
 
     def __exit__(self, *exc) -> None:
-        if self.pipe is not None:
+        if self.pipe is not None:  # never sent a job
             os.close(self._take_pipe())
-        if self.pid is not None:
-            with deferred():  # a second Ctrl-C does not leave the child behind
-                os.kill(self.pid, signal.SIGKILL)
-                os.waitpid(self.pid, 0)
+        if self.pid is not None:  # a job never sent, or the wait for it cut short
+            _kill_and_reap(self.pid)
             self.pid = None
-        if self.frozen:
+        if self.forked:
             gc.unfreeze()
-            self.frozen = False
+            self.forked = False
+
+
+def _fork() -> int:
+    """`os.fork`, the output buffers flushed and the objects frozen (the parent unfreezes)."""
+    sys.stdout.flush()  # else the child's copy of the buffers would write them again
+    sys.stderr.flush()
+    gc.freeze()  # no collection in either process touches (and copies) the shared objects
+    try:
+        with warnings.catch_warnings():
+            # Python ≥ 3.12 warns about fork with threads (numpy's BLAS pool): the child
+            # runs only its piece and ends with os._exit; OpenBLAS re-creates its pool
+            warnings.simplefilter("ignore", DeprecationWarning)
+            return os.fork()
+    except BaseException:
+        gc.unfreeze()
+        raise
+
+
+def _child(work: Callable[[], None]) -> NoReturn:
+    """In a forked child: ``work()`` with the stop signals at their default, then exit.
+
+    The exit code is 0 if ``work`` returned, 1 if it raised (the parent runs it again).
+    """
+    code = 1
+    try:
+        for signum in STOP_SIGNALS:
+            signal.signal(signum, signal.SIG_DFL)
+        work()
+        code = 0
+    except BaseException:  # reported by the work's run in the parent
+        pass
+    finally:
+        with contextlib.suppress(BaseException):  # a closed pipe, a second signal
+            sys.stdout.flush()
+            sys.stderr.flush()
+        os._exit(code)
+
+
+def _kill_and_reap(pid: int) -> None:
+    with deferred():  # a second Ctrl-C does not leave the child behind
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
