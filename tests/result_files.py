@@ -9,6 +9,7 @@ METRICS = (
     "min_normal_force",
     "contact_lost",
     "peak_torque",
+    "drive_profile",
     "steady_state_error",
     "wall_time_s",
     "n_rhs",

@@ -205,6 +205,7 @@ def test_a_reflex_ends_the_run_with_its_message_and_recovers_only_when_asked(rec
     assert metrics["message"].startswith("the robot stopped the motion during the approach: ")
     assert "cartesian_reflex" in metrics["message"]
     assert robot.recoveries == int(recovery) and metrics["error_recovery"] is (recovery or None)
+    assert metrics["drive_profile"] == "franka_fr3"
     assert len(run.result["t"]) == 20 and not any(finished for _, finished in robot.sent)
     assert robot.thresholds[1] == list(DeployOptions().upper_torque_thresholds)
 

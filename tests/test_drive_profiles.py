@@ -124,7 +124,9 @@ def test_each_drive_limit_fails_a_run_just_past_it_and_passes_one_just_above(key
 
 
 def test_a_clipping_rate_limit_changes_the_loop_and_the_verdict_does_not_fail_it():
-    peak = max(smooth_run()["smoothness"]["peak_rate"])
+    unlimited = smooth_run()
+    assert unlimited["drive_profile"] == "generic"  # the paper's arm: no vendor's profile
+    peak = max(unlimited["smoothness"]["peak_rate"])
     m = smooth_run(rate_limit=peak / 2)  # the profile's action: clip
     assert m["n_rate_limited"] > 0 and m["status"] != "torque_rate_exceeded"
 
@@ -135,5 +137,6 @@ def test_the_bundled_panda_is_delivered_no_faster_than_the_franka_accepts():
     m = run_scenario(load_scenario("panda_1khz")).metrics
     figures = m["smoothness"]
     assert m["status"] == "finished" and figures["torque_rate_limit"] == [1000.0] * 7
+    assert m["drive_profile"] == "franka_panda"  # the metrics say which limits applied
     assert max(figures["peak_delivered_rate"]) <= 1000.0 * (1 + 1e-9)
     assert max(figures["max_reversal_share"]) <= figures["ringing_share"]

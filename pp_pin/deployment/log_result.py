@@ -100,6 +100,7 @@ def _metrics(
         "effort_limit": limits.effort.tolist(),
         "limit_policy": scenario.simulation.limits,
         **limits.metrics(),
+        "drive_profile": session.setup.simulator.drives.profile.name,
         "gravity_compensation": "drive",
         "steady_state_error": None,
         "n_samples": len(t),

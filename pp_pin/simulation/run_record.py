@@ -176,6 +176,7 @@ class RunRecord:
             "over_effort_limit": limits.over_effort(*self.requested_torque(arrays)),
             "limit_policy": sim.options.limits,
             **limits.metrics(),
+            "drive_profile": sim.drives.profile.name,
             "gravity_compensation": sim.actuators.gravity_compensation,
             "friction_compensation": sim.actuators.friction_compensation,
             "steady_state_error": None,
