@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING
 
-from ._signals import deferred
+from ._signals import deferred, raise_if_stopped
 
 if TYPE_CHECKING:
     from rich.progress import Progress as _RichProgress
@@ -56,6 +56,7 @@ class Progress:
         self._bar = bar
 
     def __call__(self, value: float) -> None:
+        raise_if_stopped()  # a stop that a signal raised and some code swallowed
         if self._bar is not None:
             self._bar.update(self._task, completed=value)
 

@@ -3,7 +3,8 @@
 ``pp-pin`` turns SIGTERM and SIGHUP into `Terminated` (as Python turns SIGINT into
 `KeyboardInterrupt`), so that ``finally`` blocks and context managers run: a meshcat server
 is stopped, a sweep's workers are stopped and its table written, a half-written result
-directory is removed.
+directory is removed. A stop is remembered: if code that catches every exception swallows
+it, the next `raise_if_stopped` (a long loop's every step) raises it again.
 """
 
 from __future__ import annotations
@@ -40,20 +41,50 @@ def signal_name(stop: BaseException) -> str:
     return signal.Signals(stop.signum if isinstance(stop, Terminated) else signal.SIGINT).name
 
 
-def _raise_terminated(signum: int, _frame) -> None:
-    raise Terminated(signum)
+_raised: list[int] = []
+"""The stop signals `terminate_as_exception`'s handlers turned into an exception."""
+
+
+def _stop(signum: int) -> BaseException:
+    return KeyboardInterrupt() if signum == signal.SIGINT else Terminated(signum)
+
+
+def _raise_stop(signum: int, _frame) -> None:
+    _raised.append(signum)
+    raise _stop(signum)
+
+
+def raise_if_stopped() -> None:
+    """Raise again a stop that a signal raised and that did not end the command.
+
+    Code that catches every exception and goes on (the start-up code of a module being
+    imported, say: numpy.random's did) swallows the exception a signal raises there; a
+    long loop calls this (each progress update), so that the command stops all the same.
+    Outside `terminate_as_exception` it does nothing.
+    """
+    if _raised:
+        raise _stop(_raised[0])
 
 
 @contextlib.contextmanager
 def terminate_as_exception() -> Iterator[None]:
-    """Within the block, SIGTERM and SIGHUP raise `Terminated` in the main thread."""
+    """Within the block, stop signals raise an exception in the main thread.
+
+    SIGTERM and SIGHUP raise `Terminated`, SIGINT KeyboardInterrupt (unless it is ignored,
+    as in a shell's background job); `raise_if_stopped` raises the first of them again.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, _raise_terminated) for s in (signal.SIGTERM, signal.SIGHUP)}
+    signals = [signal.SIGTERM, signal.SIGHUP]
+    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        signals.append(signal.SIGINT)
+    previous = {s: signal.signal(s, _raise_stop) for s in signals}
+    _raised.clear()
     try:
         yield
     finally:
+        _raised.clear()
         for signum, handler in previous.items():
             signal.signal(signum, handler)
 

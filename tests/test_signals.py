@@ -131,6 +131,20 @@ def test_a_signal_during_a_run_leaves_the_directory_as_it_was(tmp_path, sig, cod
         assert list(tmp_path.iterdir()) == []
 
 
+def test_a_stop_that_some_code_swallowed_still_stops_the_run(tmp_path):
+    """tests/crash_hook swallows the SIGTERM's exception as the scenario loads: the run's
+    first step raises it again, and nothing is written."""
+    command = Command(
+        "run", "paper", "--out", str(tmp_path / "out"), "--horizon", "0.05", "--no-figures",
+        env={"PYTHONPATH": str(HOOK), "PP_PIN_TEST_SWALLOWED_STOP": "1"},
+    )  # fmt: skip
+    exit_code, stdout, stderr = command.finish()
+    assert exit_code == 143, stderr
+    assert "Traceback" not in stderr
+    assert last_line(stderr) == "pp-pin: stopped by SIGTERM"
+    assert stdout == "" and list(tmp_path.iterdir()) == []
+
+
 def test_ctrl_c_while_a_forked_process_draws_figures_stops_both(tmp_path):
     """The figures' processes die with the run: 130.
 

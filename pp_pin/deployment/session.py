@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .._signals import Terminated, deferred, signal_name
+from .._signals import Terminated, deferred, raise_if_stopped, signal_name
 from ..contact.contact_model import plane_under_tip
 from ..control import PrescribedPerformanceController
 from ..exceptions import (
@@ -129,6 +129,7 @@ class Session:
         try:
             control = self.robot.start_torque_control()
             while True:
+                raise_if_stopped()  # a signal's exception that some code swallowed
                 state, period = control.readOnce()
                 started = time.perf_counter()
                 dt = period.to_sec()

@@ -4,7 +4,9 @@ With ``PP_PIN_TEST_CRASH_MU`` set, the sweep run whose ``contact.friction.mu`` e
 kills its worker process with SIGSEGV, as a crash in a native library would; with
 ``PP_PIN_TEST_CRASH_CORNER`` set, so does the tuning trial on that plant corner; with
 ``PP_PIN_TEST_FORKED_FIGURE`` set, the figures of a run are drawn in forked processes and
-each one of them hangs (``slow``) or dies of SIGSEGV (``crash``) at the last forked figure.
+each one of them hangs (``slow``) or dies of SIGSEGV (``crash``) at the last forked
+figure; with ``PP_PIN_TEST_SWALLOWED_STOP`` set, loading a scenario sends the process
+SIGTERM inside code that catches every exception and goes on.
 """
 
 import functools
@@ -59,3 +61,22 @@ if os.environ.get("PP_PIN_TEST_FORKED_FIGURE"):
         return _figure(result)
 
     plotting.FIGURES[plotting.FORKED_FIGURES[-1]] = _forked_figure
+
+if os.environ.get("PP_PIN_TEST_SWALLOWED_STOP"):
+    # as a module's start-up code may: the Terminated the signal raises there is swallowed
+    import time
+
+    import pp_pin.scenario
+
+    _load_scenario = pp_pin.scenario.load_scenario
+
+    @functools.wraps(_load_scenario)
+    def load_scenario(*args, **kwargs):
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.5)  # the handler runs here and raises
+        except BaseException:
+            pass
+        return _load_scenario(*args, **kwargs)
+
+    pp_pin.scenario.load_scenario = load_scenario
