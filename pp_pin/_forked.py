@@ -187,6 +187,9 @@ def _child(work: Callable[[], None]) -> NoReturn:
 
 
 def _kill_and_reap(pid: int) -> None:
+    """Kill and reap the child, unless a wait that a signal then cut short reaped it."""
     with deferred():  # a second Ctrl-C does not leave the child behind
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+        with contextlib.suppress(ChildProcessError):
+            os.waitpid(pid, 0)

@@ -196,3 +196,25 @@ def test_a_child_never_sent_a_job_ends_at_the_block_s_end(tmp_path, forking):
     assert pid is not None and not ran.exists()
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)
+
+
+@pytest.mark.parametrize("kind", ["in_parallel", "ahead"])
+def test_a_ctrl_c_just_after_the_child_was_reaped_is_the_ctrl_c(forking, monkeypatch, kind):
+    """The wait returned (the child reaped), then the signal's exception: no ESRCH instead."""
+    waitpid = os.waitpid
+    calls = []
+
+    def reaped_then_interrupted(pid, options):
+        calls.append(pid)
+        result = waitpid(pid, options)
+        if len(calls) == 1:
+            raise KeyboardInterrupt
+        return result
+
+    monkeypatch.setattr(_forked.os, "waitpid", reaped_then_interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        if kind == "in_parallel":
+            _forked.in_parallel(lambda: None, lambda: None)
+        else:
+            with _forked.Ahead(lambda: None, lambda data: None) as ahead:
+                ahead.run(None)

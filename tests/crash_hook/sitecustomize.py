@@ -43,7 +43,6 @@ if os.environ.get("PP_PIN_TEST_CRASH_CORNER"):
 
 if os.environ.get("PP_PIN_TEST_FORKED_FIGURE"):
     # ``slow``: the forked figure process says so and sleeps; ``crash``: it dies of SIGSEGV
-    import sys
     import time
 
     from pp_pin import _forked, plotting
@@ -56,7 +55,7 @@ if os.environ.get("PP_PIN_TEST_FORKED_FIGURE"):
         if os.getpid() != _parent:
             if os.environ["PP_PIN_TEST_FORKED_FIGURE"] == "crash":
                 os.kill(os.getpid(), signal.SIGSEGV)
-            print("drawing slowly", file=sys.stderr, flush=True)
+            os.write(2, b"drawing slowly\n")  # one write: a Ctrl-C cannot cut the line
             time.sleep(600)
         return _figure(result)
 
