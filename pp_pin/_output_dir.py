@@ -52,7 +52,7 @@ from ._manifest import (
     parse_manifest,
     write_atomically,
 )
-from ._signals import deferred
+from ._signals import deferred, raise_if_stopped
 from .exceptions import ResultDirectoryError
 
 _FORCE_HINT = "choose another directory, or pass --force to overwrite it"
@@ -286,6 +286,7 @@ class OutputDirectory:
         committed = False
         try:
             yield staging
+            raise_if_stopped()  # a stop some code swallowed meanwhile: nothing is committed
             with deferred():
                 self._commit(staging, replaces)
                 committed = True

@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 
@@ -66,6 +67,27 @@ def raise_if_stopped() -> None:
         raise _stop(_raised[0])
 
 
+def handled(stop: BaseException) -> None:
+    """Say that the caller handles ``stop`` (it saves what it must, then raises it again).
+
+    `raise_if_stopped` no longer raises it: the handler's own writing (a sweep's finished
+    rows, a deployment's log) is not cut short by the stop it is handling.
+    """
+    if isinstance(stop, (KeyboardInterrupt, Terminated)):
+        _raised.clear()
+
+
+def _quiet_stop(unraisable) -> None:
+    """The `sys.unraisablehook` of `terminate_as_exception`: a stop prints nothing.
+
+    A stop raised where Python cannot raise it (a weakref callback of the import machinery,
+    a finalizer) is raised by the next `raise_if_stopped`; anything else is printed.
+    """
+    if isinstance(unraisable.exc_value, (KeyboardInterrupt, Terminated)) and _raised:
+        return
+    sys.__unraisablehook__(unraisable)
+
+
 @contextlib.contextmanager
 def terminate_as_exception() -> Iterator[None]:
     """Within the block, stop signals raise an exception in the main thread.
@@ -81,9 +103,11 @@ def terminate_as_exception() -> Iterator[None]:
         signals.append(signal.SIGINT)
     previous = {s: signal.signal(s, _raise_stop) for s in signals}
     _raised.clear()
+    hook, sys.unraisablehook = sys.unraisablehook, _quiet_stop
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         _raised.clear()
         for signum, handler in previous.items():
             signal.signal(signum, handler)

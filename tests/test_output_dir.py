@@ -122,6 +122,67 @@ def test_a_signal_during_a_deferred_section_arrives_when_it_ends():
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
 
 
+def swallow_a_signal(signum: int) -> None:
+    """As code that catches every exception and goes on (a module's start-up code) does."""
+    try:
+        os.kill(os.getpid(), signum)
+        for _ in range(1000):  # the handler runs here and raises
+            pass
+    except BaseException:
+        pass
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_stop_that_was_swallowed_is_not_committed(tmp_path, signum):
+    output = OutputDirectory(tmp_path / "out")
+    with pytest.raises((Terminated, KeyboardInterrupt)), terminate_as_exception():
+        with output.claimed(["result.npz"]), output.transaction() as staging:
+            (staging / "result.npz").write_text("data")
+            swallow_a_signal(signum)
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_stop_being_handled_lets_its_handler_commit(tmp_path):
+    """As a sweep does: it writes the rows that finished, then raises the stop again."""
+    from pp_pin._signals import handled
+
+    output = OutputDirectory(tmp_path / "out")
+    with pytest.raises(Terminated), terminate_as_exception():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):
+                pass
+        except Terminated as stop:
+            handled(stop)
+            with output.claimed(["rows.csv"]), output.transaction() as staging:
+                (staging / "rows.csv").write_text("run\n")
+            raise
+    assert (tmp_path / "out" / "rows.csv").read_text() == "run\n"
+
+
+def test_a_stop_raised_where_python_cannot_raise_it_prints_nothing(capsys):
+    """A stop in a weakref callback (the import machinery's) goes to sys.unraisablehook."""
+    import weakref
+
+    from pp_pin._signals import raise_if_stopped
+
+    class Object:
+        pass
+
+    with pytest.raises(Terminated), terminate_as_exception():
+        thing = Object()
+        ref = weakref.ref(thing, lambda _: swallowed())  # noqa: F841 - kept: it calls back
+
+        def swallowed():
+            os.kill(os.getpid(), signal.SIGTERM)
+            for _ in range(1000):
+                pass
+
+        del thing  # the callback runs, the handler raises inside it
+        assert capsys.readouterr().err == ""
+        raise_if_stopped()
+
+
 def test_ctrl_c_during_a_deferred_section_arrives_when_it_ends():
     reached = False
     with pytest.raises(KeyboardInterrupt):

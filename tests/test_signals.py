@@ -145,6 +145,16 @@ def test_a_stop_that_some_code_swallowed_still_stops_the_run(tmp_path):
     assert stdout == "" and list(tmp_path.iterdir()) == []
 
 
+def test_the_program_ends_without_the_interpreter_s_teardown(tmp_path):
+    """The teardown restores the default signal dispositions first (a signal there would end
+    pp-pin without a word): the program skips it. tests/crash_hook's atexit hook, which
+    would send SIGTERM, never runs."""
+    command = Command("--version", env={"PYTHONPATH": str(HOOK), "PP_PIN_TEST_SIGNAL_AT_EXIT": "1"})
+    exit_code, stdout, stderr = command.finish()
+    assert exit_code == 0 and stdout.startswith("pp-pin "), stderr
+    assert "stopped by" not in stderr
+
+
 def test_ctrl_c_while_a_forked_process_draws_figures_stops_both(tmp_path):
     """The figures' processes die with the run: 130.
 

@@ -7,6 +7,7 @@ under one parser and runs the chosen one with the errors and signals handled onc
 from __future__ import annotations
 
 import argparse
+import contextlib
 import difflib
 import importlib
 import logging
@@ -14,6 +15,7 @@ import os
 import re
 import signal
 import sys
+from typing import NoReturn
 
 from .._signals import Terminated, exit_at_once, exit_code, signal_name, terminate_as_exception
 from ..exceptions import PPPinError
@@ -94,6 +96,29 @@ def main(argv: list[str] | None = None) -> int:
     for stream in (sys.stdout, sys.stderr):
         if stream is sys.__stdout__ or stream is sys.__stderr__:  # not a caller's own stream
             stream.reconfigure(errors="surrogateescape")
+    if argv is not None:  # a caller's: it goes on
+        return _run_command(argv, handler)
+    try:
+        code = _run_command(None, handler)
+    except SystemExit as exited:  # argparse's --help, --version and usage errors
+        code = exited.code if isinstance(exited.code, int) else int(exited.code is not None)
+    _exit(code)
+
+
+def _exit(code: int) -> NoReturn:
+    """End the program's run now, its output flushed, without the interpreter's teardown.
+
+    The teardown (≈ 0.16 s with matplotlib and Pinocchio loaded) restores the default signal
+    dispositions first: a signal then would end the process without a word, after the
+    command had said how it ended. Nothing of pp-pin's is left to close by now.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed pipe, a closed stream
+            stream.flush()
+    os._exit(code)
+
+
+def _run_command(argv: list[str] | None, handler) -> int:
     with terminate_as_exception():
         try:
             with exit_at_once():  # nothing to clean up until the command's modules are loaded

@@ -18,7 +18,6 @@ MAX_CHECK_RUNS = 10_000
 def _run(args: argparse.Namespace) -> int:
     from .._output_dir import OutputDirectory
     from .._progress import Progress
-    from .._signals import raise_if_stopped
     from ..plotting import FIGURES, figures_ahead
     from ..scenario import load_scenario, run_scenario
     from ..simulation import verdict
@@ -41,7 +40,6 @@ def _run(args: argparse.Namespace) -> int:
         check = None
         if args.check_verdict:
             check = _check(args, overrides, result)
-        raise_if_stopped()  # a stop swallowed since the run's last step: nothing is written
         with output.transaction() as staging:  # complete, or nothing (see pp_pin._output_dir)
             result.write(staging)  # with scenario.toml: the scenario as run
             if check is not None:

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from .._signals import Terminated, deferred, raise_if_stopped, signal_name
+from .._signals import Terminated, deferred, handled, raise_if_stopped, signal_name
 from ..contact.contact_model import plane_under_tip
 from ..control import PrescribedPerformanceController
 from ..exceptions import (
@@ -169,6 +169,7 @@ class Session:
                 if done:
                     return
         except (KeyboardInterrupt, Terminated) as stop:
+            handled(stop)  # the log is written, then the stop raised again
             self.stop = stop
             self._forget_unrecorded_contact()
             self.ended = (

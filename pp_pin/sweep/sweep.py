@@ -15,7 +15,7 @@ from typing import Any, NamedTuple
 from pydantic import ConfigDict
 
 from .._output_dir import OutputDirectory
-from .._signals import Terminated, deferred, signal_name
+from .._signals import Terminated, deferred, handled, signal_name
 from .._text import read_toml
 from ..exceptions import SweepError
 from ..scenario.reading import validate
@@ -162,6 +162,7 @@ def run_sweep(
                                 rows.append(row)
                                 finished(row)
                 except (KeyboardInterrupt, Terminated, Exception) as exc:  # the table still comes
+                    handled(exc)
                     stop = exc
             wall = time.perf_counter() - start
             rows.sort(key=lambda r: r["run"])

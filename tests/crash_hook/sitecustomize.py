@@ -6,7 +6,8 @@ kills its worker process with SIGSEGV, as a crash in a native library would; wit
 ``PP_PIN_TEST_FORKED_FIGURE`` set, the figures of a run are drawn in forked processes and
 each one of them hangs (``slow``) or dies of SIGSEGV (``crash``) at the last forked
 figure; with ``PP_PIN_TEST_SWALLOWED_STOP`` set, loading a scenario sends the process
-SIGTERM inside code that catches every exception and goes on.
+SIGTERM inside code that catches every exception and goes on; with
+``PP_PIN_TEST_SIGNAL_AT_EXIT`` set, the process sends itself SIGTERM as it shuts down.
 """
 
 import functools
@@ -79,3 +80,13 @@ if os.environ.get("PP_PIN_TEST_SWALLOWED_STOP"):
         return _load_scenario(*args, **kwargs)
 
     pp_pin.scenario.load_scenario = load_scenario
+
+if os.environ.get("PP_PIN_TEST_SIGNAL_AT_EXIT"):
+    import atexit
+    import time
+
+    def _terminate_while_exiting() -> None:  # after the command returned
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(1.0)
+
+    atexit.register(_terminate_while_exiting)
