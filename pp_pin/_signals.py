@@ -99,7 +99,7 @@ def terminate_as_exception() -> Iterator[None]:
         yield
         return
     signals = [signal.SIGTERM, signal.SIGHUP]
-    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
         signals.append(signal.SIGINT)
     previous = {s: signal.signal(s, _raise_stop) for s in signals}
     _raised.clear()
@@ -158,3 +158,17 @@ def exit_at_once() -> Iterator[None]:
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, signal.SIG_DFL if handler is None else handler)
+
+
+def exit_at_once_from_the_start() -> None:
+    """From now on SIGINT, SIGTERM and SIGHUP end the process at once: one line, 128 + n.
+
+    For the ``pp-pin`` program, as its first module loads, so that a signal before its
+    command starts (`exit_at_once`, then `terminate_as_exception`) is that line too. An
+    ignored SIGINT (a shell's background job) stays ignored.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for signum in STOP_SIGNALS:
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            signal.signal(signum, _exit_now)

@@ -17,7 +17,19 @@ import signal
 import sys
 from typing import NoReturn
 
-from .._signals import Terminated, exit_at_once, exit_code, signal_name, terminate_as_exception
+from .._signals import (
+    Terminated,
+    exit_at_once,
+    exit_at_once_from_the_start,
+    exit_code,
+    signal_name,
+    terminate_as_exception,
+)
+
+if os.path.basename(sys.argv[0]) == "pp-pin" or sys.argv[0] == "-m":
+    # the program (its script, or ``python -m pp_pin.cli`` while the package loads), not a
+    # caller that imports this module: a signal from here on is one line too
+    exit_at_once_from_the_start()
 from ..exceptions import PPPinError
 from . import (
     advise,
