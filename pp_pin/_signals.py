@@ -77,17 +77,6 @@ def handled(stop: BaseException) -> None:
         _raised.clear()
 
 
-def _quiet_stop(unraisable) -> None:
-    """The `sys.unraisablehook` of `terminate_as_exception`: a stop prints nothing.
-
-    A stop raised where Python cannot raise it (a weakref callback of the import machinery,
-    a finalizer) is raised by the next `raise_if_stopped`; anything else is printed.
-    """
-    if isinstance(unraisable.exc_value, (KeyboardInterrupt, Terminated)) and _raised:
-        return
-    sys.__unraisablehook__(unraisable)
-
-
 @contextlib.contextmanager
 def terminate_as_exception() -> Iterator[None]:
     """Within the block, stop signals raise an exception in the main thread.
@@ -103,7 +92,15 @@ def terminate_as_exception() -> Iterator[None]:
         signals.append(signal.SIGINT)
     previous = {s: signal.signal(s, _raise_stop) for s in signals}
     _raised.clear()
-    hook, sys.unraisablehook = sys.unraisablehook, _quiet_stop
+    hook = sys.unraisablehook
+
+    def quiet_stop(unraisable) -> None:
+        # a stop raised where Python cannot raise it (a weakref callback of the import
+        # machinery, a finalizer) prints nothing: the next `raise_if_stopped` raises it
+        if not (isinstance(unraisable.exc_value, (KeyboardInterrupt, Terminated)) and _raised):
+            hook(unraisable)
+
+    sys.unraisablehook = quiet_stop
     try:
         yield
     finally:
