@@ -42,6 +42,14 @@ def signal_name(stop: BaseException) -> str:
     return signal.Signals(stop.signum if isinstance(stop, Terminated) else signal.SIGINT).name
 
 
+def _not_ignored() -> list[int]:
+    """The stop signals this process does not ignore: pp-pin leaves an ignored one ignored.
+
+    ``nohup`` ignores SIGHUP, a shell's background job SIGINT.
+    """
+    return [s for s in STOP_SIGNALS if signal.getsignal(s) is not signal.SIG_IGN]
+
+
 _raised: list[int] = []
 """The stop signals `terminate_as_exception`'s handlers turned into an exception."""
 
@@ -81,16 +89,13 @@ def handled(stop: BaseException) -> None:
 def terminate_as_exception() -> Iterator[None]:
     """Within the block, stop signals raise an exception in the main thread.
 
-    SIGTERM and SIGHUP raise `Terminated`, SIGINT KeyboardInterrupt (unless it is ignored,
-    as in a shell's background job); `raise_if_stopped` raises the first of them again.
+    SIGTERM and SIGHUP raise `Terminated`, SIGINT KeyboardInterrupt (an ignored one stays
+    ignored); `raise_if_stopped` raises the first of them again.
     """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    signals = [signal.SIGTERM, signal.SIGHUP]
-    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
-        signals.append(signal.SIGINT)
-    previous = {s: signal.signal(s, _raise_stop) for s in signals}
+    previous = {s: signal.signal(s, _raise_stop) for s in _not_ignored()}
     _raised.clear()
     hook = sys.unraisablehook
 
@@ -123,7 +128,8 @@ def deferred() -> Iterator[None]:
         yield
         return
     pending: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, _: pending.append(signum)) for s in STOP_SIGNALS}
+    hold = lambda signum, _: pending.append(signum)  # noqa: E731
+    previous = {s: signal.signal(s, hold) for s in _not_ignored()}
     try:
         yield
     finally:
@@ -149,7 +155,7 @@ def exit_at_once() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {s: signal.signal(s, _exit_now) for s in STOP_SIGNALS}
+    previous = {s: signal.signal(s, _exit_now) for s in _not_ignored()}
     try:
         yield
     finally:
@@ -162,10 +168,9 @@ def exit_at_once_from_the_start() -> None:
 
     For the ``pp-pin`` program, as its first module loads, so that a signal before its
     command starts (`exit_at_once`, then `terminate_as_exception`) is that line too. An
-    ignored SIGINT (a shell's background job) stays ignored.
+    ignored one stays ignored.
     """
     if threading.current_thread() is not threading.main_thread():
         return
-    for signum in STOP_SIGNALS:
-        if signal.getsignal(signum) is not signal.SIG_IGN:
-            signal.signal(signum, _exit_now)
+    for signum in _not_ignored():
+        signal.signal(signum, _exit_now)

@@ -206,3 +206,17 @@ def test_a_file_changed_after_the_write_fails_the_manifests_checksum(tmp_path, c
     )
     (tmp_path / "y.txt").write_text("two")  # as written: complete again
     assert sorted(check_complete(tmp_path, ["x.txt"], "hint")["files"]) == ["x.txt", "y.txt"]
+
+
+def test_a_signal_the_process_ignores_stays_ignored():
+    """As under ``nohup`` (SIGHUP) or in a shell's background job (SIGINT)."""
+    from pp_pin._signals import exit_at_once
+
+    before = signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        for block in (terminate_as_exception, exit_at_once, deferred):
+            with block():
+                assert signal.getsignal(signal.SIGHUP) is signal.SIG_IGN, block.__name__
+                assert signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL, block.__name__
+    finally:
+        signal.signal(signal.SIGHUP, before)
